@@ -1,0 +1,28 @@
+# roverbench: `make bench` runs the paper's study and its report; `make test` runs the tests.
+PY      := .venv/bin/python
+STAMP   := .venv/.installed
+export OMP_NUM_THREADS ?= 1
+export OPENBLAS_NUM_THREADS ?= 1
+export MKL_NUM_THREADS ?= 1
+export NUMBA_NUM_THREADS ?= 1
+
+.PHONY: test bench microbench baseline regress clean
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || python3 -m venv .venv
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[test]'
+	touch $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+bench: $(STAMP)
+	.venv/bin/roverbench run bench/configs/seed.toml
+	.venv/bin/roverbench report results/seed
+
+microbench: $(STAMP)
+	$(PY) -m pytest bench/ -q --benchmark-only --benchmark-autosave $(BENCH_ARGS)
+
+clean:
+	rm -rf .venv results report

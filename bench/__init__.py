@@ -1,0 +1,1 @@
+"""The harness: grid, timing, budgets, executors, storage and the command line."""

@@ -1,0 +1,37 @@
+"""`roverbench` command line: one subcommand per module under `bench/commands/`."""
+import argparse
+import importlib
+import sys
+
+COMMANDS = ["eval", "problems", "solvers", "solve", "run", "report", "compare", "reference"]
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog="roverbench", description=__doc__.split(":")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"bench.commands.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"bench.commands.{name}":
+                raise
+            continue
+        module.register(sub)
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args) or 0
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"roverbench: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("roverbench: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

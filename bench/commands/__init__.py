@@ -1,0 +1,1 @@
+"""Subcommands of `roverbench`; each module defines register(subparsers)."""
