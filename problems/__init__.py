@@ -1,0 +1,21 @@
+"""roverbench problems: terrains, the seed rover, and the exact, fast mission-time objective."""
+from problems.errors import ProblemError
+from problems.problem import Problem
+from problems.sources import build_terrain, register_source, resolve_params, sources
+from problems.terrain import Terrain, load_npz
+from problems.vehicle import SeedVehicle, make_vehicle
+
+__all__ = ["Problem", "ProblemError", "SeedVehicle", "Terrain", "from_file", "load_npz", "make",
+           "make_vehicle", "register_source", "resolve_params", "sources"]
+
+
+def make(source, n, *, m=1000, vehicle=None, start_y=None, goal_y=None, **params):
+    """Pose the problem with n waypoints on a terrain from a registered source (its params as keywords)."""
+    terrain, full = build_terrain(source, **params)
+    return Problem(terrain, n, vehicle=vehicle, m=m, start_y=start_y, goal_y=goal_y,
+                   source=source, source_params=full)
+
+
+def from_file(path, n, **kwargs):
+    """Pose the problem on a terrain `.npz` file (arrays x, y, z)."""
+    return make("file", n, path=str(path), **kwargs)

@@ -1,0 +1,140 @@
+"""The paper's problem: N waypoints at fixed x, their y free, minimize the mission time."""
+import hashlib
+import json
+
+import numpy as np
+
+from problems.errors import ProblemError
+from problems.kernel import mission_time_kernel, sample_layout
+from problems.vehicle import make_vehicle
+
+FD_STEP = np.sqrt(np.finfo(float).eps)   # MATLAB's forward-difference step factor
+
+
+def _count(name, value, minimum):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ProblemError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+class Problem:
+    """Terrain, vehicle, start (x0, start_y), goal (x1, goal_y), n waypoints, m samples, bounds."""
+
+    def __init__(self, terrain, n, *, vehicle=None, m=1000, start_y=None, goal_y=None,
+                 source="custom", source_params=None, _columns=None):
+        self.terrain = terrain
+        self.vehicle = make_vehicle(vehicle)
+        self.n = _count("n (number of waypoints)", n, 1)
+        self.m = _count("m (number of samples)", m, 2)
+        mid = 0.5 * (terrain.y0 + terrain.y1)
+        self.start = (terrain.x0, self._on_map("start", mid if start_y is None else start_y))
+        self.goal = (terrain.x1, self._on_map("goal", mid if goal_y is None else goal_y))
+        self.source, self.source_params = source, dict(source_params or {})
+        length = terrain.x1 - terrain.x0
+        self.x_nodes = terrain.x0 + np.arange(1, self.n + 1) * length / (self.n + 1)
+        self.bounds = (np.full(self.n, terrain.y0), np.full(self.n, terrain.y1))
+        self._dx = length / (self.m - 1)
+        self._seg, self._alpha = sample_layout(self.n, self.m)
+        if _columns is None:
+            _columns = terrain.columns_in_y(terrain.x0 + np.arange(self.m) * self._dx)
+        self._columns = _columns
+        v = self.vehicle
+        self._physics = (v.v0, v.f_net / (v.m * v.v0), v.g / v.v0, v.v_min)
+        self.straight_time = self.mission_time(self.straight_line())
+
+    def _on_map(self, name, value):
+        value = float(value)
+        if not (self.terrain.y0 <= value <= self.terrain.y1):
+            raise ProblemError(f"{name} y = {value} is off the map [{self.terrain.y0}, {self.terrain.y1}]")
+        return value
+
+    def with_n(self, n):
+        """The same terrain, vehicle and endpoints with n waypoints."""
+        same_samples = self._columns
+        return Problem(self.terrain, n, vehicle=self.vehicle, m=self.m, start_y=self.start[1],
+                       goal_y=self.goal[1], source=self.source, source_params=self.source_params,
+                       _columns=same_samples)
+
+    @property
+    def spec(self):
+        """JSON-able description: enough to rebuild the problem with `problems.make`."""
+        return {"source": self.source, "params": self.source_params, "n": self.n, "m": self.m,
+                "vehicle": self.vehicle.params(), "start_y": self.start[1], "goal_y": self.goal[1]}
+
+    @property
+    def key(self):
+        """Short content hash of the spec and the terrain values."""
+        text = json.dumps(self.spec, sort_keys=True, default=str) + self.terrain.content_hash()
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def check_y(self, y):
+        """y as a float array of shape (n,), or a ProblemError naming what is wrong."""
+        try:
+            y = np.asarray(y, dtype=float)
+        except (TypeError, ValueError):
+            raise ProblemError(f"y must be a sequence of {self.n} numbers") from None
+        if y.shape != (self.n,):
+            raise ProblemError(f"y has shape {y.shape}, expected ({self.n},) for n = {self.n} waypoints")
+        if not np.all(np.isfinite(y)):
+            raise ProblemError("y contains NaN or inf")
+        return y
+
+    def _nodes(self, y):
+        return np.concatenate(([self.start[1]], self.check_y(y), [self.goal[1]]))
+
+    def _run(self, y, want_grad):
+        breaks, coef = self._columns
+        return mission_time_kernel(self._nodes(y), self._seg, self._alpha, self._dx, coef, breaks,
+                                   self.terrain.y0, self.terrain.y1, *self._physics, want_grad)
+
+    def mission_time(self, y):
+        """Mission time [s] of the path through waypoints y."""
+        return self._run(y, False)[0]
+
+    def value_and_grad(self, y, gradient="exact"):
+        """(mission time, d time / d y): exact adjoint, or the paper's forward differences with gradient='fd'."""
+        if gradient == "fd":
+            value = self.mission_time(y)
+            return value, self.fd_gradient(y, value)
+        if gradient != "exact":
+            raise ProblemError(f"gradient must be 'exact' or 'fd', got {gradient!r}")
+        value, grad, _ = self._run(y, True)
+        return value, grad[1:-1].copy()
+
+    def fd_gradient(self, y, f0=None):
+        """Forward differences with MATLAB's step sqrt(eps) * max(|y_i|, 1): n extra evaluations."""
+        y = self.check_y(y)
+        f0 = self.mission_time(y) if f0 is None else f0
+        grad = np.empty(self.n)
+        for i in range(self.n):
+            step = FD_STEP * max(abs(y[i]), 1.0) * (1.0 if y[i] >= 0 else -1.0)
+            shifted = y.copy()
+            shifted[i] += step
+            grad[i] = (self.mission_time(shifted) - f0) / (shifted[i] - y[i])
+        return grad
+
+    def straight_line(self):
+        """Waypoints y of the straight start-goal path."""
+        (xs, ys), (xg, yg) = self.start, self.goal
+        return ys + (yg - ys) * (self.x_nodes - xs) / (xg - xs)
+
+    def path_xy(self, y):
+        """The m sample points (x_k, y_k) of the polyline through y."""
+        nodes = self._nodes(y)
+        x = self.terrain.x0 + np.arange(self.m) * self._dx
+        return np.column_stack((x, (1 - self._alpha) * nodes[self._seg] + self._alpha * nodes[self._seg + 1]))
+
+    def bound_violation(self, y):
+        """Largest distance of a waypoint outside [y0, y1] (0 when feasible)."""
+        lo, hi = self.bounds
+        y = self.check_y(y)
+        return float(max(0.0, np.max(lo - y), np.max(y - hi)))
+
+    def evaluate(self, y):
+        """Everything a result reports about the path through y."""
+        value, _, v_low = self._run(y, False)
+        return {"mission_time": value, "straight_time": self.straight_time,
+                "improvement": self.straight_time - value,
+                "improvement_pct": 100.0 * (self.straight_time - value) / self.straight_time,
+                "min_speed": v_low, "stalled": bool(v_low < self.vehicle.v_min),
+                "bound_violation": self.bound_violation(y)}

@@ -1,0 +1,129 @@
+"""Terrain sources: a registry of named builders (seeded random maps, files, a real DEM)."""
+import inspect
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy.ndimage import gaussian_filter
+
+from problems.errors import ProblemError
+from problems.terrain import Terrain, load_npz
+
+
+@dataclass(frozen=True)
+class Source:
+    """A named terrain builder and its parameters with their defaults."""
+
+    name: str
+    build: object
+    params: dict
+    doc: str
+
+
+_SOURCES = {}
+
+
+def register_source(name, build, doc=None):
+    """Register `build(**params) -> Terrain`; its keyword defaults are the source's parameters."""
+    signature = inspect.signature(build)
+    params = {p.name: (None if p.default is inspect.Parameter.empty else p.default)
+              for p in signature.parameters.values()}
+    _SOURCES[name] = Source(name, build, params, (doc or inspect.getdoc(build) or "").splitlines()[0])
+    return build
+
+
+def sources():
+    """Every registered source by name."""
+    return dict(_SOURCES)
+
+
+def resolve_params(name, params):
+    """The source and its full parameter dict (defaults filled); unknown names raise."""
+    if name not in _SOURCES:
+        raise ProblemError(f"unknown terrain source {name!r}; known: {', '.join(sorted(_SOURCES))}")
+    source = _SOURCES[name]
+    unknown = sorted(set(params) - set(source.params))
+    if unknown:
+        raise ProblemError(f"unknown parameter(s) {', '.join(unknown)} for terrain source {name!r}; "
+                           f"known: {', '.join(source.params)}")
+    return source, {**source.params, **params}
+
+
+def build_terrain(name, **params):
+    """Build a terrain from a registered source; returns (terrain, full params)."""
+    source, full = resolve_params(name, params)
+    missing = [k for k, v in full.items() if v is None]
+    if missing:
+        raise ProblemError(f"terrain source {name!r} needs parameter(s) {', '.join(missing)}")
+    if name == "file":
+        return source.build(**full), full
+    return _cached_build(name, tuple(sorted(full.items()))), full
+
+
+@lru_cache(maxsize=32)
+def _cached_build(name, items):
+    return _SOURCES[name].build(**dict(items))
+
+
+def _positive(name, value):
+    if not isinstance(value, (int, float)) or isinstance(value, bool) or not value > 0:
+        raise ProblemError(f"terrain parameter {name} must be a positive number, got {value!r}")
+    return float(value)
+
+
+def gaussian(seed=0, size_x=5000.0, size_y=2500.0, cell=25.0, smoothing=400.0, mean=150.0, relief=5.0):
+    """Seeded white noise smoothed by a Gaussian kernel, scaled to a mean and a standard deviation [m]."""
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise ProblemError(f"terrain parameter seed must be a non-negative integer, got {seed!r}")
+    size_x, size_y, cell = _positive("size_x", size_x), _positive("size_y", size_y), _positive("cell", cell)
+    if not isinstance(smoothing, (int, float)) or smoothing < 0:
+        raise ProblemError(f"terrain parameter smoothing must be >= 0, got {smoothing!r}")
+    if not isinstance(relief, (int, float)) or relief < 0:
+        raise ProblemError(f"terrain parameter relief must be >= 0, got {relief!r}")
+    nx, ny = round(size_x / cell) + 1, round(size_y / cell) + 1
+    if min(nx, ny) < 4:
+        raise ProblemError(f"terrain cell {cell} m is too coarse for a {size_x} x {size_y} m map (need 4 nodes per axis)")
+    x, y = np.linspace(0.0, size_x, nx), np.linspace(0.0, size_y, ny)
+    noise = np.random.default_rng(seed).standard_normal((nx, ny))
+    field = gaussian_filter(noise, sigma=(smoothing / (x[1] - x[0]), smoothing / (y[1] - y[0])))
+    spread = field.std()
+    shape = (field - field.mean()) / spread if relief > 0 and spread > 0 else np.zeros_like(field)
+    return Terrain(x, y, float(mean) + float(relief) * shape)
+
+
+def file(path=None):
+    """A `.npz` file with arrays x, y, z (z[i, j] = H(x[i], y[j]), metres)."""
+    return load_npz(path)
+
+
+JACKSBORO_LAT = 36.5896   # mid-latitude of the DEM [deg], for the longitude spacing
+
+
+def jacksboro(x_offset=8000.0, y_offset=8000.0, size_x=10000.0, size_y=5000.0, vscale=0.02):
+    """matplotlib's Jacksboro fault DEM (3 arc-second, Tennessee), cropped, heights scaled by vscale.
+
+    Axes in metres east/north of the DEM's south-west corner (~74.5 m x 92.7 m cells); the crop is
+    the window [x_offset, x_offset+size_x] x [y_offset, y_offset+size_y]. The real relief (~800 m)
+    stalls the seed rover (it climbs at most v0^2/g = 27 m), so heights are multiplied by vscale.
+    """
+    from matplotlib import cbook
+
+    with cbook.get_sample_data("jacksboro_fault_dem.npz") as dem:
+        elevation = dem["elevation"].astype(float)        # rows north to south, columns west to east
+        step_deg = float(dem["dy"])
+    z_full = elevation[::-1, :].T                          # z[i, j]: i east, j north
+    dy = step_deg * 111_320.0
+    dx = dy * np.cos(np.radians(JACKSBORO_LAT))
+    x_all, y_all = np.arange(z_full.shape[0]) * dx, np.arange(z_full.shape[1]) * dy
+    ix = (x_all >= x_offset - 1e-9) & (x_all <= x_offset + size_x + 1e-9)
+    iy = (y_all >= y_offset - 1e-9) & (y_all <= y_offset + size_y + 1e-9)
+    if ix.sum() < 4 or iy.sum() < 4:
+        raise ProblemError(f"jacksboro crop x=[{x_offset}, {x_offset + size_x}] y=[{y_offset}, {y_offset + size_y}] "
+                           f"leaves fewer than 4 nodes per axis (DEM is {x_all[-1]:.0f} x {y_all[-1]:.0f} m)")
+    x, y = x_all[ix] - x_all[ix][0], y_all[iy] - y_all[iy][0]
+    return Terrain(x, y, vscale * z_full[np.ix_(ix, iy)])
+
+
+register_source("gaussian", gaussian)
+register_source("file", file)
+register_source("jacksboro", jacksboro)
