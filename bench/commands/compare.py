@@ -1,0 +1,36 @@
+"""`roverbench compare BASELINE CURRENT`: the regression gate (exit 0 clean, 1 regressed, 2 bad input)."""
+from bench.compare import compare_dirs
+from bench.compare_checks import Thresholds
+from bench.compare_format import render_json, render_text
+
+DEFAULTS = Thresholds()
+
+
+def register(subparsers):
+    parser = subparsers.add_parser(
+        "compare", help="compare two results stores and fail on regressions",
+        description="Match the cells of two stores by content key and report, per solver and overall, "
+                    "quality, status, cost and speed regressions, improvements and missing cells.")
+    parser.add_argument("baseline", metavar="BASELINE_DIR")
+    parser.add_argument("current", metavar="CURRENT_DIR")
+    parser.add_argument("--rtol-time", type=float, default=DEFAULTS.rtol_time,
+                        help="relative mission-time change that counts in a deterministic cell (default %(default)g)")
+    parser.add_argument("--max-slowdown", type=float, default=DEFAULTS.max_slowdown,
+                        help="fail when the median calibrated wall-time ratio exceeds this (default %(default)g)")
+    parser.add_argument("--rtol-evals", type=float, default=DEFAULTS.rtol_evals,
+                        help="relative nfev/ngev change that counts in a deterministic cell (default %(default)g)")
+    parser.add_argument("--alpha", type=float, default=DEFAULTS.alpha,
+                        help="significance level of the stochastic solvers' rank test (default %(default)g)")
+    parser.add_argument("--min-effect", type=float, default=DEFAULTS.min_effect,
+                        help="smallest relative median shift over seeds that counts (default %(default)g)")
+    parser.add_argument("--json", action="store_true", help="print the comparison as JSON")
+    parser.set_defaults(func=handle)
+
+
+def handle(args):
+    thresholds = Thresholds(rtol_time=args.rtol_time, rtol_evals=args.rtol_evals,
+                            max_slowdown=args.max_slowdown, alpha=args.alpha, min_effect=args.min_effect)
+    comparison = compare_dirs(args.baseline, args.current, thresholds)
+    print(render_json(comparison) if args.json else render_text(comparison))
+    return comparison.exit_code
+

@@ -1,0 +1,78 @@
+"""Compare two results stores cell by cell (matched by content key): regressions, improvements, gaps."""
+from dataclasses import dataclass, field
+
+from bench.compare_checks import CHECKS, Thresholds, describe_cell, speed_ratios, stochastic_quality
+from bench.compare_store import StoreError, load_runs
+
+CHECK_NAMES = ("quality", "status", "cost", "speed")
+
+
+@dataclass
+class Comparison:
+    """Everything compare found; `exit_code` is 1 when anything regressed, else 0."""
+    baseline_dir: str
+    current_dir: str
+    thresholds: Thresholds
+    counts: dict
+    solvers: list
+    overall: dict
+    regressions: list = field(default_factory=list)
+    improvements: list = field(default_factory=list)
+    missing_in_current: list = field(default_factory=list)
+    new_in_current: list = field(default_factory=list)
+
+    @property
+    def exit_code(self):
+        return 1 if self.regressions else 0
+
+
+def _cells(runs, keys):
+    """Readable entries (key, solver, cell) for the given keys of a runs table, sorted by solver and key."""
+    rows = runs.loc[sorted(keys)]
+    return sorted(({"key": key, "solver": row["solver"], "cell": describe_cell(row)}
+                   for key, row in rows.iterrows()), key=lambda entry: (entry["solver"], entry["key"]))
+
+
+def _summary(name, stochastic, matched, findings, ratios, stochastic_stats):
+    """One summary row: matched cells, regressions/improvements per check, speed median, seed statistics."""
+    row = {"solver": name, "stochastic": stochastic, "matched": matched}
+    for check in CHECK_NAMES:
+        row[f"{check}_worse"] = sum(f.regression and f.check == check for f in findings)
+        row[f"{check}_better"] = sum(not f.regression and f.check == check for f in findings)
+    row["speed_ratio"] = float(ratios.median()) if len(ratios) else None
+    row["speed_cells"] = len(ratios)
+    if stochastic_stats is not None:
+        row["seed_shift"], row["seed_p_worse"] = stochastic_stats[2], stochastic_stats[0]
+    return row
+
+
+def compare_runs(base_runs, cur_runs, thresholds=Thresholds(), baseline_dir="", current_dir=""):
+    """Match two runs tables on `key` and run every check on the matched cells."""
+    common = base_runs.index.intersection(cur_runs.index).sort_values()
+    if common.empty:
+        raise StoreError(f"{baseline_dir or 'baseline'} and {current_dir or 'current'} have no cell in common")
+    base, cur = base_runs.loc[common], cur_runs.loc[common]
+    findings = [finding for check in CHECKS for finding in check(base, cur, thresholds)]
+    ratios = speed_ratios(base, cur)
+    seeds = stochastic_quality(base, cur)
+    solvers = []
+    for name in sorted(base["solver"].unique()):
+        mask = base["solver"] == name
+        solvers.append(_summary(name, bool(base.loc[mask, "stochastic"].iloc[0]), int(mask.sum()),
+                                [f for f in findings if f.solver == name],
+                                ratios[mask.reindex(ratios.index)], seeds.get(name)))
+    overall = _summary("overall", None, len(common), findings, ratios, None)
+    return Comparison(
+        baseline_dir, current_dir, thresholds,
+        counts={"baseline": len(base_runs), "current": len(cur_runs), "matched": len(common)},
+        solvers=solvers, overall=overall,
+        regressions=[f for f in findings if f.regression],
+        improvements=[f for f in findings if not f.regression],
+        missing_in_current=_cells(base_runs, base_runs.index.difference(cur_runs.index)),
+        new_in_current=_cells(cur_runs, cur_runs.index.difference(base_runs.index)))
+
+
+def compare_dirs(baseline_dir, current_dir, thresholds=Thresholds()):
+    """Load both stores (StoreError on bad input) and compare them."""
+    return compare_runs(load_runs(baseline_dir), load_runs(current_dir), thresholds,
+                        str(baseline_dir), str(current_dir))

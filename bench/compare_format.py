@@ -1,0 +1,73 @@
+"""Render a Comparison as a readable report or as JSON."""
+import json
+from dataclasses import asdict
+
+from bench.compare import CHECK_NAMES
+
+LIST_LIMIT = 50  # cells listed per section in the text report; --json lists them all
+COUNTED = ("quality", "status", "cost")  # shown as worse/better counts; speed is shown as its median ratio
+
+
+def _pair(row, check):
+    return f"{row[f'{check}_worse']}/{row[f'{check}_better']}"
+
+
+def _solver_line(row, width):
+    kind = {True: "stoch", False: "det", None: ""}[row["stochastic"]]
+    speed = "-" if row["speed_ratio"] is None else f"{row['speed_ratio']:.2f}x"
+    seeds = f"{row['seed_shift']:+.2%} p={row['seed_p_worse']:.2g}" if "seed_shift" in row else "-"
+    worse = sum(row[f"{check}_worse"] for check in CHECK_NAMES)
+    verdict = "REGRESSED" if worse else "ok"
+    cells = " ".join(f"{_pair(row, check):>8}" for check in COUNTED)
+    return (f"{row['solver']:<{width}} {kind:<5} {row['matched']:>5} {cells} {speed:>7} {seeds:>20}  {verdict}")
+
+
+def _section(title, entries, line):
+    if not entries:
+        return []
+    shown = [f"  {line(entry)}" for entry in entries[:LIST_LIMIT]]
+    more = [f"  ... and {len(entries) - LIST_LIMIT} more (see --json)"] if len(entries) > LIST_LIMIT else []
+    return [f"{title} ({len(entries)}):"] + shown + more + [""]
+
+
+def _finding_line(finding):
+    keys = f" [key {', '.join(finding.keys)}]" if finding.keys else ""
+    return f"{finding.check:<8} {finding.solver}  {finding.cell}{keys}: {finding.detail}"
+
+
+def _cell_line(entry):
+    return f"{entry['key']}  {entry['solver']}  {entry['cell']}"
+
+
+def render_text(comparison):
+    """A table per solver (worse/better counts per check, speed ratio, seed shift) and the named cells."""
+    c, t = comparison.counts, comparison.thresholds
+    width = max(len(row["solver"]) for row in comparison.solvers + [comparison.overall])
+    lines = [f"roverbench compare: baseline {comparison.baseline_dir} ({c['baseline']} cells) vs current "
+             f"{comparison.current_dir} ({c['current']} cells): {c['matched']} matched",
+             f"thresholds: rtol-time {t.rtol_time:g}, rtol-evals {t.rtol_evals:g}, max-slowdown "
+             f"{t.max_slowdown:g}x, stochastic alpha {t.alpha:g} and min effect {t.min_effect:g}",
+             "", f"{'solver':<{width}} {'kind':<5} {'cells':>5} "
+             + " ".join(f"{name:>8}" for name in COUNTED) + f" {'speed':>7} {'seeds shift, p':>20}  verdict",
+             f"{'':<{width}} {'':<5} {'':>5} {'(cells worse/better)':>26} {'(median)':>7}"]
+    lines += [_solver_line(row, width) for row in comparison.solvers]
+    lines += [_solver_line(comparison.overall, width), ""]
+    lines += _section("REGRESSIONS", comparison.regressions, _finding_line)
+    lines += _section("improvements", comparison.improvements, _finding_line)
+    lines += _section("missing in current (baseline only)", comparison.missing_in_current, _cell_line)
+    lines += _section("new in current (not in baseline)", comparison.new_in_current, _cell_line)
+    n = len(comparison.regressions)
+    lines.append(f"verdict: REGRESSED ({n} regression{'s' * (n != 1)})" if n else "verdict: clean")
+    return "\n".join(lines)
+
+
+def render_json(comparison):
+    """The whole comparison as JSON, with `verdict` and `exit_code` on top."""
+    document = {"verdict": "regressed" if comparison.exit_code else "clean", "exit_code": comparison.exit_code,
+                **asdict(comparison)}
+    return json.dumps(document, indent=2, default=_plain)
+
+
+def _plain(value):
+    """numpy scalars and the like, as plain Python numbers."""
+    return value.item() if hasattr(value, "item") else str(value)

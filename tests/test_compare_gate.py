@@ -1,0 +1,286 @@
+"""`roverbench compare` on synthetic stores: clean when identical, each planted regression caught and named."""
+import hashlib
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from bench.cli import main
+from bench.compare import compare_dirs
+
+DETERMINISTIC = ["scipy:SLSQP", "nlopt:LN_COBYLA"]
+STOCHASTIC = "sa"
+SEEDS = range(5)
+CALIBRATION = 0.05  # s: the calibration kernel time recorded by the run
+
+
+def make_runs(rng_seed=0):
+    """A runs table following the store schema: 2 deterministic solvers x 6 instances, SA x 6 x 5 seeds."""
+    rng = np.random.default_rng(rng_seed)
+    rows = []
+    for terrain_seed in range(3):
+        for n in (4, 8):
+            straight = 100.0 + 10 * terrain_seed + n
+            cells = [(solver, False, 0) for solver in DETERMINISTIC]
+            cells += [(STOCHASTIC, True, seed) for seed in SEEDS]
+            for solver, stochastic, seed in cells:
+                identity = f"{solver}|gaussian|{terrain_seed}|{n}|{seed}"
+                mission = straight * (0.9 + 0.02 * rng.random())
+                nfev = int(rng.integers(20, 200))
+                rows.append({
+                    "key": hashlib.sha1(identity.encode()).hexdigest()[:16], "config_hash": "c0ffee",
+                    "problem": "gaussian", "problem_params": json.dumps({"seed": terrain_seed}),
+                    "terrain_seed": terrain_seed, "n": n, "m": 1000, "solver": solver,
+                    "solver_family": solver.split(":")[0], "solver_params": "{}", "stochastic": stochastic,
+                    "seed": seed, "gradient": "exact", "budget": 500 * n, "status": "ok", "message": "",
+                    "mission_time": mission, "straight_time": straight, "improvement": straight - mission,
+                    "improvement_pct": 100 * (straight - mission) / straight,
+                    "wall_time": float(rng.lognormal(np.log(0.02), 0.5)), "cpu_time": 0.02,
+                    "nfev": nfev, "ngev": nfev if solver == "scipy:SLSQP" else 0, "nit": nfev // 3,
+                    "min_speed": 8.0, "stalled": False, "bound_violation": 0.0, "y": list(rng.random(n)),
+                    "t_ref": np.nan, "gap": np.nan, "best_known_n": np.nan, "gap_best": np.nan,
+                    "calibration": CALIBRATION, "started_at": "2024-01-01T00:00:00"})
+    return pd.DataFrame(rows)
+
+
+def write_store(directory, runs):
+    (directory / "runs").mkdir(parents=True)
+    runs.to_parquet(directory / "runs" / "part-0.parquet", index=False)
+    (directory / "meta.json").write_text(json.dumps({"config": {"name": "synthetic"}}))
+    return directory
+
+
+@pytest.fixture
+def stores(tmp_path):
+    """(baseline dir, a function writing a modified copy of its runs as the current store)."""
+    base_runs = make_runs()
+    baseline = write_store(tmp_path / "baseline", base_runs)
+
+    def current(modify=lambda runs: runs):
+        return write_store(tmp_path / "current", modify(base_runs.copy()))
+    return baseline, current
+
+
+def run_cli(capsys, *argv):
+    code = main(["compare", *map(str, argv)])
+    return code, capsys.readouterr()
+
+
+def first_key(runs, solver=DETERMINISTIC[0]):
+    return runs.loc[runs["solver"] == solver, "key"].iloc[0]
+
+
+def test_identical_stores_compare_clean(stores, capsys):
+    baseline, current = stores
+    code, out = run_cli(capsys, baseline, current())
+    assert code == 0
+    assert "verdict: clean" in out.out and "REGRESSIONS" not in out.out
+
+
+def test_json_form_of_a_clean_comparison(stores, capsys):
+    baseline, current = stores
+    code, out = run_cli(capsys, baseline, current(), "--json")
+    document = json.loads(out.out)
+    assert code == 0 and document["verdict"] == "clean" and document["regressions"] == []
+    assert document["counts"] == {"baseline": 42, "current": 42, "matched": 42}
+    assert document["overall"]["speed_ratio"] == pytest.approx(1.0)
+
+
+def test_one_cell_one_percent_slower_mission_is_named(stores, capsys):
+    baseline, current = stores
+    key = first_key(make_runs())
+
+    def worse(runs):
+        runs.loc[runs["key"] == key, "mission_time"] *= 1.01
+        return runs
+    code, out = run_cli(capsys, baseline, current(worse), "--json")
+    [finding] = json.loads(out.out)["regressions"]
+    assert code == 1
+    assert (finding["check"], finding["solver"], finding["keys"]) == ("quality", "scipy:SLSQP", [key])
+    assert finding["change"] == pytest.approx(0.01)
+
+
+def test_text_report_names_the_cell_key_and_change(stores, capsys):
+    baseline, current = stores
+    key = first_key(make_runs())
+
+    def worse(runs):
+        runs.loc[runs["key"] == key, "mission_time"] *= 1.01
+        return runs
+    code, out = run_cli(capsys, baseline, current(worse))
+    line = next(line for line in out.out.splitlines() if key in line)
+    assert code == 1 and "REGRESSIONS (1)" in out.out and "verdict: REGRESSED (1 regression)" in out.out
+    assert "quality" in line and "+1.000%" in line and "gaussian t=0 n=4 exact seed=0" in line
+
+
+def test_a_change_below_rtol_is_clean(stores, capsys):
+    baseline, current = stores
+    key = first_key(make_runs())
+
+    def tiny(runs):
+        runs.loc[runs["key"] == key, "mission_time"] *= 1 + 1e-9
+        return runs
+    assert run_cli(capsys, baseline, current(tiny))[0] == 0
+
+
+def test_status_ok_to_error_is_named(stores, capsys):
+    baseline, current = stores
+    key = first_key(make_runs(), "nlopt:LN_COBYLA")
+
+    def broken(runs):
+        at = runs["key"] == key
+        runs.loc[at, ["status", "message", "mission_time"]] = ["error", "ZeroDivisionError: boom", np.nan]
+        return runs
+    code, out = run_cli(capsys, baseline, current(broken), "--json")
+    [finding] = json.loads(out.out)["regressions"]
+    assert code == 1
+    assert (finding["check"], finding["keys"], finding["baseline"], finding["current"]) == (
+        "status", [key], "ok", "error")
+    assert "boom" in finding["detail"]
+
+
+def test_doubled_evaluations_in_one_cell_are_named(stores, capsys):
+    baseline, current = stores
+    key = first_key(make_runs())  # SLSQP: counts both nfev and ngev
+
+    def costly(runs):
+        runs.loc[runs["key"] == key, ["nfev", "ngev"]] *= 2
+        return runs
+    code, out = run_cli(capsys, baseline, current(costly), "--json")
+    findings = json.loads(out.out)["regressions"]
+    assert code == 1
+    assert sorted(f["detail"].split()[0] for f in findings) == ["nfev", "ngev"]
+    assert all(f["check"] == "cost" and f["keys"] == [key] and f["change"] == 1.0 for f in findings)
+
+
+def test_doubled_evaluations_everywhere_fail_each_deterministic_cell(stores, capsys):
+    baseline, current = stores
+    code, out = run_cli(capsys, baseline, current(lambda runs: runs.assign(nfev=runs["nfev"] * 2)), "--json")
+    document = json.loads(out.out)
+    assert code == 1
+    # 12 deterministic cells; the stochastic solver's counts are not gated cell by cell.
+    assert document["overall"]["cost_worse"] == 12
+
+
+def test_every_wall_time_tripled_fails_speed(stores, capsys):
+    baseline, current = stores
+    code, out = run_cli(capsys, baseline, current(lambda runs: runs.assign(wall_time=runs["wall_time"] * 3)),
+                        "--json")
+    document = json.loads(out.out)
+    assert code == 1
+    assert {f["check"] for f in document["regressions"]} == {"speed"}
+    assert {f["solver"] for f in document["regressions"]} == set(DETERMINISTIC) | {STOCHASTIC, "overall"}
+    assert document["overall"]["speed_ratio"] == pytest.approx(3.0)
+
+
+def test_wall_and_calibration_tripled_is_a_slower_machine_and_passes(stores, capsys):
+    baseline, current = stores
+
+    def slower_machine(runs):
+        return runs.assign(wall_time=runs["wall_time"] * 3, calibration=runs["calibration"] * 3)
+    code, out = run_cli(capsys, baseline, current(slower_machine), "--json")
+    assert code == 0
+    assert json.loads(out.out)["overall"]["speed_ratio"] == pytest.approx(1.0)
+
+
+def test_wall_time_noise_does_not_fail_the_median(stores, capsys):
+    baseline, current = stores
+    noise = np.random.default_rng(1).lognormal(0.0, 0.3, size=42)  # +-35 % per cell, one sigma
+
+    def noisy(runs):
+        return runs.assign(wall_time=runs["wall_time"] * noise, calibration=runs["calibration"] * 1.2)
+    assert run_cli(capsys, baseline, current(noisy))[0] == 0
+
+
+def test_stochastic_solver_worse_over_seeds_is_caught(stores, capsys):
+    baseline, current = stores
+
+    def worse(runs):
+        runs.loc[runs["solver"] == STOCHASTIC, "mission_time"] *= 1.05
+        return runs
+    code, out = run_cli(capsys, baseline, current(worse), "--json")
+    [finding] = json.loads(out.out)["regressions"]
+    assert code == 1
+    assert (finding["check"], finding["solver"]) == ("quality", STOCHASTIC)
+    assert finding["change"] == pytest.approx(0.05)
+
+
+def test_one_stochastic_seed_worse_is_noise_and_passes(stores, capsys):
+    baseline, current = stores
+    key = first_key(make_runs(), STOCHASTIC)
+
+    def one_seed(runs):
+        runs.loc[runs["key"] == key, "mission_time"] *= 1.01
+        return runs
+    assert run_cli(capsys, baseline, current(one_seed))[0] == 0
+
+
+def test_improvements_are_reported_and_never_fail(stores, capsys):
+    baseline, current = stores
+    key = first_key(make_runs())
+
+    def better(runs):
+        runs.loc[runs["key"] == key, "mission_time"] *= 0.98
+        runs["wall_time"] /= 3
+        return runs
+    code, out = run_cli(capsys, baseline, current(better), "--json")
+    document = json.loads(out.out)
+    assert code == 0 and document["regressions"] == []
+    assert {(f["check"], f["solver"]) for f in document["improvements"]} >= {("quality", "scipy:SLSQP"),
+                                                                            ("speed", "overall")}
+
+
+def test_missing_cells_on_either_side_are_listed_by_key(stores, capsys):
+    baseline, current = stores
+    runs = make_runs()
+    dropped = sorted(runs["key"].iloc[[0, 7]])
+    extra = runs.iloc[[3]].assign(key="feedfacefeedface", n=16)
+
+    def reshaped(runs):
+        return pd.concat([runs[~runs["key"].isin(dropped)], extra], ignore_index=True)
+    code, out = run_cli(capsys, baseline, current(reshaped), "--json")
+    document = json.loads(out.out)
+    assert code == 0
+    assert [cell["key"] for cell in document["missing_in_current"]] == dropped
+    assert [cell["key"] for cell in document["new_in_current"]] == ["feedfacefeedface"]
+    text = run_cli(capsys, baseline, baseline.parent / "current")[1].out
+    assert all(key in text for key in dropped + ["feedfacefeedface"])
+
+
+def test_missing_directory_is_bad_input(stores, capsys, tmp_path):
+    baseline, _ = stores
+    code, out = run_cli(capsys, baseline, tmp_path / "nowhere")
+    assert code == 2 and "no such store directory" in out.err
+
+
+def test_a_directory_without_runs_is_not_a_store(stores, capsys, tmp_path):
+    baseline, _ = stores
+    (tmp_path / "empty").mkdir()
+    code, out = run_cli(capsys, tmp_path / "empty", baseline)
+    assert code == 2 and "not a roverbench store" in out.err
+
+
+def test_a_runs_table_without_required_columns_is_bad_input(stores, capsys):
+    baseline, current = stores
+    code, out = run_cli(capsys, baseline, current(lambda runs: runs.drop(columns=["calibration", "nfev"])))
+    assert code == 2 and "lacks column(s) nfev, calibration" in out.err
+
+
+def test_stores_without_a_common_cell_are_bad_input(stores, capsys):
+    baseline, current = stores
+    code, out = run_cli(capsys, baseline, current(lambda runs: runs.assign(key=runs["key"] + "x")))
+    assert code == 2 and "no cell in common" in out.err
+
+
+def test_nonsense_thresholds_are_bad_input(stores, capsys):
+    baseline, current = stores
+    code, out = run_cli(capsys, baseline, current(), "--max-slowdown", "0.5")
+    assert code == 2 and "max-slowdown" in out.err
+
+
+def test_compare_dirs_counts_matched_cells(stores):
+    baseline, current = stores
+    comparison = compare_dirs(baseline, current())
+    assert comparison.counts["matched"] == 42 and comparison.exit_code == 0
+    assert [row["solver"] for row in comparison.solvers] == sorted(DETERMINISTIC + [STOCHASTIC])
