@@ -1,0 +1,69 @@
+"""Shared CLI pieces: choosing a problem (--terrain FILE | --problem NAME) and printing results."""
+import json
+
+import numpy as np
+
+import problems
+
+
+def add_problem_args(parser, n_required=True):
+    """--terrain FILE.npz | --problem NAME [--seed S] [--param KEY=VALUE ...], and --n."""
+    where = parser.add_mutually_exclusive_group(required=True)
+    where.add_argument("--terrain", metavar="FILE.npz", help="terrain file with arrays x, y, z")
+    where.add_argument("--problem", metavar="NAME", help="registered terrain source (see `roverbench problems`)")
+    parser.add_argument("--seed", type=int, help="terrain seed (sources that take one)")
+    parser.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                        help="terrain source parameter, repeatable")
+    if n_required is not None:
+        parser.add_argument("--n", type=int, required=n_required, help="number of waypoints N")
+
+
+def parse_value(text):
+    """A CLI value: JSON when it parses (numbers, true, lists), else the raw string."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def problem_from_args(args, n):
+    """Build the Problem the arguments name."""
+    params = {}
+    for item in args.param:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise problems.ProblemError(f"--param expects KEY=VALUE, got {item!r}")
+        params[key] = parse_value(value)
+    if args.seed is not None:
+        params["seed"] = args.seed
+    if args.terrain:
+        if params:
+            raise problems.ProblemError("--seed/--param apply to --problem sources, not to --terrain files")
+        return problems.from_file(args.terrain, n=n)
+    return problems.make(args.problem, n=n, **params)
+
+
+def to_jsonable(value):
+    """numpy scalars and arrays to plain Python for json.dumps."""
+    if isinstance(value, dict):
+        return {k: to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def print_result(result, as_json):
+    """One JSON object, or aligned `key: value` lines."""
+    result = to_jsonable(result)
+    if as_json:
+        print(json.dumps(result))
+        return
+    width = max(map(len, result))
+    for key, value in result.items():
+        if isinstance(value, float):
+            value = f"{value:.6g}"
+        elif isinstance(value, list):
+            value = ", ".join(f"{v:.6g}" if isinstance(v, float) else str(v) for v in value)
+        print(f"{key:<{width}}  {value}")

@@ -1,0 +1,62 @@
+"""Terrain sources: the spec's gaussian field, files, the Jacksboro DEM, and user registration."""
+import numpy as np
+import pytest
+
+import problems
+
+
+def test_gaussian_defaults_follow_the_spec():
+    terrain = problems.build_terrain("gaussian", seed=0)[0]
+    assert terrain.x.size == 201 and terrain.y.size == 101
+    assert terrain.x[1] - terrain.x[0] == pytest.approx(25.0) and terrain.y1 == 2500.0
+    assert terrain.z.mean() == pytest.approx(150.0) and terrain.z.std() == pytest.approx(5.0)
+
+
+def test_gaussian_is_seeded_and_parameters_override():
+    a = problems.build_terrain("gaussian", seed=4)[0]
+    b = problems.build_terrain("gaussian", seed=4)[0]
+    c = problems.build_terrain("gaussian", seed=5)[0]
+    assert a.content_hash() == b.content_hash() != c.content_hash()
+    small = problems.build_terrain("gaussian", seed=1, size_x=1000, size_y=500, cell=50, mean=10, relief=2)[0]
+    assert small.z.shape == (21, 11) and small.z.std() == pytest.approx(2.0)
+
+
+def test_straight_times_have_the_spec_magnitudes():
+    """Spec: over seeds 0-9 the straight line takes ~560 s in the median (380-880 s)."""
+    times = [problems.make("gaussian", n=1, seed=s, m=200).straight_time for s in range(10)]
+    assert 500 < np.median(times) < 620 and 350 < min(times) and max(times) < 950
+
+
+def test_file_source_round_trip(terrain_file):
+    p = problems.from_file(terrain_file, n=3)
+    with np.load(terrain_file) as data:
+        np.testing.assert_array_equal(p.terrain.z, data["z"])
+    assert p.spec["source"] == "file" and p.spec["params"]["path"] == str(terrain_file)
+
+
+def test_jacksboro_is_metres_and_crossable():
+    p = problems.make("jacksboro", n=6)
+    t = p.terrain
+    assert 9900 < t.x1 < 10100 and 4900 < t.y1 < 5100
+    assert 70 < t.x[1] - t.x[0] < 80 and 90 < t.y[1] - t.y[0] < 95     # 3 arc-second cells in metres
+    assert not p.evaluate(p.straight_line())["stalled"]
+
+
+def test_unknown_source_and_parameter_are_named():
+    with pytest.raises(problems.ProblemError, match="unknown terrain source 'moon'"):
+        problems.make("moon", n=3)
+    with pytest.raises(problems.ProblemError, match="unknown parameter.*smoothness"):
+        problems.make("gaussian", n=3, smoothness=3)
+    with pytest.raises(problems.ProblemError, match="seed must be a non-negative integer"):
+        problems.make("gaussian", n=3, seed=-1)
+
+
+def test_a_user_can_register_a_source():
+    def bowl(depth=10.0):
+        """A paraboloid bowl."""
+        x, y = np.linspace(0, 1000, 11), np.linspace(0, 500, 6)
+        return problems.Terrain(x, y, depth * ((x[:, None] - 500) ** 2 + (y[None] - 250) ** 2) / 500 ** 2)
+
+    problems.register_source("bowl_test", bowl)
+    assert problems.sources()["bowl_test"].params == {"depth": 10.0}
+    assert problems.make("bowl_test", n=2, depth=5.0).spec["params"] == {"depth": 5.0}
