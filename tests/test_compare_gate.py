@@ -71,6 +71,15 @@ def first_key(runs, solver=DETERMINISTIC[0]):
     return runs.loc[runs["solver"] == solver, "key"].iloc[0]
 
 
+def scaled(factor, key=None, solver=None, columns="mission_time"):
+    """A store modifier multiplying `columns` by `factor` in the cell `key` (or every cell of `solver`)."""
+    def modify(runs):
+        at = runs["key"] == key if key is not None else runs["solver"] == solver
+        runs.loc[at, columns] *= factor
+        return runs
+    return modify
+
+
 def test_identical_stores_compare_clean(stores, capsys):
     baseline, current = stores
     code, out = run_cli(capsys, baseline, current())
@@ -90,11 +99,7 @@ def test_json_form_of_a_clean_comparison(stores, capsys):
 def test_one_cell_one_percent_slower_mission_is_named(stores, capsys):
     baseline, current = stores
     key = first_key(make_runs())
-
-    def worse(runs):
-        runs.loc[runs["key"] == key, "mission_time"] *= 1.01
-        return runs
-    code, out = run_cli(capsys, baseline, current(worse), "--json")
+    code, out = run_cli(capsys, baseline, current(scaled(1.01, key)), "--json")
     [finding] = json.loads(out.out)["regressions"]
     assert code == 1
     assert (finding["check"], finding["solver"], finding["keys"]) == ("quality", "scipy:SLSQP", [key])
@@ -104,11 +109,7 @@ def test_one_cell_one_percent_slower_mission_is_named(stores, capsys):
 def test_text_report_names_the_cell_key_and_change(stores, capsys):
     baseline, current = stores
     key = first_key(make_runs())
-
-    def worse(runs):
-        runs.loc[runs["key"] == key, "mission_time"] *= 1.01
-        return runs
-    code, out = run_cli(capsys, baseline, current(worse))
+    code, out = run_cli(capsys, baseline, current(scaled(1.01, key)))
     line = next(line for line in out.out.splitlines() if key in line)
     assert code == 1 and "REGRESSIONS (1)" in out.out and "verdict: REGRESSED (1 regression)" in out.out
     assert "quality" in line and "+1.000%" in line and "gaussian t=0 n=4 exact seed=0" in line
@@ -117,11 +118,7 @@ def test_text_report_names_the_cell_key_and_change(stores, capsys):
 def test_a_change_below_rtol_is_clean(stores, capsys):
     baseline, current = stores
     key = first_key(make_runs())
-
-    def tiny(runs):
-        runs.loc[runs["key"] == key, "mission_time"] *= 1 + 1e-9
-        return runs
-    assert run_cli(capsys, baseline, current(tiny))[0] == 0
+    assert run_cli(capsys, baseline, current(scaled(1 + 1e-9, key)))[0] == 0
 
 
 def test_status_ok_to_error_is_named(stores, capsys):
@@ -143,11 +140,7 @@ def test_status_ok_to_error_is_named(stores, capsys):
 def test_doubled_evaluations_in_one_cell_are_named(stores, capsys):
     baseline, current = stores
     key = first_key(make_runs())  # SLSQP: counts both nfev and ngev
-
-    def costly(runs):
-        runs.loc[runs["key"] == key, ["nfev", "ngev"]] *= 2
-        return runs
-    code, out = run_cli(capsys, baseline, current(costly), "--json")
+    code, out = run_cli(capsys, baseline, current(scaled(2, key, columns=["nfev", "ngev"])), "--json")
     findings = json.loads(out.out)["regressions"]
     assert code == 1
     assert sorted(f["detail"].split()[0] for f in findings) == ["nfev", "ngev"]
@@ -195,11 +188,7 @@ def test_wall_time_noise_does_not_fail_the_median(stores, capsys):
 
 def test_stochastic_solver_worse_over_seeds_is_caught(stores, capsys):
     baseline, current = stores
-
-    def worse(runs):
-        runs.loc[runs["solver"] == STOCHASTIC, "mission_time"] *= 1.05
-        return runs
-    code, out = run_cli(capsys, baseline, current(worse), "--json")
+    code, out = run_cli(capsys, baseline, current(scaled(1.05, solver=STOCHASTIC)), "--json")
     [finding] = json.loads(out.out)["regressions"]
     assert code == 1
     assert (finding["check"], finding["solver"]) == ("quality", STOCHASTIC)
@@ -209,11 +198,7 @@ def test_stochastic_solver_worse_over_seeds_is_caught(stores, capsys):
 def test_one_stochastic_seed_worse_is_noise_and_passes(stores, capsys):
     baseline, current = stores
     key = first_key(make_runs(), STOCHASTIC)
-
-    def one_seed(runs):
-        runs.loc[runs["key"] == key, "mission_time"] *= 1.01
-        return runs
-    assert run_cli(capsys, baseline, current(one_seed))[0] == 0
+    assert run_cli(capsys, baseline, current(scaled(1.01, key)))[0] == 0
 
 
 def test_improvements_are_reported_and_never_fail(stores, capsys):
