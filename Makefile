@@ -24,5 +24,15 @@ bench: $(STAMP)
 microbench: $(STAMP)
 	$(PY) -m pytest bench/ -q --benchmark-only --benchmark-autosave $(BENCH_ARGS)
 
+baseline: $(STAMP)
+	rm -rf bench/baselines/quick
+	.venv/bin/roverbench run bench/configs/quick.toml --out bench/baselines/quick --force
+	rm -rf bench/baselines/quick/traces bench/baselines/quick/iterates
+
+regress: $(STAMP)
+	@tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
+	.venv/bin/roverbench run bench/configs/quick.toml --out "$$tmp/quick" && \
+	.venv/bin/roverbench compare bench/baselines/quick "$$tmp/quick"
+
 clean:
 	rm -rf .venv results report
