@@ -66,8 +66,9 @@ def check_status(base, cur, thresholds):
     for key in base.index:
         before, after = base.at[key, "status"], cur.at[key, "status"]
         if STATUS_RANK[after] != STATUS_RANK[before]:
-            message = cur.at[key, "message"] if "message" in cur.columns else ""
-            detail = f"status {before} -> {after}" + (f": {message}" if message and after != "ok" else "")
+            message = cur.at[key, "message"] if "message" in cur.columns else None
+            reason = f": {message}" if isinstance(message, str) and message and after != "ok" else ""
+            detail = f"status {before} -> {after}{reason}"
             findings.append(_cell_finding("status", base.loc[key], STATUS_RANK[after] > STATUS_RANK[before],
                                           before, after, None, detail))
     return findings
