@@ -22,7 +22,7 @@ bench: $(STAMP)
 	.venv/bin/roverbench report results/seed
 
 microbench: $(STAMP)
-	$(PY) -m pytest bench/ -q --benchmark-only --benchmark-autosave $(BENCH_ARGS)
+	$(PY) -m pytest bench/microbench -q -s -p no:randomly --benchmark-autosave $(BENCH_ARGS)
 
 baseline: $(STAMP)
 	rm -rf bench/baselines/quick

@@ -1,107 +1,102 @@
 """The mission-time kernel: trapezoid rule on slowness along the sampled polyline, and its adjoint.
 
-Compiled with numba (cached on disk); `mission_time_kernel` returns the value, the gradient with
-respect to every polyline node, and the minimum speed, in one forward and one reverse sweep.
+Compiled with numba (cached on disk): one forward sweep gives the time and the minimum speed, one
+reverse sweep the exact gradient with respect to every polyline node.
 """
 import numba
 import numpy as np
 
 
-@numba.njit(cache=True, fastmath=False)
-def _height(coef, breaks, k, yc):
-    """H(x_k, yc) and dH/dy from the per-sample cubic pieces."""
-    nb = breaks.size
-    h_step = (breaks[nb - 1] - breaks[0]) / (nb - 1)
-    i = int((yc - breaks[0]) / h_step)
-    i = min(max(i, 0), nb - 2)
+@numba.njit(cache=True)
+def _height(coef, breaks, scale, k, yc):
+    """H(x_k, yc) and dH/dy from the per-sample cubic pieces (breaks nearly uniform: guess, then walk)."""
+    last = breaks.size - 2
+    i = int((yc - breaks[0]) * scale)
+    i = min(max(i, 0), last)
     while i > 0 and yc < breaks[i]:
         i -= 1
-    while i < nb - 2 and yc >= breaks[i + 1]:
+    while i < last and yc >= breaks[i + 1]:
         i += 1
     t = yc - breaks[i]
-    c3 = coef[k, i, 0]
-    c2 = coef[k, i, 1]
-    c1 = coef[k, i, 2]
-    c0 = coef[k, i, 3]
+    c3 = coef[i, k, 0]
+    c2 = coef[i, k, 1]
+    c1 = coef[i, k, 2]
+    c0 = coef[i, k, 3]
     return ((c3 * t + c2) * t + c1) * t + c0, (3.0 * c3 * t + 2.0 * c2) * t + c1
 
 
-@numba.njit(cache=True, fastmath=False)
-def mission_time_kernel(nodes, seg, alpha, dx, coef, breaks, y_lo, y_hi,
+@numba.njit(cache=True)
+def mission_time_kernel(y, y_start, y_goal, seg, alpha, dx, coef, breaks, y_lo, y_hi,
                         v0, accel, climb, v_min, want_grad):
-    """Mission time of the polyline through `nodes` (n+2 y values incl. endpoints).
+    """Mission time of the polyline start -> waypoints y -> goal; NaN if y is not finite.
 
-    Samples k sit on segment seg[k] at fraction alpha[k]; v_k = v0 + accel*s_k - climb*(h_k - h_0),
-    floored at v_min. Returns (time, d time / d nodes, min speed before the floor).
+    Sample k sits on segment seg[k] at fraction alpha[k]; v_k = v0 + accel*s_k - climb*(h_k - h_0),
+    floored at v_min. Returns (time, d time / d y, min speed before the floor).
     """
+    n = y.size
+    nodes = np.empty(n + 2)
+    nodes[0], nodes[n + 1] = y_start, y_goal
+    for i in range(n):
+        if not np.isfinite(y[i]):
+            return np.nan, np.zeros(n), np.nan
+        nodes[i + 1] = y[i]
     m = seg.size
-    ys = np.empty(m)
-    hs = np.empty(m)
-    dh = np.empty(m)
-    for k in range(m):
-        j = seg[k]
-        a = alpha[k]
-        yk = (1.0 - a) * nodes[j] + a * nodes[j + 1]
-        ys[k] = yk
-        yc = min(max(yk, y_lo), y_hi)
-        h, dhdy = _height(coef, breaks, k, yc)
-        hs[k] = h
-        dh[k] = dhdy if y_lo <= yk <= y_hi else 0.0
-    ds = np.empty(m - 1)
+    ds = np.empty(m)
+    dys = np.empty(m)
+    dhs = np.empty(m)
+    slope = np.empty(m)
     inv = np.empty(m)
     vel = np.empty(m)
+    total = 0.0
     s = 0.0
     v_low = np.inf
-    total = 0.0
-    h0 = hs[0]
+    y_prev = h_prev = h0 = 0.0
+    scale = (breaks.size - 2) / (breaks[-1] - breaks[0])
     for k in range(m):
-        if k > 0:
-            step = np.sqrt(dx * dx + (ys[k] - ys[k - 1]) ** 2 + (hs[k] - hs[k - 1]) ** 2)
-            ds[k - 1] = step
+        a = alpha[k]
+        yk = (1.0 - a) * nodes[seg[k]] + a * nodes[seg[k] + 1]
+        h, dhdy = _height(coef, breaks, scale, k, min(max(yk, y_lo), y_hi))
+        slope[k] = dhdy if y_lo <= yk <= y_hi else 0.0
+        if k == 0:
+            h0 = h
+        else:
+            dy = yk - y_prev
+            dh = h - h_prev
+            step = np.sqrt(dx * dx + dy * dy + dh * dh)
+            ds[k - 1], dys[k - 1], dhs[k - 1] = step, dy, dh
             s += step
-        v = v0 + accel * s - climb * (hs[k] - h0)
+        v = v0 + accel * s - climb * (h - h0)
         vel[k] = v
         v_low = min(v_low, v)
         inv[k] = 1.0 / max(v, v_min)
         if k > 0:
             total += 0.5 * ds[k - 1] * (inv[k - 1] + inv[k])
-    grad = np.zeros(nodes.size)
+        y_prev, h_prev = yk, h
+    grad = np.zeros(n + 2)
     if not want_grad:
-        return total, grad, v_low
-    g_h = np.zeros(m)
-    g_s_suffix = 0.0      # sum over later samples of d t / d s_k
-    g_h0 = 0.0
+        return total, grad[1:-1], v_low
+    g_s_later = 0.0      # sum over samples j >= k of d t / d s_j
+    g_h0 = 0.0           # d t / d h_0 through every v_k
+    carry_y = carry_h = 0.0   # adjoints of y_k, h_k from the step k -> k+1
     for k in range(m - 1, -1, -1):
         g_inv = 0.5 * ((ds[k - 1] if k > 0 else 0.0) + (ds[k] if k < m - 1 else 0.0))
         g_v = -g_inv * inv[k] * inv[k] if vel[k] > v_min else 0.0
-        g_h[k] -= climb * g_v
+        g_y = carry_y
+        g_h = carry_h - climb * g_v
         g_h0 += climb * g_v
         if k > 0:
-            g_s_suffix += accel * g_v
-            step = ds[k - 1]
-            g_ds = 0.5 * (inv[k - 1] + inv[k]) + g_s_suffix
-            dyk = ys[k] - ys[k - 1]
-            dhk = hs[k] - hs[k - 1]
-            g_y = g_ds * dyk / step
-            g_hk = g_ds * dhk / step
-            g_h[k] += g_hk
-            g_h[k - 1] -= g_hk
-            j = seg[k]
-            a = alpha[k]
-            grad[j] += (1.0 - a) * g_y
-            grad[j + 1] += a * g_y
-            j = seg[k - 1]
-            a = alpha[k - 1]
-            grad[j] -= (1.0 - a) * g_y
-            grad[j + 1] -= a * g_y
-    g_h[0] += g_h0
-    for k in range(m):
-        g_y = g_h[k] * dh[k]
-        j = seg[k]
+            g_s_later += accel * g_v
+            ratio = (0.5 * (inv[k - 1] + inv[k]) + g_s_later) / ds[k - 1]
+            carry_y, carry_h = -ratio * dys[k - 1], -ratio * dhs[k - 1]
+            g_y -= carry_y
+            g_h -= carry_h
+        else:
+            g_h += g_h0
+        g_y += g_h * slope[k]
         a = alpha[k]
-        grad[j] += (1.0 - a) * g_y
-        grad[j + 1] += a * g_y
-    return total, grad, v_low
+        grad[seg[k]] += (1.0 - a) * g_y
+        grad[seg[k] + 1] += a * g_y
+    return total, grad[1:-1], v_low
 
 
 def sample_layout(n, m):

@@ -83,9 +83,16 @@ class Problem:
         return np.concatenate(([self.start[1]], self.check_y(y), [self.goal[1]]))
 
     def _run(self, y, want_grad):
+        """(time, gradient, min speed) from the compiled kernel; bad y is named by check_y."""
+        y = np.asarray(y, dtype=float) if isinstance(y, (np.ndarray, list, tuple)) else self.check_y(y)
+        if y.shape != (self.n,):
+            self.check_y(y)
         breaks, coef = self._columns
-        return mission_time_kernel(self._nodes(y), self._seg, self._alpha, self._dx, coef, breaks,
-                                   self.terrain.y0, self.terrain.y1, *self._physics, want_grad)
+        result = mission_time_kernel(y, self.start[1], self.goal[1], self._seg, self._alpha, self._dx, coef,
+                                     breaks, self.terrain.y0, self.terrain.y1, *self._physics, want_grad)
+        if result[0] != result[0]:
+            self.check_y(y)
+        return result
 
     def mission_time(self, y):
         """Mission time [s] of the path through waypoints y."""
@@ -99,7 +106,7 @@ class Problem:
         if gradient != "exact":
             raise ProblemError(f"gradient must be 'exact' or 'fd', got {gradient!r}")
         value, grad, _ = self._run(y, True)
-        return value, grad[1:-1].copy()
+        return value, grad
 
     def fd_gradient(self, y, f0=None):
         """Forward differences with MATLAB's step sqrt(eps) * max(|y_i|, 1): n extra evaluations."""

@@ -51,9 +51,10 @@ class Terrain:
         return self.spline.ev(cx, cy, dx=1), self.spline.ev(cx, cy, dy=1)
 
     def columns_in_y(self, xs):
-        """Piecewise cubics in y of H(x_k, .) for fixed x_k: (breaks (B,), coefficients (len(xs), B-1, 4)).
+        """Piecewise cubics in y of H(x_k, .) for fixed x_k: (breaks (B,), coefficients (B-1, len(xs), 4)).
 
-        coefficients[k, i] = (c3, c2, c1, c0) of H(x_k, y) = c3 t^3 + c2 t^2 + c1 t + c0, t = y - breaks[i].
+        coefficients[i, k] = (c3, c2, c1, c0) of H(x_k, y) = c3 t^3 + c2 t^2 + c1 t + c0, t = y - breaks[i];
+        interval-major, so neighbouring samples of a path read neighbouring memory.
         """
         tx, ty = self.spline.get_knots()                        # full knot vectors, ends repeated 4 times
         coef = self.spline.get_coeffs().reshape(self.x.size, self.y.size)
@@ -62,7 +63,7 @@ class Terrain:
         spline_y = BSpline(ty, columns.T, 3)
         breaks = ty[3:ty.size - 3]                               # distinct knots: the polynomial pieces
         taylor = [spline_y(breaks[:-1], nu=d) / factorial for d, factorial in ((3, 6), (2, 2), (1, 1), (0, 1))]
-        return breaks, np.ascontiguousarray(np.stack(taylor, axis=-1).transpose(1, 0, 2))
+        return breaks, np.ascontiguousarray(np.stack(taylor, axis=-1))
 
     def content_hash(self):
         """Stable hash of the grid values."""

@@ -36,7 +36,8 @@ def test_kernel_pieces_match_rect_bivariate_spline(grid):
     xs = np.linspace(0, 5000, 300)
     ys = np.concatenate((rng.uniform(0, 2500, 298), [0.0, 2500.0]))
     breaks, coef = terrain.columns_in_y(xs)
-    got = np.array([_height(coef, breaks, k, ys[k]) for k in range(xs.size)])
+    scale = (breaks.size - 2) / (breaks[-1] - breaks[0])
+    got = np.array([_height(coef, breaks, scale, k, ys[k]) for k in range(xs.size)])
     np.testing.assert_allclose(got[:, 0], reference.ev(xs, ys), rtol=1e-9)
     np.testing.assert_allclose(got[:, 1], reference.ev(xs, ys, dy=1), rtol=1e-9, atol=1e-12)
 

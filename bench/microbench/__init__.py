@@ -1,0 +1,1 @@
+"""pytest-benchmark micro-benchmarks (`make microbench`); not part of `make test`."""
