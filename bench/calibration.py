@@ -1,0 +1,43 @@
+"""A fixed small numpy + numba kernel whose time, measured in every run, normalizes wall times across machines."""
+import time
+
+import numba
+import numpy as np
+
+SAMPLES = 1000      # like a path sampled at M = 1000 points
+PASSES = 800        # kernel passes per timing (about 10 ms on one core here)
+
+
+@numba.njit(cache=True)
+def _slowness_integral(h, ds, v0, g):
+    """Trapezoid integral of 1 / (v0 - g h / v0), the shape of the mission-time loop."""
+    total = 0.0
+    prev = 1.0 / max(v0 - g * h[0] / v0, 0.5)
+    for k in range(1, h.shape[0]):
+        cur = 1.0 / max(v0 - g * h[k] / v0, 0.5)
+        total += ds[k - 1] * 0.5 * (prev + cur)
+        prev = cur
+    return total
+
+
+def _kernel(h, ds):
+    acc = 0.0
+    for _ in range(PASSES):
+        acc += _slowness_integral(h, ds, 10.0, 3.71)
+        step = np.hypot(np.diff(h), ds[1:]).sum()       # small-array numpy work, as in a solver step
+        acc += step * 1e-12
+    return acc
+
+
+def measure(repeats=7):
+    """Median seconds of one kernel call over `repeats` timings (compilation excluded)."""
+    rng = np.random.default_rng(12345)
+    h = np.cumsum(rng.normal(0.0, 0.5, SAMPLES))
+    ds = np.full(SAMPLES, 5.0)
+    _kernel(h, ds)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        _kernel(h, ds)
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))

@@ -1,0 +1,77 @@
+"""Dask executor: cells as tasks on a distributed cluster (an existing scheduler, or a LocalCluster here).
+
+Each worker process keeps one WorkerState (problems cached, warmed up on its first task). At most one
+task per worker thread is in flight, so a task starts about when it is submitted; a cell that runs past
+the timeout is recorded as "timeout", its task is cancelled and its worker restarted (best effort: this
+needs a nanny, which `dask worker` and LocalCluster have; a worker that cannot be restarted keeps running
+the solve to its end).
+"""
+import time
+
+from bench.executors import limit_threads
+from bench.worker import dask_task, failure
+
+
+class DaskExecutor:
+    """`run(cells)` yields (cell, result) as tasks finish, and None about every `tick` seconds."""
+
+    name = "dask"
+
+    def __init__(self, workers, timeout, warmup, scheduler=None, tick=0.5):
+        self.workers, self.timeout, self.warmup = workers, timeout, list(warmup)
+        self.scheduler, self.tick = scheduler, tick
+        self.slots = workers
+
+    def run(self, cells):
+        from distributed import Client, LocalCluster, wait
+
+        limit_threads()
+        cluster = None
+        if self.scheduler is None:
+            cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+        client = Client(self.scheduler or cluster)
+        try:
+            client.wait_for_workers(1)
+            pending, running = list(cells), {}
+            while pending or running:
+                self.slots = max(1, sum(client.nthreads().values()))
+                while pending and len(running) < self.slots:
+                    cell = pending.pop(0)
+                    future = client.submit(dask_task, cell, self.warmup, pure=False, key=f"cell-{cell.key}-{time.time_ns()}")
+                    running[future] = (cell, time.monotonic(), time.time())
+                done = wait(list(running), timeout=self.tick, return_when="FIRST_COMPLETED").done
+                for future in done:
+                    cell, _, started = running.pop(future)
+                    yield cell, _result(future, started)
+                now = time.monotonic()
+                for future, (cell, sent, started) in list(running.items()):
+                    if now - sent > self.timeout:
+                        running.pop(future)
+                        _cancel_and_restart(client, future)
+                        yield cell, failure("timeout", f"exceeded the {self.timeout:g} s cell timeout (dask, best effort)",
+                                            wall_time=now - sent, started_at=started)
+                yield None
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def _result(future, started):
+    """The task's result, or an "error" result when the task itself failed (e.g. its worker died)."""
+    try:
+        return future.result()
+    except Exception as exc:  # noqa: BLE001 - a lost task is a failed cell, the grid goes on
+        return failure("error", f"dask task failed: {type(exc).__name__}: {exc}", started_at=started)
+
+
+def _cancel_and_restart(client, future):
+    """Cancel a task that overran and restart the worker running it, so the solve stops."""
+    workers = [w for w, keys in client.processing().items() if future.key in keys]
+    future.cancel()
+    if workers:
+        try:
+            client.restart_workers(workers, raise_for_error=False)
+        except Exception:  # noqa: BLE001 - best effort, documented
+            pass

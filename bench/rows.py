@@ -1,0 +1,43 @@
+"""Turn a cell and its worker result into store rows (runs, traces, iterates), per the store schema."""
+import math
+from datetime import datetime, timezone
+
+
+def run_row(cell, result, config_hash):
+    """The runs row of one finished cell; a result without a point has NaN mission time."""
+    ev = result.get("evaluation") or {}
+    mission_time = _float(ev.get("mission_time"))
+    return {
+        "key": cell.key, "config_hash": config_hash, "problem": cell.source, "problem_key": cell.problem_key,
+        "problem_params": cell.problem_params, "terrain_seed": cell.terrain_seed, "n": cell.n, "m": cell.m,
+        "solver": cell.solver_name, "solver_family": cell.solver_family, "solver_params": cell.solver_params,
+        "solver_version": cell.solver_version, "stochastic": cell.stochastic, "seed": cell.seed,
+        "gradient": cell.gradient, "budget": cell.budget, "status": result["status"],
+        "message": str(result.get("message") or ""),
+        "mission_time": mission_time, "straight_time": cell.straight_time,
+        "improvement": cell.straight_time - mission_time,
+        "improvement_pct": 100.0 * (cell.straight_time - mission_time) / cell.straight_time,
+        "wall_time": _float(result.get("wall_time")), "cpu_time": _float(result.get("cpu_time")),
+        "nfev": result.get("nfev"), "ngev": result.get("ngev"), "nit": result.get("nit"),
+        "min_speed": _float(ev.get("min_speed")), "stalled": ev.get("stalled"),
+        "bound_violation": _float(ev.get("bound_violation")), "y": result.get("y"),
+        "t_ref": math.nan, "gap": math.nan, "best_known_n": math.nan, "gap_best": math.nan,
+        "calibration": _float(result.get("calibration")),
+        "started_at": datetime.fromtimestamp(result.get("started_at") or 0.0, tz=timezone.utc),
+    }
+
+
+def trace_rows(cell, result):
+    """Anytime trace: (evaluations, wall time, best feasible mission time) at each improvement."""
+    return [{"key": cell.key, "solver": cell.solver_name, "nfev": int(nfev), "wall_time": float(wall),
+             "best_mission_time": float(best)} for nfev, wall, best in result.get("trace") or []]
+
+
+def iterate_rows(cell, result):
+    """Every evaluated iterate y with its mission time, for cells that record them."""
+    return [{"key": cell.key, "solver": cell.solver_name, "iteration": i, "y": [float(v) for v in y],
+             "mission_time": float(t)} for i, (y, t) in enumerate(result.get("iterates") or [])]
+
+
+def _float(value):
+    return math.nan if value is None else float(value)

@@ -1,0 +1,187 @@
+"""Run a grid: validate the config, open the store, run the missing cells, write rows in batches, annotate.
+
+Nothing touches the store before the config, every problem and every solver have been validated.
+"""
+import math
+import statistics
+import sys
+import time
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+from bench import config as config_lib
+from bench import grid as grid_lib
+from bench import meta as meta_lib
+from bench import references
+from bench.annotate import annotate
+from bench.progress import Progress, summary_table
+from bench.rows import iterate_rows, run_row, trace_rows
+from bench.store import Store
+
+EXECUTORS = ("local", "dask")
+FLUSH_SECONDS = 2.0     # a batch of rows is committed at least this often ...
+FLUSH_ROWS = 100        # ... or when it has this many rows
+
+
+class RunError(ValueError):
+    """Bad run options (executor, workers, scheduler)."""
+
+
+@dataclass
+class RunReport:
+    """What a run did: cell counts, timings and the harness overhead."""
+    store: Path
+    cells: int
+    ran: int
+    wall_time: float
+    job_time: float
+    slots: int
+
+    @property
+    def overhead(self):
+        """slots x wall time / sum of the jobs' own times (cell solves and references); 1.0 is perfect."""
+        return self.slots * self.wall_time / self.job_time if self.job_time > 0 else math.nan
+
+
+def run(config_path, out=None, workers=None, executor="local", scheduler=None, force=False,
+        stream=None, out_stream=None):
+    """Run the config's grid into the store at `out` (default results/<name>); returns a RunReport."""
+    stream, out_stream = stream or sys.stderr, out_stream or sys.stdout
+    config = config_lib.load(config_path)
+    grid = grid_lib.expand(config)
+    workers = config.workers if workers is None else workers
+    _check_options(workers, executor, scheduler)
+    store = Store(Path(out) if out else Path("results") / config.name).open()
+    try:
+        todo = _cells_to_run(store, grid, force)
+        t_refs, ref_jobs = references.plan(grid) if config.reference else ({}, [])
+        meta = _start_meta(store, config, config_path, executor, scheduler, workers, len(grid.cells), len(todo))
+        store.write_meta(meta)
+        report, calibrations = _execute(store, grid, config, todo, ref_jobs, t_refs,
+                                        _executor(executor, workers, config.timeout, _warmup(todo), scheduler), stream)
+        annotate(store, t_refs)
+        keys = {c.key for c in grid.cells}
+        rows = [r for r in store.read("runs").to_pylist() if r["key"] in keys]
+        print(summary_table(rows), file=out_stream)
+        print(_overhead_line(report), file=out_stream)
+        meta.update(finished_at=_now(), wall_time=report.wall_time, job_time=report.job_time,
+                    overhead=report.overhead, slots=report.slots,
+                    calibration=statistics.median(calibrations) if calibrations else None)
+        store.write_meta(meta)
+        return report
+    finally:
+        store.close()
+
+
+def _check_options(workers, executor, scheduler):
+    if executor not in EXECUTORS:
+        raise RunError(f"--executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise RunError(f"--workers must be an integer >= 1, got {workers!r}")
+    if scheduler is not None and executor != "dask":
+        raise RunError("--scheduler needs --executor dask")
+
+
+def _cells_to_run(store, grid, force):
+    """Cells missing from the store (all with force; also those lacking requested iterates);
+    stored rows of cells that run again are removed first, so every cell has one row."""
+    done, with_iterates = store.keys("runs"), store.keys("iterates")
+    todo = [c for c in grid.cells
+            if force or c.key not in done or (c.record_iterates and c.key not in with_iterates)]
+    store.remove({c.key for c in todo} & done)
+    return todo
+
+
+def _warmup(cells):
+    """One cell per (solver, gradient), the smallest N: what a worker runs once before any cell."""
+    chosen = {}
+    for cell in cells:
+        best = chosen.get((cell.solver, cell.gradient))
+        if best is None or cell.n < best.n:
+            chosen[(cell.solver, cell.gradient)] = cell
+    return list(chosen.values())
+
+
+def _executor(name, workers, timeout, warmup, scheduler):
+    if name == "dask":
+        from bench.cluster import DaskExecutor
+        return DaskExecutor(workers, timeout, warmup, scheduler=scheduler)
+    from bench.executors import LocalExecutor
+    return LocalExecutor(workers, timeout, warmup)
+
+
+def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream):
+    """Run reference jobs and cells (longest first), committing rows every FLUSH_SECONDS / FLUSH_ROWS."""
+    jobs = sorted([*ref_jobs, *todo], key=lambda j: -j.cost)
+    progress = Progress(todo, skipped=len(grid.cells) - len(todo), stream=stream)
+    batch, calibrations = ([], [], []), []
+    job_time, last_flush = 0.0, time.monotonic()
+    start = time.monotonic()
+
+    def flush():
+        nonlocal last_flush
+        store.write(*batch)
+        for rows in batch:
+            rows.clear()
+        last_flush = time.monotonic()
+
+    try:
+        for event in executor.run(jobs) if jobs else ():
+            if event is not None:
+                job, result = event
+                job_time += _seconds(result.get("wall_time"))
+                if isinstance(job, references.ReferenceJob):
+                    _reference_done(grid, job, result, t_refs, stream)
+                    continue
+                batch[0].append(run_row(job, result, config.hash))
+                batch[1].extend(trace_rows(job, result))
+                batch[2].extend(iterate_rows(job, result))
+                calibrations.append(result.get("calibration"))
+                progress.update(job, result["status"])
+            if len(batch[0]) >= FLUSH_ROWS or (batch[0] and time.monotonic() - last_flush >= FLUSH_SECONDS):
+                flush()
+            progress.draw()
+    finally:
+        flush()
+    wall = time.monotonic() - start
+    if todo:
+        progress.finish()
+    calibrations = [c for c in calibrations if c is not None and math.isfinite(c)]
+    return RunReport(store=store.root, cells=len(grid.cells), ran=len(todo), wall_time=wall, job_time=job_time,
+                     slots=executor.slots), calibrations
+
+
+def _seconds(value):
+    return value if value is not None and math.isfinite(value) else 0.0
+
+
+def _reference_done(grid, job, result, t_refs, stream):
+    if references.failed(result):
+        print(f"roverbench: warning: reference {job.key} failed ({result.get('status')}: "
+              f"{result.get('message')}); its t_ref and gap stay NaN", file=stream)
+    else:
+        t_refs.update(references.spread(grid, job, result["t_ref"]))
+
+
+def _overhead_line(report):
+    if report.ran == 0:
+        return f"all {report.cells} cells were already in {report.store}; nothing ran"
+    return (f"ran {report.ran} of {report.cells} cells in {report.wall_time:.1f} s on {report.slots} workers; "
+            f"harness overhead = workers x wall / sum of job times = {report.slots} x {report.wall_time:.1f} s / "
+            f"{report.job_time:.1f} s = {report.overhead:.3f}")
+
+
+def _start_meta(store, config, config_path, executor, scheduler, workers, cells, todo):
+    previous = store.read_meta()
+    history = previous.pop("history", [])
+    if previous:
+        history.append(previous)
+    return {"config_name": config.name, "config_path": str(config_path), "config_hash": config.hash,
+            "config_text": config.text, "started_at": _now(), "finished_at": None, "git": meta_lib.git_commit(),
+            "packages": meta_lib.packages(), "cpu": meta_lib.cpu(), "workers": workers, "executor": executor,
+            "scheduler": scheduler, "cells": cells, "cells_run": todo, "history": history}
+
+
+def _now():
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")

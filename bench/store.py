@@ -1,0 +1,152 @@
+"""The results store: parquet parts under DIR/{runs,traces,iterates} plus DIR/meta.json, written atomically.
+
+A batch is one part name written to traces/ and iterates/ first and to runs/ last: a runs part commits
+its batch, and on open the rows of traces/iterates parts whose key is not in the same-named runs part
+are dropped (left by a kill between the writes, or by a removal). Temporary files start with '.', which
+pyarrow's dataset reader skips, so `pd.read_parquet(DIR / "runs")` always sees committed parts only.
+"""
+import fcntl
+import json
+import os
+import time
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+TABLES = ("runs", "traces", "iterates")
+_STR, _F, _I, _B = pa.string(), pa.float64(), pa.int64(), pa.bool_()
+SCHEMAS = {
+    "runs": pa.schema([
+        ("key", _STR), ("config_hash", _STR), ("problem", _STR), ("problem_key", _STR),
+        ("problem_params", _STR), ("terrain_seed", _I), ("n", _I), ("m", _I), ("solver", _STR),
+        ("solver_family", _STR), ("solver_params", _STR), ("solver_version", _STR), ("stochastic", _B),
+        ("seed", _I), ("gradient", _STR), ("budget", _I), ("status", _STR), ("message", _STR),
+        ("mission_time", _F), ("straight_time", _F), ("improvement", _F), ("improvement_pct", _F),
+        ("wall_time", _F), ("cpu_time", _F), ("nfev", _I), ("ngev", _I), ("nit", _I), ("min_speed", _F),
+        ("stalled", _B), ("bound_violation", _F), ("y", pa.list_(_F)), ("t_ref", _F), ("gap", _F),
+        ("best_known_n", _F), ("gap_best", _F), ("calibration", _F),
+        ("started_at", pa.timestamp("us", tz="UTC"))]),
+    "traces": pa.schema([("key", _STR), ("solver", _STR), ("nfev", _I), ("wall_time", _F),
+                         ("best_mission_time", _F)]),
+    "iterates": pa.schema([("key", _STR), ("solver", _STR), ("iteration", _I), ("y", pa.list_(_F)),
+                           ("mission_time", _F)]),
+}
+
+
+class StoreError(ValueError):
+    """A results directory that cannot be used (not a store, or in use by another run)."""
+
+
+class Store:
+    """One results directory; open() locks it for this process and repairs interrupted writes."""
+
+    def __init__(self, root):
+        self.root = Path(root)
+        self._lock = None
+        self._counter = 0
+
+    def open(self):
+        """Create or reuse the store; refuse a non-empty directory that is not a store."""
+        if self.root.exists() and not self.root.is_dir():
+            raise StoreError(f"results path {self.root} exists and is not a directory")
+        if self.root.is_dir() and any(self.root.iterdir()) and not (self.root / "runs").is_dir():
+            raise StoreError(f"results directory {self.root} is not empty and is not a roverbench store")
+        for table in TABLES:
+            (self.root / table).mkdir(parents=True, exist_ok=True)
+        self._lock = open(self.root / ".lock", "w")
+        try:
+            fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self._lock.close()
+            raise StoreError(f"results directory {self.root} is in use by another run") from None
+        self._repair()
+        return self
+
+    def close(self):
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
+
+    def parts(self, table):
+        """Committed part files of a table, oldest first."""
+        return sorted(p for p in (self.root / table).glob("part-*.parquet"))
+
+    def read(self, table, columns=None):
+        """One table as a pyarrow Table (empty with the schema when there are no parts)."""
+        parts = self.parts(table)
+        if not parts:
+            schema = SCHEMAS[table]
+            return schema.empty_table() if columns is None else pa.schema(
+                [schema.field(c) for c in columns]).empty_table()
+        return pa.concat_tables([pq.read_table(p, columns=columns) for p in parts], promote_options="default")
+
+    def keys(self, table="runs"):
+        """The set of cell keys present in a table."""
+        return set(self.read(table, columns=["key"]).column("key").to_pylist())
+
+    def write(self, runs, traces=(), iterates=()):
+        """Commit one batch of rows (lists of dicts) as a new part; runs last."""
+        if not runs:
+            return
+        self._counter += 1
+        name = f"part-{time.time_ns():020d}-{os.getpid()}-{self._counter:05d}.parquet"
+        for table, rows in (("traces", traces), ("iterates", iterates), ("runs", runs)):
+            if rows or table == "runs":
+                _write_atomic(self.root / table / name, pa.Table.from_pylist(list(rows), schema=SCHEMAS[table]))
+
+    def remove(self, keys):
+        """Drop every row of the given cell keys (runs first, so a kill leaves only droppable orphans)."""
+        keys = set(keys)
+        if not keys:
+            return
+        for table in TABLES:
+            for part in self.parts(table):
+                self._filter_part(part, lambda t: [k not in keys for k in t.column("key").to_pylist()])
+
+    def rewrite_runs(self, update):
+        """Replace each runs part by update(pyarrow Table), unless it returns None (atomic per part)."""
+        for part in self.parts("runs"):
+            new = update(pq.read_table(part))
+            if new is not None:
+                _write_atomic(part, new.cast(SCHEMAS["runs"]))
+
+    def read_meta(self):
+        path = self.root / "meta.json"
+        return json.loads(path.read_text()) if path.exists() else {}
+
+    def write_meta(self, meta):
+        """Write meta.json atomically."""
+        tmp = self.root / ".meta.json.tmp"
+        tmp.write_text(json.dumps(meta, indent=2, default=str))
+        os.replace(tmp, self.root / "meta.json")
+
+    def _repair(self):
+        """Drop temporary files and the traces/iterates rows no same-named runs part commits."""
+        for table in TABLES:
+            for tmp in (self.root / table).glob(".*"):
+                tmp.unlink()
+        for table in ("traces", "iterates"):
+            for part in self.parts(table):
+                runs_part = self.root / "runs" / part.name
+                if not runs_part.exists():
+                    part.unlink()
+                    continue
+                committed = set(pq.read_table(runs_part, columns=["key"]).column("key").to_pylist())
+                self._filter_part(part, lambda t: [k in committed for k in t.column("key").to_pylist()])
+
+    def _filter_part(self, part, keep):
+        table = pq.read_table(part)
+        mask = keep(table)
+        if all(mask):
+            return
+        if any(mask):
+            _write_atomic(part, table.filter(pa.array(mask)))
+        else:
+            part.unlink()
+
+
+def _write_atomic(path, table):
+    tmp = path.with_name(f".{path.name}.tmp")
+    pq.write_table(table, tmp)
+    os.replace(tmp, path)

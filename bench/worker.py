@@ -1,0 +1,124 @@
+"""Worker side of every executor: cache problems, warm up before any clock, run one cell into a result dict."""
+import contextlib
+import json
+import math
+import signal
+import threading
+import time
+import traceback
+
+THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS",
+               "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+WARMUP_BUDGET = 30          # evaluations per solver in the warm-up solve
+
+
+class WorkerState:
+    """Per-process state: terrains built once (by recipe), warm-up done once, the calibration time."""
+
+    def __init__(self):
+        self._bases = {}
+        self.calibration = math.nan
+
+    def problem(self, cell):
+        """The cell's Problem, built from its recipe once per worker and re-posed at the cell's N."""
+        base = self._bases.get(cell.recipe)
+        if base is None:
+            import problems
+
+            source, params, m = cell.recipe
+            base = problems.make(source, n=cell.n, m=m, **json.loads(params))
+            self._bases[cell.recipe] = base
+        problem = base if base.n == cell.n else base.with_n(cell.n)
+        if problem.key != cell.problem_key:
+            raise RuntimeError(f"problem rebuilt in the worker has key {problem.key}, expected {cell.problem_key}")
+        return problem
+
+    def warm_up(self, cells, limit=None):
+        """Compile and import what the cells use (one short solve each, at most `limit` s in the main
+        thread; failures are ignored, the cells themselves will show them), then calibrate."""
+        from bench import calibration
+        from bench.solve import solve_one
+
+        for cell in cells:
+            try:
+                with _time_limit(limit):
+                    solve_one(self.problem(cell), cell.solver, seed=0, budget=WARMUP_BUDGET, gradient=cell.gradient)
+            except Exception:  # noqa: BLE001 - warm-up only; the real cell records any failure
+                pass
+        self.calibration = calibration.measure()
+        return self.calibration
+
+    def run(self, cell):
+        """Run one cell (or reference job); never raises: failures come back as status "error"."""
+        started = time.time()
+        try:
+            from bench import references
+            from bench.solve import solve_one
+
+            problem = self.problem(cell)
+            if isinstance(cell, references.ReferenceJob):
+                return references.compute(problem)
+            out = solve_one(problem, cell.solver, seed=cell.seed, budget=cell.budget,
+                            gradient=cell.gradient, record_iterates=cell.record_iterates)
+            result = _from_outcome(out)
+        except Exception as exc:  # noqa: BLE001 - a cell's failure is a result, the grid goes on
+            result = failure("error", f"{type(exc).__name__}: {exc}",
+                             traceback=traceback.format_exc(limit=5))
+        result["started_at"] = started
+        result["calibration"] = self.calibration
+        return result
+
+
+def failure(status, message, wall_time=math.nan, **extra):
+    """A result for a cell that produced no point (error, timeout, crashed worker)."""
+    return {"status": status, "message": message, "y": None, "evaluation": {}, "nfev": None, "ngev": None,
+            "nit": None, "wall_time": wall_time, "cpu_time": math.nan, "trace": [], "iterates": [], **extra}
+
+
+def _from_outcome(out):
+    result = {"status": out.status, "message": out.message,
+              "y": None if out.y is None else [float(v) for v in out.y],
+              "evaluation": dict(out.evaluation or {}), "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit,
+              "wall_time": out.wall_time, "cpu_time": out.cpu_time,
+              "trace": [tuple(t) for t in (out.trace or [])],
+              "iterates": [(list(y), t) for y, t in (out.iterates or [])]}
+    mission_time = result["evaluation"].get("mission_time", math.nan)
+    if result["status"] in ("ok", "failed") and not (mission_time is not None and math.isfinite(mission_time)):
+        result["status"] = "error"
+        result["message"] = f"non-finite mission time ({mission_time}); solver message: {out.message}"
+    return result
+
+
+class _WarmupTimeout(Exception):
+    pass
+
+
+@contextlib.contextmanager
+def _time_limit(seconds):
+    """Interrupt the block after `seconds` with SIGALRM (main thread only; no limit elsewhere)."""
+    if seconds is None or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def expire(signum, frame):
+        raise _WarmupTimeout()
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+_STATE = None
+
+
+def dask_task(cell, warmup_cells):
+    """Entry point of a Dask task: one WorkerState per worker process, warmed up on its first task."""
+    global _STATE
+    if _STATE is None:
+        state = WorkerState()
+        state.warm_up(warmup_cells)
+        _STATE = state
+    return _STATE.run(cell)
