@@ -1,0 +1,52 @@
+"""Statistics the figures and tables share: medians over seeds and instances, the best-known value f_L."""
+import numpy as np
+import pandas as pd
+
+FEASIBLE_TOL = 1e-9   # bound violation [m] below which a point counts as on the map
+
+
+def per_instance(runs, value):
+    """Median of `value` over solver seeds, per (label, n, instance); cells without a finite value are left out."""
+    finite = runs[np.isfinite(runs[value])]
+    return finite.groupby(["label", "n", "instance"], observed=True)[value].median().reset_index()
+
+
+def band(runs, value):
+    """Median and interquartile range across instances of the per-instance medians, per (label, n)."""
+    grouped = per_instance(runs, value).groupby(["label", "n"], observed=True)[value]
+    stats = grouped.agg(median="median", q25=lambda v: v.quantile(0.25), q75=lambda v: v.quantile(0.75),
+                        instances="count")
+    return stats.reset_index()
+
+
+def feasible(runs):
+    """Rows whose point has a finite mission time and stays on the map."""
+    inside = runs["bound_violation"].isna() | (runs["bound_violation"] <= FEASIBLE_TOL)
+    return runs[np.isfinite(runs["mission_time"]) & inside]
+
+
+def lower_bounds(runs):
+    """f_L per (instance, n): best_known_n when the store has it, else the best feasible time any solver found."""
+    best_found = feasible(runs).groupby(["instance", "n"])["mission_time"].min()
+    best_known = runs.dropna(subset=["best_known_n"]).groupby(["instance", "n"])["best_known_n"].min()
+    return best_known.combine_first(best_found).rename("f_L")
+
+
+def nearest_n(available, wanted):
+    """The N in `available` closest to `wanted` (ties go to the smaller N)."""
+    values = sorted(set(int(n) for n in available))
+    if not values:
+        raise ValueError("no N values to choose from")
+    return min(values, key=lambda n: (abs(n - wanted), n))
+
+
+def status_counts(runs):
+    """Cells per solver and status (every status the harness writes, plus any other one found), with totals."""
+    statuses = list(dict.fromkeys([*("ok", "failed", "error", "timeout"), *sorted(runs["status"].unique())]))
+    table = pd.crosstab(runs["label"], pd.Categorical(runs["status"], categories=statuses), dropna=False)
+    table = table.reindex(columns=statuses, fill_value=0)
+    table["no value"] = runs.groupby("label", observed=False)["mission_time"].apply(lambda v: int(v.isna().sum()))
+    table["total"] = table[statuses].sum(axis=1)
+    table.index.name = "solver"
+    table.columns.name = None
+    return table.reset_index()

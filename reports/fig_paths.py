@@ -1,0 +1,143 @@
+"""Path figures on the terrain: every solver's N = 6 optimum (the paper's Fig. 2) and quasi-Newton iterates (Fig. 3)."""
+import json
+
+import numpy as np
+
+from .aggregate import nearest_n
+from .artifact import Artifact
+from .style import legend, plt, save
+
+MAX_ITERATES = 8   # intermediate paths drawn in fig3 (evenly spaced, first and last included)
+
+
+def rebuild_problem(row):
+    """The cell's Problem rebuilt with problems.make (for its terrain and waypoint x); (None, why) if impossible."""
+    params = json.loads(row["problem_params"] or "{}")
+    params.pop("n", None)
+    if "m" not in params and np.isfinite(row["m"]):
+        params["m"] = int(row["m"])
+    try:
+        import problems  # only the path figures need it; the rest of the report works without it
+        return problems.make(row["problem"], n=int(row["n"]), **params), ""
+    except Exception as exc:  # any failure only costs this figure its terrain; say why on the page
+        return None, f"terrain of {row['instance_label']} could not be rebuilt ({type(exc).__name__}: {exc})"
+
+
+def pick_instance(runs, terrain_seed):
+    """The instance to draw: the requested terrain seed, else the first one (lowest seed); plus a note."""
+    order = runs.sort_values(["terrain_seed", "instance_label"], na_position="last")
+    if terrain_seed is not None:
+        chosen = order[order["terrain_seed"] == terrain_seed]
+        if len(chosen):
+            return chosen["instance"].iloc[0], ""
+        return order["instance"].iloc[0], f"terrain seed {terrain_seed} is not in the store; drew the first terrain"
+    return order["instance"].iloc[0], ""
+
+
+def polyline(problem, y):
+    """x and y of the path start → waypoints → goal."""
+    xs = np.concatenate([[problem.start[0]], np.asarray(problem.x_nodes, float), [problem.goal[0]]])
+    ys = np.concatenate([[problem.start[1]], np.asarray(y, float), [problem.goal[1]]])
+    return xs, ys
+
+
+def terrain_axes(problem, title, size=(10.5, 5.6)):
+    """A figure with the terrain as filled contours, the straight line, start and goal."""
+    t = problem.terrain
+    fig, ax = plt.subplots(figsize=size)
+    filled = ax.contourf(np.asarray(t.x), np.asarray(t.y), np.asarray(t.z).T, levels=24, cmap="gist_earth")
+    fig.colorbar(filled, ax=ax, label="terrain height H [m]", shrink=0.85)
+    xs, ys = polyline(problem, problem.straight_line())
+    ax.plot(xs, ys, "--", color="k", lw=1.3, label="straight line")
+    ax.plot(*problem.start, "s", color="k", ms=7)
+    ax.plot(*problem.goal, "*", color="k", ms=11)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(title)
+    ax.grid(False)
+    return fig, ax
+
+
+def has_path(row):
+    """A cell with a finite mission time and a design vector of length n."""
+    y = row["y"]
+    return bool(np.isfinite(row["mission_time"])) and isinstance(y, (list, tuple, np.ndarray)) and len(y) == row["n"]
+
+
+def fig2(store, options, colors, out):
+    """Terrain, straight line and each solver's path at N = options.paths_n on one terrain."""
+    runs = store.runs
+    instance, note = pick_instance(runs, options.terrain_seed)
+    here = runs[runs["instance"] == instance]
+    n = nearest_n(here["n"], options.paths_n)
+    notes = [note] if note else []
+    if n != options.paths_n:
+        notes.append(f"N = {options.paths_n} is not in the store for this terrain; drew N = {n}")
+    cells = here[here["n"] == n].sort_values("seed")
+    problem, why = rebuild_problem(cells.iloc[0])
+    if problem is None:
+        return Artifact("fig2_paths", "figure", "Optimal paths", note="skipped: " + why)
+    straight = cells["straight_time"].dropna()
+    fig, ax = terrain_axes(problem, f"{cells['instance_label'].iloc[0]}, N = {n}: optimal path of every solver"
+                           + (f" (straight line {straight.iloc[0]:.2f} s)" if len(straight) else ""))
+    missing, widths = [], np.linspace(4.0, 1.2, max(len(store.labels), 2))
+    for width, label in zip(widths, store.labels):
+        rows = [r for _, r in cells[cells["label"] == label].iterrows()]
+        drawn = next((r for r in rows if has_path(r)), None)
+        if drawn is None:
+            missing += [f"{label} ({r['status']})" for r in rows[:1]]
+            continue
+        xs, ys = polyline(problem, drawn["y"])
+        style = "-o" if drawn["status"] == "ok" else ":x"
+        ax.plot(xs, ys, style, color=colors[label], lw=width, ms=width + 2,
+                label=f"{label}: {drawn['mission_time']:.2f} s" + ("" if drawn["status"] == "ok" else f" [{drawn['status']}]"))
+    if missing:
+        notes.append("no path for: " + ", ".join(missing))
+        ax.text(0.01, 0.01, "no path: " + ", ".join(missing), transform=ax.transAxes, fontsize=8, color="firebrick")
+    legend(ax)
+    return Artifact("fig2_paths", "figure", f"Optimal paths at N = {n} (paper Fig. 2)",
+                    "Filled contours: the terrain (square: start, star: goal). Dots: the design waypoints; line widths "
+                    "decrease so that coinciding paths stay visible; stochastic solvers: the lowest seed; dotted "
+                    "lines with x: cells whose status is not ok.",
+                    save(fig, out, "fig2_paths"), "; ".join(notes))
+
+
+def pick_iterates(store, options, prefer_instance):
+    """Iterate rows of the requested solver at the requested N, of one cell (the fig2 terrain when possible)."""
+    it = store.iterates
+    if it.empty:
+        return None, "skipped: the store has no iterates (enable iterate recording for these cells in the config)"
+    base = it["solver"].str.split("[").str[0]
+    chosen = it[(base == options.iterations_solver) & (it["n"] == options.iterations_n)]
+    if chosen.empty:
+        have = sorted({f"{s} N={n}" for s, n in zip(it["solver"], it["n"])})
+        return None, (f"skipped: no iterates of {options.iterations_solver} at N = {options.iterations_n} "
+                      f"(the store has: {', '.join(have)})")
+    keys = chosen.sort_values(["seed", "key"])
+    on_prefer = keys[keys["instance"] == prefer_instance]
+    key = (on_prefer if len(on_prefer) else keys)["key"].iloc[0]
+    return chosen[chosen["key"] == key].sort_values("iteration"), ""
+
+
+def fig3(store, options, colors, out):
+    """Intermediate paths of one quasi-Newton solve at N = options.iterations_n with their mission times."""
+    instance, _ = pick_instance(store.runs, options.terrain_seed)
+    rows, why = pick_iterates(store, options, instance)
+    if rows is None:
+        return Artifact("fig3_iterations", "figure", "Iterations", note=why)
+    cell = store.runs[store.runs["key"] == rows["key"].iloc[0]].iloc[0]
+    problem, why = rebuild_problem(cell)
+    if problem is None:
+        return Artifact("fig3_iterations", "figure", "Iterations", note="skipped: " + why)
+    picks = np.unique(np.linspace(0, len(rows) - 1, min(MAX_ITERATES, len(rows))).round().astype(int))
+    fig, ax = terrain_axes(problem, f"{cell['label']} iterates, {cell['instance_label']}, N = {cell['n']}")
+    shades = plt.get_cmap("plasma")(np.linspace(0.0, 0.85, len(picks)))
+    for shade, (_, r) in zip(shades, rows.iloc[picks].iterrows()):
+        xs, ys = polyline(problem, r["y"])
+        ax.plot(xs, ys, "-o", color=shade, lw=1.3, ms=3.5,
+                label=f"I{int(r['iteration'])}: {r['mission_time']:.2f} s")
+    legend(ax)
+    return Artifact("fig3_iterations", "figure", f"Intermediate paths of {cell['label']} at N = {cell['n']} (paper Fig. 3)",
+                    f"{len(picks)} of the {len(rows)} recorded iterates, evenly spaced, first and last included.",
+                    save(fig, out, "fig3_iterations"))

@@ -1,0 +1,162 @@
+"""Read a results store (runs, traces, iterates parquet dirs + meta.json) into normalized pandas frames.
+
+Optional columns the harness may not have written (reference columns, counts, ...) are added as NaN,
+so every figure can rely on them; gaps are recomputed from their reference values where those exist.
+"""
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+PAPER_SCHEMES = ("interior-point", "sqp", "active-set", "quasi-newton", "sa")
+STATUSES = ("ok", "failed", "error", "timeout")
+REQUIRED = ("solver", "n", "status", "mission_time")
+NUMERIC = ("terrain_seed", "m", "seed", "budget", "straight_time", "improvement", "improvement_pct",
+           "wall_time", "cpu_time", "nfev", "ngev", "nit", "min_speed", "bound_violation",
+           "t_ref", "gap", "best_known_n", "gap_best", "calibration")
+TEXT_DEFAULTS = {"problem": "problem", "problem_params": "{}", "solver_family": "", "gradient": "exact",
+                 "message": "", "solver_params": "{}"}
+
+
+class ReportError(ValueError):
+    """A store the report cannot read (missing table, missing required column)."""
+
+
+@dataclass
+class Store:
+    """The normalized tables of one store, plus what the loader had to note about it."""
+    path: Path
+    runs: pd.DataFrame
+    traces: pd.DataFrame
+    iterates: pd.DataFrame
+    meta: dict
+    notes: list = field(default_factory=list)
+
+    @property
+    def labels(self):
+        """Solver labels in report order: the paper's five schemes first, then the rest sorted."""
+        return list(self.runs["label"].cat.categories)
+
+
+def read_table(directory):
+    """Concatenate every parquet file under `directory` (None when there is none); temp files are skipped."""
+    files = sorted(f for f in Path(directory).rglob("*.parquet")
+                   if not f.name.startswith((".", "_")) and ".tmp" not in f.name)
+    if not files:
+        return None
+    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+
+
+def instance_key(problem, params_json, m):
+    """Identify one problem instance (terrain + vehicle + sampling) independently of N."""
+    try:
+        params = json.loads(params_json) if isinstance(params_json, str) and params_json else {}
+    except json.JSONDecodeError as exc:
+        raise ReportError(f"problem_params is not JSON: {params_json!r}") from exc
+    if not isinstance(params, dict):
+        raise ReportError(f"problem_params is not a JSON object: {params_json!r}")
+    params.pop("n", None)
+    m_part = "" if m is None or (isinstance(m, float) and np.isnan(m)) else f"|m={int(m)}"
+    return f"{problem}|{json.dumps(params, sort_keys=True)}{m_part}"
+
+
+def instance_label(problem, terrain_seed, key, counter):
+    """Short human label: 'gaussian seed 3', or the problem name and a running number."""
+    if terrain_seed is not None and np.isfinite(terrain_seed):
+        return f"{problem} seed {int(terrain_seed)}"
+    return f"{problem} #{counter[key]}"
+
+
+def solver_order(names):
+    """The paper's schemes in the paper's order, then every other solver alphabetically."""
+    base = {name: name.split("[")[0] for name in names}
+    paper = sorted((n for n in names if base[n] in PAPER_SCHEMES), key=lambda n: (PAPER_SCHEMES.index(base[n]), n))
+    return paper + sorted(n for n in names if base[n] not in PAPER_SCHEMES)
+
+
+def normalize_runs(runs):
+    """Check required columns, add optional ones, derive instance, label and recomputed gaps."""
+    missing = [c for c in REQUIRED if c not in runs.columns]
+    if missing:
+        raise ReportError(f"runs table lacks column(s): {', '.join(missing)}")
+    runs = runs.copy()
+    for col in NUMERIC:
+        runs[col] = pd.to_numeric(runs[col], errors="coerce").astype(float) if col in runs else np.nan
+    for col, default in TEXT_DEFAULTS.items():
+        runs[col] = runs[col].fillna(default).astype(str) if col in runs else default
+    runs["mission_time"] = pd.to_numeric(runs["mission_time"], errors="coerce").astype(float)
+    runs["n"] = pd.to_numeric(runs["n"], errors="raise").astype(int)
+    runs["status"] = runs["status"].astype(str)
+    runs["seed"] = runs["seed"].fillna(0).astype(int)
+    runs["stochastic"] = runs["stochastic"].fillna(False).astype(bool) if "stochastic" in runs else False
+    if "key" not in runs:
+        runs["key"] = [f"row{i}" for i in range(len(runs))]
+    if "y" not in runs:
+        runs["y"] = None
+    derive_values(runs)
+    runs["instance"] = [instance_key(p, q, m) for p, q, m in zip(runs["problem"], runs["problem_params"], runs["m"])]
+    first_seen = {k: i + 1 for i, k in enumerate(dict.fromkeys(runs["instance"]))}
+    runs["instance_label"] = [instance_label(p, s, k, first_seen)
+                              for p, s, k in zip(runs["problem"], runs["terrain_seed"], runs["instance"])]
+    several_modes = runs["gradient"].nunique() > 1
+    labels = [f"{s} [{g}]" if several_modes and g != "exact" else s for s, g in zip(runs["solver"], runs["gradient"])]
+    runs["label"] = pd.Categorical(labels, categories=solver_order(set(labels)))
+    return runs
+
+
+def derive_values(runs):
+    """Fill improvement from straight_time and recompute gap / gap_best from t_ref / best_known_n (relative)."""
+    mt = runs["mission_time"]
+    runs["improvement"] = runs["improvement"].where(runs["improvement"].notna(), runs["straight_time"] - mt)
+    for gap, ref in (("gap", "t_ref"), ("gap_best", "best_known_n")):
+        recomputed = (mt - runs[ref]) / runs[ref]
+        runs[gap] = recomputed.where(runs[ref].notna() & mt.notna(), runs[gap])
+
+
+def dedupe(runs, notes):
+    """Keep one row per cell key (the latest started_at) and note how many repeats were dropped."""
+    if not runs["key"].duplicated().any():
+        return runs
+    order = runs.sort_values("started_at", kind="stable") if "started_at" in runs else runs
+    kept = order.drop_duplicates("key", keep="last").sort_index()
+    notes.append(f"{len(runs) - len(kept)} repeated cell row(s) dropped (kept the latest per key)")
+    return kept.reset_index(drop=True)
+
+
+def attach_cells(table, runs, name, notes):
+    """Join trace/iterate rows to their cell (label, instance, n, seed, straight_time) by key."""
+    if table is None or table.empty:
+        notes.append(f"no {name} table in the store")
+        return pd.DataFrame()
+    if "key" not in table:
+        raise ReportError(f"{name} table lacks column: key")
+    cells = runs[["key", "label", "solver", "instance", "instance_label", "n", "seed", "straight_time"]]
+    joined = table.drop(columns=[c for c in ("solver",) if c in table]).merge(cells, on="key", how="inner")
+    if len(joined) < len(table):
+        notes.append(f"{len(table) - len(joined)} {name} row(s) belong to no cell in runs and are ignored")
+    return joined
+
+
+def load_store(path):
+    """Read the store at `path`; raises FileNotFoundError / ReportError when it has no readable runs."""
+    path = Path(path)
+    if not (path / "runs").is_dir():
+        raise FileNotFoundError(f"no runs table in {path} (expected {path / 'runs'}/*.parquet)")
+    raw = read_table(path / "runs")
+    if raw is None or raw.empty:
+        raise ReportError(f"the runs table in {path} has no rows")
+    notes = []
+    runs = dedupe(normalize_runs(raw), notes)
+    meta_file = path / "meta.json"
+    try:
+        meta = json.loads(meta_file.read_text()) if meta_file.is_file() else {}
+    except json.JSONDecodeError as exc:
+        raise ReportError(f"{meta_file} is not valid JSON: {exc}") from exc
+    if not meta:
+        notes.append("no meta.json in the store")
+    traces = attach_cells(read_table(path / "traces") if (path / "traces").is_dir() else None, runs, "traces", notes)
+    iterates = attach_cells(read_table(path / "iterates") if (path / "iterates").is_dir() else None,
+                            runs, "iterates", notes)
+    return Store(path, runs, traces, iterates, meta, notes)

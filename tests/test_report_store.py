@@ -1,0 +1,200 @@
+"""Reading stores: a synthetic store builder (used by every report test) and the loader's normalization."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from reports import ReportError, load_store
+
+PAPER = ["interior-point", "sqp", "active-set", "quasi-newton", "sa"]
+MULTISTART = "multistart[local=quasi-newton,k=8]"
+WALL = {"interior-point": 0.4, "sqp": 0.3, "active-set": 0.2, "quasi-newton": 0.1, "sa": 2.0, MULTISTART: 0.8}
+EVALS = {"interior-point": 40, "sqp": 30, "active-set": 25, "quasi-newton": 20, "sa": 500, MULTISTART: 160}
+REFERENCE_COLUMNS = ["t_ref", "gap", "best_known_n", "gap_best"]
+
+
+def straight_time(ts):
+    return 540.0 + 20.0 * ts
+
+
+def best_known(ts, n):
+    """Best N-waypoint time of terrain ts: improves by 0.5 s per extra waypoint."""
+    return straight_time(ts) - 20.0 - ts - 0.5 * (n - 3)
+
+
+def miss(solver, ts, seed):
+    """Relative excess over best_known: terrain 1 traps the five paper schemes 5 % above it (they agree);
+    SA misses by 1e-5 on terrain 0 (passes the Moré–Wild test) and by 0.4 % with seed 1 on terrain 2."""
+    if ts == 1 and solver in PAPER:
+        return 0.05
+    if solver == "sa":
+        return {0: 1e-5, 2: 0.004 if seed == 1 else 0.0}.get(ts, 0.0)
+    return 0.0
+
+
+def cell_rows(solvers, ns, terrain_seeds, failed):
+    rows = []
+    for ts in terrain_seeds:
+        for n in ns:
+            for solver in solvers:
+                for seed in ([0, 1] if solver == "sa" else [0]):
+                    status = failed.get((solver, ts, n, seed), "ok")
+                    t = best_known(ts, n) * (1 + miss(solver, ts, seed))
+                    if status == "failed":
+                        t *= 1.01
+                    t = np.nan if status in ("error", "timeout") else t
+                    y = None if np.isnan(t) else list(1250 + 300 * np.sin(np.pi * np.arange(1, n + 1) / (n + 1)))
+                    key = f"{solver}|{ts}|{n}|{seed}"
+                    st = straight_time(ts)
+                    rows.append(dict(
+                        key=key, config_hash="h", problem="gaussian", problem_params=json.dumps({"seed": ts}),
+                        terrain_seed=ts, n=n, m=1000, solver=solver,
+                        solver_family="global" if solver == MULTISTART else "paper",
+                        solver_params="{}", stochastic=solver == "sa", seed=seed, gradient="exact",
+                        budget=500 * n, status=status, message="" if status == "ok" else status,
+                        mission_time=t, straight_time=st, improvement=st - t, improvement_pct=(st - t) / st * 100,
+                        wall_time=WALL[solver] * n / 6 + 0.1 * seed, cpu_time=WALL[solver] * n / 6,
+                        nfev=EVALS[solver] * n, ngev=EVALS[solver] * n // 2, nit=10, min_speed=9.0,
+                        stalled=False, bound_violation=0.0, y=y, t_ref=st - 30.0 - ts,
+                        gap=(t - (st - 30.0 - ts)) / (st - 30.0 - ts), best_known_n=best_known(ts, n),
+                        gap_best=(t - best_known(ts, n)) / best_known(ts, n), calibration=0.01,
+                        started_at="2026-12-13T10:00:00"))
+    return pd.DataFrame(rows)
+
+
+def trace_rows(runs):
+    """Four improving records per cell from the straight line down to its final time."""
+    rows = []
+    for r in runs[runs["mission_time"].notna()].itertuples():
+        for frac in (0.0, 0.25, 0.5, 1.0):
+            rows.append(dict(key=r.key, solver=r.solver, nfev=max(1, int(frac * r.nfev)), wall_time=frac * r.wall_time,
+                             best_mission_time=r.straight_time + frac * (r.mission_time - r.straight_time)))
+    return pd.DataFrame(rows)
+
+
+def iterate_rows(runs):
+    """Five iterates of every quasi-Newton cell at N = 10, from the straight line to the final y."""
+    rows = []
+    for r in runs[(runs["solver"] == "quasi-newton") & (runs["n"] == 10) & runs["mission_time"].notna()].itertuples():
+        for i in range(5):
+            y = 1250 + (np.asarray(r.y) - 1250) * i / 4
+            rows.append(dict(key=r.key, solver=r.solver, iteration=i, y=list(y),
+                             mission_time=r.straight_time + i / 4 * (r.mission_time - r.straight_time)))
+    return pd.DataFrame(rows)
+
+
+def make_store(path, solvers=(*PAPER, MULTISTART), ns=(3, 6, 10), terrain_seeds=(0, 1, 2), failed=None,
+               traces=True, iterates=True, reference=True, meta=True, parts=1):
+    """Write a synthetic store under `path` with the harness's layout; returns path."""
+    runs = cell_rows(list(solvers), list(ns), list(terrain_seeds), failed or {})
+    if not reference:
+        runs = runs.drop(columns=REFERENCE_COLUMNS)
+    (path / "runs").mkdir(parents=True)
+    for i, part in enumerate(np.array_split(np.arange(len(runs)), parts)):
+        runs.iloc[part].to_parquet(path / "runs" / f"part-{i}.parquet", index=False)
+    if traces:
+        (path / "traces").mkdir()
+        trace_rows(runs).to_parquet(path / "traces" / "part-0.parquet", index=False)
+    if iterates and len(iterate_rows(runs)):
+        (path / "iterates").mkdir()
+        iterate_rows(runs).to_parquet(path / "iterates" / "part-0.parquet", index=False)
+    if meta:
+        (path / "meta.json").write_text(json.dumps({
+            "config_name": "synthetic", "config_hash": "abc123", "config_text": "[grid]\nn = [3, 6, 10]\n",
+            "started_at": "2026-12-13T10:00:00", "finished_at": "2026-12-13T10:01:00", "git_commit": "deadbeef",
+            "packages": {"numpy": np.__version__}, "cpu": "test cpu", "workers": 2, "executor": "local"}))
+    return path
+
+
+class FakeTerrain:
+    """A 5 km × 2.5 km grid with two hills, standing in for problems.Terrain."""
+    x = np.linspace(0.0, 5000.0, 41)
+    y = np.linspace(0.0, 2500.0, 21)
+    z = 150 + 5 * np.exp(-(((x[:, None] - 1700) / 600) ** 2 + ((y[None, :] - 1250) / 500) ** 2))
+
+
+class FakeProblem:
+    """The part of problems.Problem the report uses: terrain, start, goal, x_nodes, straight_line()."""
+    def __init__(self, n):
+        self.n, self.terrain = n, FakeTerrain()
+        self.start, self.goal = (0.0, 1250.0), (5000.0, 1250.0)
+        self.x_nodes = np.arange(1, n + 1) * 5000.0 / (n + 1)
+
+    def straight_line(self):
+        return np.full(self.n, 1250.0)
+
+
+def install_fake_problems(monkeypatch, calls=None):
+    """Make problems.make return a FakeProblem (recording its arguments in `calls`)."""
+    import problems
+
+    def make(source, n, **params):
+        if calls is not None:
+            calls.append((source, n, params))
+        return FakeProblem(n)
+    monkeypatch.setattr(problems, "make", make, raising=False)
+
+
+def test_store_reads_every_part_and_orders_paper_schemes_first(tmp_path):
+    store = load_store(make_store(tmp_path / "s", parts=3))
+    # 3 terrains x 3 N x (5 deterministic solvers + SA with 2 seeds) = 63 cells, spread over 3 files
+    assert len(store.runs) == 63
+    assert store.labels == [*PAPER, MULTISTART]
+    assert store.runs["instance"].nunique() == 3
+    assert set(store.runs["instance_label"]) == {"gaussian seed 0", "gaussian seed 1", "gaussian seed 2"}
+    assert len(store.traces) == 4 * 63 and len(store.iterates) == 5 * 3
+    assert store.meta["config_name"] == "synthetic" and store.notes == []
+
+
+def test_missing_reference_columns_become_nan_and_gaps_are_recomputed(tmp_path):
+    store = load_store(make_store(tmp_path / "s", reference=False, traces=False, iterates=False, meta=False))
+    assert store.runs[REFERENCE_COLUMNS].isna().all().all()
+    assert store.traces.empty and store.iterates.empty
+    assert set(store.notes) == {"no traces table in the store", "no iterates table in the store",
+                                "no meta.json in the store"}
+    runs = make_store(tmp_path / "t")
+    raw = pd.read_parquet(runs / "runs")
+    raw["gap"] = 99.0   # a wrong stored gap is recomputed from t_ref
+    raw.to_parquet(runs / "runs" / "part-0.parquet", index=False)
+    row = load_store(runs).runs.query("solver == 'sqp' and terrain_seed == 1 and n == 6").iloc[0]
+    # (537.5 * 1.05 - 529) / 529: terrain 1, N = 6, SQP trapped 5 % above the best-known 537.5 s
+    assert row["gap"] == pytest.approx((537.5 * 1.05 - 529.0) / 529.0, rel=1e-12)
+
+
+def test_minimal_columns_are_enough(tmp_path):
+    (tmp_path / "runs").mkdir()
+    pd.DataFrame({"solver": ["sqp", "sqp"], "n": [6, 6], "status": ["ok", "error"],
+                  "mission_time": [519.24, np.nan]}).to_parquet(tmp_path / "runs" / "a.parquet")
+    store = load_store(tmp_path)
+    assert store.labels == ["sqp"] and store.runs["improvement"].isna().all()
+    assert list(store.runs["key"]) == ["row0", "row1"]
+
+
+def test_gradient_modes_get_distinct_labels(tmp_path):
+    path = make_store(tmp_path / "s", solvers=["quasi-newton"], ns=[6], terrain_seeds=[0])
+    raw = pd.read_parquet(path / "runs")
+    fd = raw.assign(gradient="fd", key=raw["key"] + "|fd")
+    pd.concat([raw, fd]).to_parquet(path / "runs" / "part-0.parquet", index=False)
+    assert load_store(path).labels == ["quasi-newton", "quasi-newton [fd]"]
+
+
+def test_repeated_keys_keep_the_latest_row(tmp_path):
+    path = make_store(tmp_path / "s", solvers=["sqp"], ns=[6], terrain_seeds=[0], traces=False, iterates=False)
+    raw = pd.read_parquet(path / "runs")
+    newer = raw.assign(mission_time=500.0, started_at="2026-12-13T11:00:00")
+    newer.to_parquet(path / "runs" / "part-1.parquet", index=False)
+    store = load_store(path)
+    assert len(store.runs) == 1 and store.runs["mission_time"].iloc[0] == 500.0
+    assert store.notes[0] == "1 repeated cell row(s) dropped (kept the latest per key)"
+
+
+def test_bad_stores_are_rejected_with_a_named_problem(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no runs table"):
+        load_store(tmp_path)
+    (tmp_path / "runs").mkdir()
+    with pytest.raises(ReportError, match="has no rows"):
+        load_store(tmp_path)
+    pd.DataFrame({"solver": ["sqp"], "n": [6]}).to_parquet(tmp_path / "runs" / "a.parquet")
+    with pytest.raises(ReportError, match="lacks column.*status, mission_time"):
+        load_store(tmp_path)
