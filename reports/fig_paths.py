@@ -117,7 +117,14 @@ def pick_iterates(store, options, prefer_instance):
     keys = chosen.sort_values(["seed", "key"])
     on_prefer = keys[keys["instance"] == prefer_instance]
     key = (on_prefer if len(on_prefer) else keys)["key"].iloc[0]
-    return chosen[chosen["key"] == key].sort_values("iteration"), ""
+    return improving(chosen[chosen["key"] == key].sort_values("iteration")), ""
+
+
+def improving(rows):
+    """The iterates that lowered the best mission time so far (the harness records every evaluated point)."""
+    times = rows["mission_time"].to_numpy(float)
+    before = np.minimum.accumulate(np.concatenate([[np.inf], times[:-1]]))
+    return rows[times < before]
 
 
 def fig3(store, options, colors, out):
@@ -139,5 +146,6 @@ def fig3(store, options, colors, out):
                 label=f"I{int(r['iteration'])}: {r['mission_time']:.2f} s")
     legend(ax)
     return Artifact("fig3_iterations", "figure", f"Intermediate paths of {cell['label']} at N = {cell['n']} (paper Fig. 3)",
-                    f"{len(picks)} of the {len(rows)} recorded iterates, evenly spaced, first and last included.",
+                    f"{len(picks)} of the {len(rows)} iterates that improved the best mission time so far, evenly "
+                    "spaced, first (the start) and last included; I_k: the k-th evaluation.",
                     save(fig, out, "fig3_iterations"))

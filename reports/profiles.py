@@ -1,7 +1,7 @@
 """Dolan–Moré performance profiles on wall time and evaluations, with the Moré–Wild convergence test.
 
 A problem is one (instance, N, seed). A cell solves it when f(x0) − f(x) ≥ (1 − τ)(f(x0) − f_L), with
-f(x0) the straight-line time and f_L the best-known value (aggregate.lower_bounds). A deterministic solver's
+f(x0) the straight-line time and f_L the best-known value (aggregate.lower_bounds, capped at f(x0)). A deterministic solver's
 single run stands for every seed of its (instance, N); a stochastic solver missing a seed has not solved it.
 """
 import numpy as np
@@ -20,6 +20,7 @@ def converged(runs, tau):
     """Boolean per row: feasible and passing the Moré–Wild test with tolerance tau."""
     f_l = lower_bounds(runs).reindex(pd.MultiIndex.from_arrays([runs["instance"], runs["n"]])).to_numpy(float)
     f0, f = runs["straight_time"].to_numpy(float), runs["mission_time"].to_numpy(float)
+    f_l = np.fmin(f_l, f0)   # the straight line is a feasible point too: f_L never above f(x0)
     with np.errstate(invalid="ignore"):
         passed = (f0 - f) >= (1.0 - tau) * (f0 - f_l)
     return pd.Series(passed & runs.index.isin(feasible(runs).index), index=runs.index)

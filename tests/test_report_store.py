@@ -24,10 +24,10 @@ def best_known(ts, n):
 
 
 def miss(solver, ts, seed):
-    """Relative excess over best_known: terrain 1 traps the five paper schemes 5 % above it (they agree);
+    """Relative excess over best_known: terrain 1 traps the five paper schemes 2 % above it (they agree);
     SA misses by 1e-5 on terrain 0 (passes the Moré–Wild test) and by 0.4 % with seed 1 on terrain 2."""
     if ts == 1 and solver in PAPER:
-        return 0.05
+        return 0.02
     if solver == "sa":
         return {0: 1e-5, 2: 0.004 if seed == 1 else 0.0}.get(ts, 0.0)
     return 0.0
@@ -158,8 +158,8 @@ def test_missing_reference_columns_become_nan_and_gaps_are_recomputed(tmp_path):
     raw["gap"] = 99.0   # a wrong stored gap is recomputed from t_ref
     raw.to_parquet(runs / "runs" / "part-0.parquet", index=False)
     row = load_store(runs).runs.query("solver == 'sqp' and terrain_seed == 1 and n == 6").iloc[0]
-    # (537.5 * 1.05 - 529) / 529: terrain 1, N = 6, SQP trapped 5 % above the best-known 537.5 s
-    assert row["gap"] == pytest.approx((537.5 * 1.05 - 529.0) / 529.0, rel=1e-12)
+    # (537.5 * 1.02 - 529) / 529: terrain 1, N = 6, SQP trapped 2 % above the best-known 537.5 s
+    assert row["gap"] == pytest.approx((537.5 * 1.02 - 529.0) / 529.0, rel=1e-12)
 
 
 def test_minimal_columns_are_enough(tmp_path):
