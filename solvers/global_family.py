@@ -1,0 +1,133 @@
+"""The `global` family: `multistart` (any local plugin from k deterministic starts) and `reference-polish`.
+
+Both read the problem behind the counted objective (objective.problem) to get the continuous reference
+(problems.reference, cached per terrain). Building it (the grid graph, Dijkstra, the free polish) costs
+no counted evaluations, so it is not in nfev, but when it is not cached yet it is in the wall time.
+"""
+import numpy as np
+
+from problems.reference import METHOD_VERSION, polish_waypoints, reference, sample_at_x
+
+from .plugin import BudgetExhausted, Plugin, SolverError, SolverResult
+from .registry import resolve
+
+VERSION = f"1/reference-{METHOD_VERSION}"
+BUMP_AMPLITUDES = (0.3, 0.6)          # fractions of the half map height of the detour starts
+
+
+def _reference_start(objective):
+    """The reference path sampled at the waypoints' x (inside the bounds)."""
+    problem = getattr(objective, "problem", None)
+    if problem is None:
+        raise SolverError("this solver needs the problem behind the objective (objective.problem)")
+    return np.clip(sample_at_x(reference(problem).path_xy, problem.x_nodes), *objective.bounds)
+
+
+def detour_starts(objective, count):
+    """Deterministic detours of the straight line: +-a sin(m pi x / L), amplitude then mode growing."""
+    lo, hi = objective.bounds
+    xi = np.arange(1, objective.n + 1) / (objective.n + 1)
+    starts, mode = [], 1
+    while len(starts) < count:
+        for amplitude in BUMP_AMPLITUDES:
+            for sign in (1.0, -1.0):
+                bump = sign * amplitude * 0.5 * (hi - lo) * np.sin(mode * np.pi * xi)
+                starts.append(np.clip(objective.x0 + bump, lo, hi))
+        mode += 1
+    return starts[:count]
+
+
+class _ShareSpent(Exception):
+    """One start used up its share of the budget."""
+
+
+class _Share:
+    """One start's view of the shared objective: its own x0, a slice of the budget, its best point."""
+
+    def __init__(self, objective, x0, max_evals):
+        self.n, self.bounds, self.x0, self.max_evals = objective.n, objective.bounds, x0, max(1, max_evals)
+        self.problem = getattr(objective, "problem", None)
+        self.used = 0
+        self.best = (None, np.inf)
+        self._objective = objective
+
+    def f(self, y):
+        self._spend()
+        return self.keep(y, self._objective.f(y))
+
+    def fg(self, y):
+        self._spend()
+        value, gradient = self._objective.fg(y)
+        return self.keep(y, value), gradient
+
+    def grad(self, y):
+        return self.fg(y)[1]
+
+    def _spend(self):
+        if self.used >= self.max_evals:
+            raise _ShareSpent
+        self.used += 1
+
+    def keep(self, y, value):
+        y = np.asarray(y, dtype=float)
+        lo, hi = self.bounds
+        if value < self.best[1] and np.all(y >= lo) and np.all(y <= hi):
+            self.best = (y.copy(), float(value))
+        return value
+
+
+def _multistart(objective, options, seed):
+    local, local_options = resolve(options["local"])
+    starts = [("straight line", objective.x0)]
+    if options["reference"]:
+        starts.append(("reference path", _reference_start(objective)))
+    starts += [(f"detour {i + 1}", y) for i, y in enumerate(detour_starts(objective, options["k"] - len(starts)))]
+    best, best_label, used, nit, converged = (None, np.inf), "", 0, 0, 0
+    for i, (label, x0) in enumerate(starts):
+        share = _Share(objective, x0, (objective.max_evals - used) // (len(starts) - i))
+        try:
+            result = local.solve(share, dict(local_options), seed + i)
+            nit, converged = nit + result.nit, converged + bool(result.success)
+            share.keep(result.y, result.mission_time)
+        except _ShareSpent:
+            pass
+        except BudgetExhausted:
+            used = objective.max_evals
+        used += share.used
+        if share.best[1] < best[1]:
+            best, best_label = share.best, label
+        if used >= objective.max_evals:
+            break
+    if best[0] is None:
+        raise SolverError("multistart evaluated no feasible point")
+    message = f"best of {i + 1}/{len(starts)} starts: {best_label}; {converged} local runs converged"
+    return SolverResult(best[0], best[1], converged > 0, message, nit)
+
+
+def _check_multistart(options):
+    local, _ = resolve(options["local"])
+    if local.family == "global":
+        raise SolverError(f"multistart needs a local solver, not {local.name!r} of the global family")
+    if options["k"] < 1 + bool(options["reference"]):
+        raise SolverError("multistart needs k >= 2 with the reference start (k >= 1 without)")
+    return {"uses_gradient": local.uses_gradient, "handles_bounds": local.handles_bounds,
+            "stochastic": local.stochastic, "evals_per_n": local.evals_per_n * options["k"],
+            "version": f"{VERSION}+{local.name}/{local.version}"}
+
+
+def _reference_polish(objective, options, seed):
+    result = polish_waypoints(objective.fg, _reference_start(objective), objective.bounds,
+                              max_evals=objective.max_evals)
+    return SolverResult(result.x, float(result.fun), bool(result.success),
+                        f"L-BFGS-B from the reference path: {result.message}", int(result.nit))
+
+
+PLUGINS = [
+    Plugin("multistart", "global", _multistart, uses_gradient=True, handles_bounds=True,
+           options={"local": "L-BFGS-B", "k": 8, "reference": True}, version=VERSION, evals_per_n=4000,
+           specialize=_check_multistart,
+           doc="local plugin from k deterministic starts (straight line, reference path, detours), budget shared"),
+    Plugin("reference-polish", "global", _reference_polish, uses_gradient=True, handles_bounds=True,
+           version=VERSION,
+           doc="L-BFGS-B from the continuous reference path (its graph build: wall time, not nfev)"),
+]
