@@ -33,6 +33,6 @@ def handler(args):
     artifacts = build_report(args.store, args.out, options)
     out = args.out or args.store / "report"
     for a in artifacts:
-        print(f"{a.name:24s} {'skipped: ' + a.note if a.skipped else ', '.join(a.files)}")
+        print(f"{a.name:24s} {a.note if a.skipped else ', '.join(a.files)}")
     print(f"report: {out / 'index.html'}")
     return 0

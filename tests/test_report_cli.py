@@ -1,0 +1,31 @@
+"""`roverbench report`: writes the report where asked, and exits 2 with a one-line message on bad input."""
+import pandas as pd
+from test_report_store import install_fake_problems, make_store
+
+from bench.cli import main
+
+
+def test_report_command_writes_to_default_and_chosen_dirs(tmp_path, monkeypatch, capsys):
+    install_fake_problems(monkeypatch)
+    store = make_store(tmp_path / "s", solvers=["quasi-newton", "sa"], ns=[6, 10], terrain_seeds=[0, 1])
+    assert main(["report", str(store)]) == 0
+    assert (store / "report" / "index.html").is_file()
+    out = capsys.readouterr().out
+    assert f"report: {store / 'report' / 'index.html'}" in out and "fig3_iterations          fig3_iterations.png" in out
+    assert main(["report", str(store), "--out", str(tmp_path / "r"), "--paths-n", "10", "--iterations-n", "6"]) == 0
+    out = capsys.readouterr().out
+    assert "fig3_iterations          skipped: no iterates of quasi-newton at N = 6" in out
+    assert pd.read_csv(tmp_path / "r" / "table2.csv")["n"].tolist() == [10, 10]
+
+
+def test_bad_input_exits_2_with_the_problem_named(tmp_path, capsys):
+    assert main(["report", str(tmp_path / "nowhere")]) == 2
+    assert "roverbench: error: no runs table in" in capsys.readouterr().err
+    store = make_store(tmp_path / "s", solvers=["sqp"], ns=[6], terrain_seeds=[0], traces=False, iterates=False)
+    assert main(["report", str(store), "--tau", "1.5"]) == 2
+    assert "--tau must be in (0, 1), got 1.5" in capsys.readouterr().err
+    assert main(["report", str(store), "--paths-n", "0"]) == 2
+    assert "--paths-n must be >= 1, got 0" in capsys.readouterr().err
+    (store / "meta.json").write_text("{not json")
+    assert main(["report", str(store)]) == 2
+    assert "meta.json is not valid JSON" in capsys.readouterr().err

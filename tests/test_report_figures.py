@@ -1,0 +1,112 @@
+"""The whole report on synthetic stores: every fixed name, and the degraded stores the harness can write."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from test_report_store import MULTISTART, install_fake_problems, make_store
+
+from reports import Options, build_report, load_store
+from reports.fig_paths import fig2, improving
+from reports.style import mark_failures, plt, solver_colors
+
+FIGURES = ["fig2_paths", "fig3_iterations", "fig4_improvement_vs_n", "fig5_time_vs_n", "fig_gap_vs_n",
+           "convergence", "profiles"]
+TABLES = ["table2", "best_known_check", "status_counts"]
+
+
+def by_name(artifacts):
+    return {a.name: a for a in artifacts}
+
+
+def test_full_store_writes_every_fixed_name(tmp_path, monkeypatch):
+    calls = []
+    install_fake_problems(monkeypatch, calls)
+    arts = by_name(build_report(make_store(tmp_path / "s")))
+    out = tmp_path / "s" / "report"
+    for name in FIGURES:
+        assert (out / f"{name}.png").stat().st_size > 10_000 and (out / f"{name}.svg").is_file(), name
+        assert not arts[name].note, (name, arts[name].note)
+    for name in TABLES:
+        assert (out / f"{name}.csv").is_file() and (out / f"{name}.md").is_file(), name
+    # fig2 rebuilds terrain 0 at N = 6 and fig3 its quasi-Newton cell at N = 10, with the stored params and m
+    assert calls == [("gaussian", 6, {"seed": 0, "m": 1000}), ("gaussian", 10, {"seed": 0, "m": 1000})]
+    page = (out / "index.html").read_text()
+    assert all(f'src="{name}.png"' in page for name in FIGURES)
+    assert "deadbeef" in page and "config_text" in page and "http" not in page
+    manifest = json.loads((out / "report.json").read_text())
+    assert [a["name"] for a in manifest["artifacts"]] == TABLES + FIGURES and manifest["notes"] == []
+
+
+def test_one_solver_one_n(tmp_path, monkeypatch):
+    install_fake_problems(monkeypatch)
+    store = make_store(tmp_path / "s", solvers=["sqp"], ns=[6], terrain_seeds=[3], traces=True, iterates=True)
+    arts = by_name(build_report(store, tmp_path / "out", Options(paths_n=6)))
+    assert arts["fig3_iterations"].skipped and "no iterates" in arts["fig3_iterations"].note
+    for name in ["fig2_paths", "fig4_improvement_vs_n", "fig5_time_vs_n", "fig_gap_vs_n", "convergence",
+                 "profiles"]:
+        assert not arts[name].skipped, name
+    assert pd.read_csv(tmp_path / "out" / "table2.csv")["solver"].tolist() == ["sqp"]
+
+
+def test_failed_cells_are_marked_not_dropped(tmp_path, monkeypatch):
+    install_fake_problems(monkeypatch)
+    failed = {("sqp", 0, 6, 0): "error", ("sa", 0, 6, 1): "timeout", ("active-set", 0, 6, 0): "failed"}
+    arts = by_name(build_report(make_store(tmp_path / "s", failed=failed), tmp_path / "out"))
+    assert arts["fig2_paths"].note == "no path for: sqp (error)"
+    store = load_store(tmp_path / "s")
+    fig, ax = plt.subplots()
+    cells = store.runs[store.runs["n"] == 6]
+    # three non-ok cells: the 'failed' one at its value, the error and timeout ones on the bottom edge
+    assert mark_failures(ax, cells, "mission_time", "C0") == 3
+    at_value, on_edge = ax.collections
+    assert len(at_value.get_offsets()) == 1 and len(on_edge.get_offsets()) == 2
+    assert np.allclose(on_edge.get_offsets()[:, 1], 0.02)
+    plt.close(fig)
+
+
+def test_store_without_traces_iterates_reference_or_meta(tmp_path, monkeypatch):
+    install_fake_problems(monkeypatch)
+    out = tmp_path / "out"
+    build_report(make_store(tmp_path / "full"), out)
+    assert (out / "convergence.png").is_file()
+    bare = make_store(tmp_path / "bare", traces=False, iterates=False, reference=False, meta=False)
+    arts = by_name(build_report(bare, out))
+    for name in ["convergence", "fig3_iterations", "fig_gap_vs_n"]:
+        assert arts[name].skipped and not (out / f"{name}.png").exists(), name   # stale files are removed
+    assert "no t_ref" in arts["fig4_improvement_vs_n"].note
+    assert not arts["profiles"].skipped and not arts["fig2_paths"].skipped
+    page = (out / "index.html").read_text()
+    assert "the store has no meta.json" in page and "skipped: the store has no traces" in page
+
+
+def test_terrain_that_cannot_be_rebuilt_skips_only_the_path_figures(tmp_path, monkeypatch):
+    import problems
+
+    def broken(source, n, **params):
+        raise problems.ProblemError("terrain file moved.npz not found")
+    monkeypatch.setattr(problems, "make", broken, raising=False)
+    arts = by_name(build_report(make_store(tmp_path / "s", solvers=["quasi-newton", MULTISTART]), tmp_path / "o"))
+    assert arts["fig2_paths"].skipped and "ProblemError: terrain file moved.npz not found" in arts["fig2_paths"].note
+    assert arts["fig3_iterations"].skipped
+    assert not arts["fig4_improvement_vs_n"].skipped
+
+
+def test_fig3_draws_only_improving_iterates():
+    rows = pd.DataFrame({"iteration": range(6), "mission_time": [540.0, 545.0, 530.0, 530.0, 520.0, 525.0]})
+    assert improving(rows)["iteration"].tolist() == [0, 2, 4]
+
+
+def test_fig2_on_a_real_problem(tmp_path):
+    problems = pytest.importorskip("problems")
+    if not hasattr(problems, "make"):
+        pytest.skip("problems.make has not landed")
+    p = problems.make("gaussian", n=6, seed=0)
+    path = make_store(tmp_path / "s", solvers=["sqp"], ns=[6], terrain_seeds=[0], traces=False, iterates=False)
+    raw = pd.read_parquet(path / "runs").assign(y=[list(p.straight_line() + 100.0)])
+    raw.to_parquet(path / "runs" / "part-0.parquet", index=False)
+    store = load_store(path)
+    art = fig2(store, Options(), solver_colors(store.labels), tmp_path)
+    assert art.files == ["fig2_paths.png", "fig2_paths.svg"] and not art.note
+    # the real terrain grid (201 x 101 nodes at 25 m) is drawn as filled contours
+    assert (tmp_path / "fig2_paths.png").stat().st_size > 50_000
