@@ -42,8 +42,9 @@ class Reference:
     details: dict
 
     def to_record(self):
-        return {"t_ref": self.t_ref, "path_xy": self.path_xy.tolist(),
-                "error_estimate": self.error_estimate, "details": self.details}
+        """Plain JSON data (the same types whether read from memory or from disk)."""
+        return json.loads(json.dumps({"t_ref": self.t_ref, "path_xy": self.path_xy.tolist(),
+                                      "error_estimate": self.error_estimate, "details": self.details}))
 
     @classmethod
     def from_record(cls, record):
@@ -51,11 +52,16 @@ class Reference:
                    float(record["error_estimate"]), dict(record["details"]))
 
 
+def is_exact(vehicle):
+    """True at cruise torque (f_net == 0), where the reference is a certified shortest path."""
+    return abs(vehicle.f_net) <= 1e-9 * vehicle.m * vehicle.g
+
+
 def reference_key(problem):
-    """Content key of the reference: terrain values, vehicle, endpoints and method (not n or m)."""
+    """Content key of the reference: terrain values, vehicle, endpoints and method; not n, nor m when exact."""
     text = json.dumps({"terrain": problem.terrain.content_hash(), "vehicle": problem.vehicle.params(),
-                       "start": list(problem.start), "goal": list(problem.goal), "method": METHOD_VERSION},
-                      sort_keys=True)
+                       "start": list(problem.start), "goal": list(problem.goal), "method": METHOD_VERSION,
+                       "m": None if is_exact(problem.vehicle) else problem.m}, sort_keys=True)
     return "ref-" + hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -98,8 +104,7 @@ def compute_reference(problem):
     graphs = {c: shortest_path(problem.terrain, w_only, problem.start, problem.goal, c, edges)
               for c in CONNECTIVITIES}
     graph_seconds = time.perf_counter() - clock
-    vehicle = problem.vehicle
-    exact = abs(vehicle.f_net) <= 1e-9 * vehicle.m * vehicle.g
+    exact = is_exact(problem.vehicle)
     refine = _polish_free if exact else _polish_monotone
     cap = MAX_SEGMENTS if exact else max(4, problem.m // 2)
     segments = min(cap // 2, segments_for(problem, graphs[max(CONNECTIVITIES)].xy))

@@ -38,11 +38,14 @@ def store(key, record):
     try:
         folder.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{key}.", suffix=".tmp", dir=folder)
+    except OSError:
+        return
+    try:
         with os.fdopen(fd, "w") as handle:
             json.dump(record, handle)
         os.replace(tmp, folder / f"{key}.json")
     except OSError:
-        pass
+        Path(tmp).unlink(missing_ok=True)
 
 
 def forget():

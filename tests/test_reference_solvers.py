@@ -1,0 +1,59 @@
+"""The global family through the harness: multistart and reference-polish, counted and budgeted."""
+import pytest
+
+import problems
+import solvers
+from bench.solve import solve_one
+from problems import reference_cache
+from problems.reference import reference_seeded_optimum
+
+
+@pytest.fixture(autouse=True)
+def cache_in_tmp(tmp_path, monkeypatch):
+    monkeypatch.setenv("ROVERBENCH_CACHE", str(tmp_path))
+    reference_cache.forget()
+
+
+@pytest.fixture(scope="module")
+def trap():
+    """A map where L-BFGS-B from the straight line stops in a worse basin (checked below)."""
+    return problems.make("gaussian", n=6, seed=19, size_x=2500.0, size_y=1250.0, smoothing=200.0)
+
+
+def test_local_solver_from_the_straight_line_misses_the_best_basin(trap):
+    local = solve_one(trap, "L-BFGS-B")
+    _, best = reference_seeded_optimum(trap)
+    assert local.evaluation["mission_time"] > best * 1.02          # 2.7 % slower (measured)
+
+
+@pytest.mark.parametrize("name", ["reference-polish", "multistart", "multistart[local=quasi-newton,k=4]"])
+def test_global_solvers_reach_the_reference_seeded_optimum(trap, name):
+    outcome = solve_one(trap, name)
+    _, best = reference_seeded_optimum(trap)
+    assert outcome.status == "ok", outcome.message
+    assert outcome.evaluation["mission_time"] == pytest.approx(best, rel=1e-6)
+    assert 0 < outcome.nfev <= outcome.budget
+    assert outcome.solver_family == "global"
+
+
+def test_multistart_shares_its_budget_between_starts(trap):
+    outcome = solve_one(trap, "multistart[k=5]", budget=60)
+    assert outcome.nfev <= 60
+    assert "starts" in outcome.message
+
+
+def test_multistart_default_budget_is_k_local_budgets():
+    plugin, options = solvers.resolve("multistart[local=sqp,k=3]")
+    local, _ = solvers.resolve("sqp")
+    assert plugin.default_budget(6) == 3 * local.default_budget(6)
+    assert plugin.version.endswith(f"sqp/{local.version}")
+
+
+@pytest.mark.parametrize("name, message", [
+    ("multistart[local=reference-polish]", "local solver"),
+    ("multistart[k=1]", "k >= 2"),
+    ("multistart[local=no-such-solver]", "unknown solver"),
+])
+def test_bad_multistart_options_are_value_errors(name, message):
+    with pytest.raises(ValueError, match=message):
+        solvers.resolve(name)
