@@ -40,7 +40,10 @@ class DaskExecutor:
                     cell = pending.pop(0)
                     future = client.submit(dask_task, cell, self.warmup, pure=False, key=f"cell-{cell.key}-{time.time_ns()}")
                     running[future] = (cell, time.monotonic(), time.time())
-                done = wait(list(running), timeout=self.tick, return_when="FIRST_COMPLETED").done
+                try:
+                    done = wait(list(running), timeout=self.tick, return_when="FIRST_COMPLETED").done
+                except TimeoutError:
+                    done = ()
                 for future in done:
                     cell, _, started = running.pop(future)
                     yield cell, _result(future, started)

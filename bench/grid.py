@@ -131,9 +131,9 @@ def _iterate_filter(config, plugins):
 
 
 def _cost(n, plugin, gradient, budget):
-    """Rough relative solve cost: evaluations grow with N, SA-like solvers spend their budget,
-    forward differences cost N+1 evaluations per gradient."""
-    cost = float(n) * (20.0 if plugin.stochastic else 1.0)
+    """Rough solve time [s] on one core here, for longest-first scheduling and the ETA: gradient
+    solvers ~2 ms x N, stochastic ones spend their budget (~45x), forward differences cost N+1 per gradient."""
+    cost = 0.002 * n * (45.0 if plugin.stochastic else 1.0)
     if gradient == "fd" and plugin.uses_gradient:
         cost *= n + 1
-    return min(cost, budget / 50.0)
+    return min(cost, budget * 2e-5)

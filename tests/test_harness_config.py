@@ -1,0 +1,123 @@
+"""Bad configs are rejected before any cell runs, with one error naming the key; an existing store is untouched."""
+import io
+import textwrap
+
+import pytest
+from test_harness_support import write_config
+
+from bench import cli
+from bench import config as config_lib
+from bench import grid as grid_lib
+from bench.store import Store
+
+GOOD = textwrap.dedent("""\
+    n = [3, 4]
+    solvers = ["sqp", "sa"]
+    repetitions = 3
+    reference = false
+    [[problems]]
+    source = "gaussian"
+    seed = [0, 1]
+    """)
+
+BAD = [
+    # (what, config text, the key the message must name)
+    ("unknown top-level key", "wrokers = 2\n" + GOOD, "config key 'wrokers'"),
+    ("unknown solver", GOOD.replace('"sa"]', '"no-such-solver"]'), "solvers[1]"),
+    ("unknown solver option", GOOD.replace('"sa"]', '"sa[bogus=1]"]'), "solvers[1]"),
+    ("unknown problem param", GOOD + "sede = 3\n", "problems[0].sede"),
+    ("unknown problem source", GOOD.replace('"gaussian"', '"moon"'), "problems[0].source"),
+    ("empty N axis", GOOD.replace("n = [3, 4]", "n = []"), "'n'"),
+    ("empty param axis", GOOD.replace("seed = [0, 1]", "seed = []"), "problems[0].seed"),
+    ("empty solver list", GOOD.replace('solvers = ["sqp", "sa"]', "solvers = []"), "solvers"),
+    ("N below 1", GOOD.replace("n = [3, 4]", "n = [0, 4]"), "n[0]"),
+    ("bad param value", GOOD.replace("seed = [0, 1]", "seed = [0, -1]"), "problems[0] (seed=-1)"),
+    ("bad gradient", 'gradient = "central"\n' + GOOD, "gradient"),
+    ("bad timeout", "timeout = -1\n" + GOOD, "timeout"),
+    ("bad budget", 'budget = "lots"\n' + GOOD, "budget"),
+    ("repeated solver", GOOD.replace('"sa"]', '"sqp"]'), "solvers[1]"),
+    ("iterates of a solver not in the grid", GOOD + '[iterates]\nsolver = "quasi-newton"\n', "iterates.solver"),
+    ("not TOML", GOOD + "n = \n", "TOML"),
+]
+
+
+@pytest.mark.parametrize("what, text, key", BAD, ids=[b[0] for b in BAD])
+def test_bad_config_names_the_key(what, text, key):
+    with pytest.raises(config_lib.ConfigError) as error:
+        grid_lib.expand(config_lib.parse(text))
+    assert key in str(error.value)
+    assert "\n" not in str(error.value)
+
+
+def _snapshot(root):
+    return {p.relative_to(root): (p.stat().st_mtime_ns, p.read_bytes() if p.is_file() else None)
+            for p in sorted(root.rglob("*"))}
+
+
+def test_rejected_run_exits_2_and_leaves_the_store_untouched(tmp_path, capsys):
+    store = tmp_path / "store"
+    s = Store(store).open()
+    s.write([{"key": "k1", "status": "ok", "solver": "sqp", "mission_time": 500.0}])
+    s.write_meta({"config_name": "earlier"})
+    s.close()
+    before = _snapshot(store)
+    for i, (what, text, key) in enumerate(BAD):
+        path = tmp_path / f"bad{i}.toml"
+        path.write_text(text)
+        assert cli.main(["run", str(path), "--out", str(store)]) == 2, what
+        assert key in capsys.readouterr().err, what
+    good = write_config(tmp_path / "good.toml", ["sqp"])
+    assert cli.main(["run", str(good), "--out", str(store), "--workers", "0"]) == 2
+    assert cli.main(["run", str(good), "--out", str(store), "--scheduler", "tcp://x:1"]) == 2
+    assert cli.main(["run", str(tmp_path / "missing.toml"), "--out", str(store)]) == 2
+    assert _snapshot(store) == before
+
+
+def test_a_directory_that_is_not_a_store_is_refused(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    good = write_config(tmp_path / "good.toml", ["sqp"])
+    assert cli.main(["run", str(good), "--out", str(tmp_path)]) == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["good.toml", "notes.txt"]
+
+
+def test_good_config_expands_to_the_declared_cells():
+    grid = grid_lib.expand(config_lib.parse(GOOD))
+    # 2 terrains x 2 N x (sqp once + sa 3 seeds) = 16 cells with distinct keys
+    assert len(grid.cells) == 16 and len({c.key for c in grid.cells}) == 16
+    assert sorted({c.seed for c in grid.cells if c.solver == "sa"}) == [0, 1, 2]
+    assert {c.seed for c in grid.cells if c.solver == "sqp"} == {0}
+    assert {c.budget for c in grid.cells if c.solver == "sa" and c.n == 4} == {3000 * 4}
+    assert not any(c.record_iterates for c in grid.cells)
+
+
+def test_content_key_is_stable_and_sensitive():
+    base = {c.key for c in grid_lib.expand(config_lib.parse(GOOD)).cells}
+    assert base == {c.key for c in grid_lib.expand(config_lib.parse("# a comment\n" + GOOD)).cells}
+    for changed in (GOOD.replace("n = [3, 4]", "n = [3, 5]"), "budget = 77\n" + GOOD,
+                    'gradient = "fd"\n' + GOOD, "m = 500\n" + GOOD, GOOD.replace('"sa"]', '"sa[t0=0.5]"]'),
+                    GOOD + "relief = 6.0\n"):
+        keys = {c.key for c in grid_lib.expand(config_lib.parse(changed)).cells}
+        assert keys != base
+
+
+def test_iterates_select_cells_by_solver_and_n():
+    text = GOOD.replace('"sa"]', '"sa", "quasi-newton"]') + '[iterates]\nsolver = "quasi-newton"\nn = 4\n'
+    chosen = [c for c in grid_lib.expand(config_lib.parse(text)).cells if c.record_iterates]
+    assert sorted((c.solver, c.n, c.terrain_seed) for c in chosen) == [("quasi-newton", 4, 0), ("quasi-newton", 4, 1)]
+
+
+def test_progress_line_counts_and_summary(tmp_path):
+    from bench.progress import Progress, summary_table
+
+    cells = grid_lib.expand(config_lib.parse(GOOD)).cells
+    stream = io.StringIO()
+    progress = Progress(cells, skipped=2, stream=stream, every=0)
+    progress.update(cells[0], "ok")
+    progress.update(cells[1], "timeout")
+    progress.draw()
+    assert "[2/16 cells" in stream.getvalue() and "failures 1" in stream.getvalue() and "2 stored" in stream.getvalue()
+    table = summary_table([{"solver": "sqp", "status": "ok", "improvement": 2.0, "improvement_pct": 1.0,
+                            "wall_time": 0.5},
+                           {"solver": "sqp", "status": "error", "improvement": float("nan"),
+                            "improvement_pct": float("nan"), "wall_time": 0.1}])
+    assert table.splitlines()[2].split() == ["sqp", "2", "1", "2.000", "1.000", "0.3000"]

@@ -1,0 +1,44 @@
+"""A plugin that hangs, one that raises, one that returns NaN: the grid finishes with timeout/error/error rows."""
+import io
+import time
+
+import pandas as pd
+import pytest
+from test_harness_support import install_plugins, runs, write_config
+
+from bench.run import run
+
+
+@pytest.fixture
+def plugins(tmp_path, monkeypatch):
+    install_plugins(tmp_path / "plugins", monkeypatch)
+
+
+def test_faulty_plugins_become_rows_and_leave_other_cells_alone(tmp_path, plugins):
+    timeout = 1.0
+    config = write_config(tmp_path / "faults.toml", ["t-hang", "t-boom", "t-nan", "sqp", "t-nap"],
+                          n=[3, 4], repetitions=2, timeout=timeout)
+    clean = write_config(tmp_path / "clean.toml", ["sqp"], n=[3, 4])
+    start = time.monotonic()
+    report = run(config, out=tmp_path / "store", stream=io.StringIO(), out_stream=io.StringIO())
+    elapsed = time.monotonic() - start
+    rows = runs(tmp_path / "store")
+
+    # 2 N x (hang, boom, nan, sqp, 2 seeds of nap) = 12 cells, each once
+    assert report.cells == 12 and len(rows) == 12 and rows.key.is_unique
+    status = rows.groupby("solver").status.agg(lambda s: sorted(set(s))).to_dict()
+    assert status == {"t-hang": ["timeout"], "t-boom": ["error"], "t-nan": ["error"],
+                      "sqp": ["ok"], "t-nap": ["ok"]}
+    assert rows[rows.solver == "t-hang"].wall_time.min() >= timeout
+    assert rows[rows.solver == "t-hang"].message.str.contains("timeout").all()
+    assert rows[rows.solver == "t-boom"].message.str.contains("planted failure").all()
+    assert rows[rows.solver != "sqp"].query("status != 'ok'").mission_time.isna().all()
+    # the timeouts were enforced: 2 hanging cells cost about 2 x timeout, not forever
+    assert elapsed < 60
+
+    # the sqp cells are exactly those of a clean run (same keys, same mission times and counts)
+    run(clean, out=tmp_path / "clean", stream=io.StringIO(), out_stream=io.StringIO())
+    columns = ["key", "mission_time", "nfev", "ngev", "nit"]
+    faulty = rows[rows.solver == "sqp"][columns].sort_values("key").reset_index(drop=True)
+    alone = runs(tmp_path / "clean")[columns].sort_values("key").reset_index(drop=True)
+    pd.testing.assert_frame_equal(faulty, alone, check_dtype=False)

@@ -1,0 +1,82 @@
+"""Helpers for the harness tests: a throwaway plugin package (entry points) and small grid configs."""
+import os
+import sys
+import textwrap
+
+import pandas as pd
+
+import solvers
+
+PLUGINS = textwrap.dedent('''
+    """Throwaway solver plugins for the harness tests."""
+    import math
+    import time
+
+    import numpy as np
+
+    from solvers import Plugin, SolverResult
+
+
+    def _nap(objective, options, seed):
+        time.sleep(options["seconds"])
+        y = objective.x0
+        return SolverResult(y=y, mission_time=objective.f(y), success=True, message="napped", nit=1)
+
+
+    def _hang(objective, options, seed):
+        while True:
+            time.sleep(1.0)
+
+
+    def _boom(objective, options, seed):
+        raise RuntimeError("planted failure")
+
+
+    def _nan(objective, options, seed):
+        return SolverResult(y=np.full(objective.n, np.nan), mission_time=math.nan, success=True,
+                            message="nan", nit=1)
+
+
+    PLUGINS = [Plugin(name, "test", solve, uses_gradient=False, handles_bounds=True, stochastic=stochastic,
+                      options=options)
+               for name, solve, stochastic, options in [("t-nap", _nap, True, {"seconds": 0.0}),
+                                                        ("t-hang", _hang, False, {}),
+                                                        ("t-boom", _boom, False, {}),
+                                                        ("t-nan", _nan, False, {})]]
+''')
+
+
+def install_plugins(root, monkeypatch):
+    """Make the throwaway package importable here and in spawned workers (PYTHONPATH), and discovered."""
+    root.mkdir(parents=True, exist_ok=True)
+    (root / "rbtestplugins.py").write_text(PLUGINS)
+    info = root / "rbtestplugins-0.1.dist-info"
+    info.mkdir(exist_ok=True)
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: rbtestplugins\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[roverbench.solvers]\nfaults = rbtestplugins:PLUGINS\n")
+    monkeypatch.syspath_prepend(str(root))
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(filter(None, [str(root), os.environ.get("PYTHONPATH")])))
+    solvers.refresh()
+
+
+def write_config(path, solvers_list, n=(3,), seeds=(0,), repetitions=1, timeout=30.0, extra=""):
+    """A small grid config on the default gaussian terrain."""
+    path.write_text(textwrap.dedent(f"""\
+        n = {list(n)}
+        solvers = {list(solvers_list)!r}
+        repetitions = {repetitions}
+        timeout = {timeout}
+        reference = false
+        [[problems]]
+        source = "gaussian"
+        seed = {list(seeds)}
+        """).replace("'", '"') + extra)
+    return path
+
+
+def runs(store):
+    return pd.read_parquet(store / "runs")
+
+
+def python():
+    return sys.executable
