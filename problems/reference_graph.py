@@ -128,4 +128,4 @@ def shortest_path(terrain, slowness, start, goal, connectivity=32, edges=None):
     on_grid = chain < n_grid
     xy[on_grid] = _node_xy(terrain, chain[on_grid])
     xy[0], xy[-1] = start, goal
-    return GraphPath(xy, float(dist[ends[1]]), connectivity, int(keep.sum()) + size - n_grid)
+    return GraphPath(xy, float(dist[ends[1]]), connectivity, int(c.size))
