@@ -2,6 +2,8 @@
 import numpy as np
 import pandas as pd
 
+from .store import STATUSES
+
 FEASIBLE_TOL = 1e-9   # bound violation [m] below which a point counts as on the map
 
 
@@ -42,7 +44,7 @@ def nearest_n(available, wanted):
 
 def status_counts(runs):
     """Cells per solver and status (every status the harness writes, plus any other one found), with totals."""
-    statuses = list(dict.fromkeys([*("ok", "failed", "error", "timeout"), *sorted(runs["status"].unique())]))
+    statuses = list(dict.fromkeys([*STATUSES, *sorted(runs["status"].unique())]))
     table = pd.crosstab(runs["label"], pd.Categorical(runs["status"], categories=statuses), dropna=False)
     table = table.reindex(columns=statuses, fill_value=0)
     table["no value"] = runs.groupby("label", observed=False)["mission_time"].apply(lambda v: int(v.isna().sum()))

@@ -75,7 +75,8 @@ def fig_gap(store, options, colors, out):
     have_ref, have_best = runs["gap"].notna().any(), runs["gap_best"].notna().any()
     if not (have_ref or have_best):
         return Artifact("fig_gap_vs_n", "figure", "Optimality gap vs N",
-                        note="skipped: the store has no t_ref / best_known_n (run the harness with the reference)")
+                        note="skipped: no cell has a gap (the store has no t_ref / best_known_n, run the harness "
+                             "with reference = true, or no cell has a mission time)")
     shown = store.runs.assign(gap_pct=np.maximum(runs["gap"] * 100, GAP_FLOOR_PCT),
                               gap_best_pct=np.maximum(runs["gap_best"] * 100, GAP_FLOOR_PCT))
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))

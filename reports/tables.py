@@ -81,7 +81,7 @@ def table2(store, options, out):
     n = nearest_n(store.runs["n"], options.paths_n)
     raw, shown = table2_frames(store.runs, store.labels, n)
     note = "" if n == options.paths_n else f"N = {options.paths_n} is not in the store; the table is at N = {n}"
-    if store.runs["gap"].isna().all():
+    if store.runs["t_ref"].isna().all():
         note = "; ".join(filter(None, [note, "no t_ref in the store: the gap column is empty"]))
     return Artifact("table2", "table", f"Table 2: solvers at N = {n}",
                     "Medians over terrains (each terrain: median over solver seeds), [interquartile range] when "
@@ -141,6 +141,9 @@ def best_known_check(store, options, out):
     if runs["best_known_n"].isna().all():
         notes.append("no best_known_n in the store: the best-known value is the best any solver here found")
     at = runs[runs["n"] == n].sort_values(["terrain_seed", "instance_label"], na_position="last")
+    if not (at["solver_family"] == "global").any():
+        notes.append("no global-family solver (multistart, reference-polish) ran at this N: the best-known value "
+                     "can only come from the schemes themselves, so an optimum they share goes unseen")
     raw, shown = check_rows(at, schemes, lower_bounds(runs), options.reach_rtol)
     reached = int(raw["all_reached"].sum())
     fooled = raw[raw["schemes_agree"] & ~raw["all_reached"]]

@@ -110,3 +110,16 @@ def test_fig2_on_a_real_problem(tmp_path):
     assert art.files == ["fig2_paths.png", "fig2_paths.svg"] and not art.note
     # the real terrain grid (201 x 101 nodes at 25 m) is drawn as filled contours
     assert (tmp_path / "fig2_paths.png").stat().st_size > 50_000
+
+
+def test_store_where_every_cell_failed(tmp_path, monkeypatch):
+    install_fake_problems(monkeypatch)
+    failed = {("sqp", 0, 6, 0): "error", ("sa", 0, 6, 0): "timeout", ("sa", 0, 6, 1): "error"}
+    arts = by_name(build_report(make_store(tmp_path / "s", solvers=["sqp", "sa"], ns=[6], terrain_seeds=[0],
+                                           failed=failed), tmp_path / "r"))
+    assert arts["fig2_paths"].note == "no path for: sqp (error), sa (timeout)"
+    assert arts["fig_gap_vs_n"].skipped and "no cell has a gap" in arts["fig_gap_vs_n"].note
+    assert not arts["table2"].note                         # t_ref is there; only the cells have no value
+    assert pd.read_csv(tmp_path / "r" / "profiles.csv")["solved"].tolist() == [0.0] * 4
+    assert "| gaussian seed 0 | 518.50 | no value | no value | 0 of 2 reached |" in (
+        tmp_path / "r" / "best_known_check.md").read_text()

@@ -58,7 +58,11 @@ def test_best_known_check_without_paper_schemes_or_reference(tmp_path):
                                   traces=False, iterates=False))
     art = best_known_check(store, Options(), tmp_path)
     assert "none of the paper's five schemes" in art.note and "no best_known_n" in art.note
+    assert "no global-family solver" not in art.note
     assert pd.read_csv(tmp_path / "best_known_check.csv")["all_reached"].all()
+    paper_only = load_store(make_store(tmp_path / "p", solvers=PAPER, ns=[6], traces=False, iterates=False))
+    assert "no global-family solver (multistart, reference-polish) ran" in best_known_check(
+        paper_only, Options(), tmp_path).note
 
 
 def test_status_counts_show_every_failure(tmp_path):
