@@ -13,52 +13,61 @@ from bench.worker import dask_task, failure
 
 
 class DaskExecutor:
-    """`run(cells)` yields (cell, result) as tasks finish, and None about every `tick` seconds."""
+    """start() connects (or starts a LocalCluster); run(jobs, warmup) yields (job, result) as tasks
+    finish, and None about every `tick` seconds; close() disconnects."""
 
     name = "dask"
 
-    def __init__(self, workers, timeout, warmup, scheduler=None, tick=0.5):
-        self.workers, self.timeout, self.warmup = workers, timeout, list(warmup)
-        self.scheduler, self.tick = scheduler, tick
+    def __init__(self, workers, timeout, scheduler=None, tick=0.5):
+        self.workers, self.timeout, self.scheduler, self.tick = workers, timeout, scheduler, tick
         self.slots = workers
+        self._cluster = self._client = None
 
-    def run(self, cells):
-        from distributed import Client, LocalCluster, wait
+    def start(self):
+        from distributed import Client, LocalCluster
 
         limit_threads()
-        cluster = None
         if self.scheduler is None:
-            cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
-        client = Client(self.scheduler or cluster)
-        try:
-            client.wait_for_workers(1)
-            pending, running = list(cells), {}
-            while pending or running:
-                self.slots = max(1, sum(client.nthreads().values()))
-                while pending and len(running) < self.slots:
-                    cell = pending.pop(0)
-                    future = client.submit(dask_task, cell, self.warmup, pure=False, key=f"cell-{cell.key}-{time.time_ns()}")
-                    running[future] = (cell, time.monotonic(), time.time())
-                try:
-                    done = wait(list(running), timeout=self.tick, return_when="FIRST_COMPLETED").done
-                except TimeoutError:
-                    done = ()
-                for future in done:
-                    cell, _, started = running.pop(future)
-                    yield cell, _result(future, started)
-                now = time.monotonic()
-                for future, (cell, sent, started) in list(running.items()):
-                    if now - sent > self.timeout:
-                        running.pop(future)
-                        _cancel_and_restart(client, future)
-                        yield cell, failure("timeout", f"exceeded the {self.timeout:g} s cell timeout (dask, best effort)",
-                                            wall_time=now - sent, started_at=started)
-                yield None
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                         dashboard_address=None)
+        self._client = Client(self.scheduler or self._cluster)
+
+    def close(self):
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+        self._client = self._cluster = None
+
+    def run(self, jobs, warmup):
+        from distributed import wait
+
+        if self._client is None:
+            self.start()
+        client, warmup = self._client, list(warmup)
+        client.wait_for_workers(1)
+        pending, running = list(jobs), {}
+        while pending or running:
+            self.slots = max(1, sum(client.nthreads().values()))
+            while pending and len(running) < self.slots:
+                job = pending.pop(0)
+                future = client.submit(dask_task, job, warmup, pure=False, key=f"cell-{job.key}-{time.time_ns()}")
+                running[future] = (job, time.monotonic(), time.time())
+            try:
+                done = wait(list(running), timeout=self.tick, return_when="FIRST_COMPLETED").done
+            except TimeoutError:
+                done = ()
+            for future in done:
+                job, _, started = running.pop(future)
+                yield job, _result(future, started)
+            now = time.monotonic()
+            for future, (job, sent, started) in list(running.items()):
+                if now - sent > self.timeout:
+                    running.pop(future)
+                    _cancel_and_restart(client, future)
+                    yield job, failure("timeout", f"exceeded the {self.timeout:g} s cell timeout (dask, best effort)",
+                                       wall_time=now - sent, started_at=started)
+            yield None
 
 
 def _result(future, started):

@@ -3,7 +3,8 @@
 The parent sends a cell, waits on every worker's pipe until the nearest deadline, and on a deadline kills
 the worker (SIGKILL) and starts a fresh one; a worker that dies mid-cell gets the cell once more, then the
 cell is an "error". Workers are spawned (not forked) after the thread variables are set to 1, so numpy and
-numba import single-threaded in them; each exits when its parent disappears.
+numba import single-threaded in them; `start()` may be called early so that their imports overlap the
+parent's validation. Each worker exits when its parent disappears.
 """
 import multiprocessing
 import os
@@ -17,7 +18,7 @@ from bench.worker import THREAD_VARS, WorkerState, failure
 
 STARTUP_LIMIT = 120.0       # s for a worker to import, warm up and calibrate
 WARMUP_LIMIT = 10.0         # s at most per warm-up solve
-MAX_START_FAILURES = 3
+MAX_START_FAILURES = 3      # per worker slot, before the run gives up
 
 
 def limit_threads():
@@ -27,91 +28,103 @@ def limit_threads():
 
 
 class LocalExecutor:
-    """`run(cells)` yields (cell, result) as cells finish, and None about every `tick` seconds."""
+    """start() spawns the workers; run(jobs, warmup) yields (job, result) as jobs finish, and None
+    about every `tick` seconds; close() stops the workers."""
 
     name = "local"
 
-    def __init__(self, workers, timeout, warmup, tick=0.5):
-        self.workers, self.timeout, self.warmup, self.tick = workers, timeout, list(warmup), tick
+    def __init__(self, workers, timeout, tick=0.5):
+        self.workers, self.timeout, self.tick = workers, timeout, tick
         self.slots = workers
         self._context = multiprocessing.get_context("spawn")
+        self._workers, self._warmup = [], None
 
-    def run(self, cells):
+    def start(self):
         limit_threads()
-        pending = deque(cells)
-        slots = [self._spawn() for _ in range(self.workers)]
+        self._workers = [self._spawn() for _ in range(self.workers)]
+
+    def close(self):
+        for slot in self._workers:
+            slot.stop()
+        self._workers = []
+
+    def run(self, jobs, warmup):
+        if not self._workers:
+            self.start()
+        self._warmup = list(warmup)
+        for slot in self._workers:
+            slot.send(self._warmup)
+        slots, pending = self._workers, deque(jobs)
         retried, start_failures = set(), 0
         last_tick = time.monotonic()
-        try:
-            while pending or any(s.cell is not None for s in slots):
-                for slot in slots:
-                    if slot.ready and slot.cell is None and pending:
-                        slot.dispatch(pending.popleft(), self.timeout)
-                now = time.monotonic()
-                deadlines = [s.deadline for s in slots]
-                wait([s.conn for s in slots], timeout=max(0.0, min([last_tick + self.tick, *deadlines]) - now))
-                for i, slot in enumerate(slots):
-                    message = slot.poll()
-                    if message is None:
-                        continue
-                    if message == "died":
-                        cell, code = slot.cell, slot.process.exitcode
-                        slots[i] = self._spawn()
-                        if cell is None:
-                            start_failures += 1
-                            if start_failures > MAX_START_FAILURES * self.workers:
-                                raise RuntimeError(f"worker processes keep dying before they start (exit code {code})")
-                        elif cell.key in retried:
-                            yield cell, failure("error", f"worker process died (exit code {code}) while running the cell",
-                                                started_at=slot.started_at, calibration=slot.calibration)
-                        else:
-                            retried.add(cell.key)
-                            pending.appendleft(cell)
-                    elif message[0] == "result":
-                        cell, result = slot.cell, message[1]
-                        slot.cell = None
-                        yield cell, result
-                now = time.monotonic()
-                for i, slot in enumerate(slots):
-                    if now >= slot.deadline:
-                        cell, elapsed = slot.cell, now - slot.sent
-                        slot.kill()
-                        slots[i] = self._spawn()
-                        if cell is None:
-                            start_failures += 1
-                        else:
-                            yield cell, failure("timeout", f"exceeded the {self.timeout:g} s cell timeout; worker killed",
-                                                wall_time=elapsed, started_at=slot.started_at,
-                                                calibration=slot.calibration)
-                if now - last_tick >= self.tick:
-                    last_tick = now
-                    yield None
-        finally:
+        while pending or any(s.job is not None for s in slots):
             for slot in slots:
-                slot.stop()
+                if slot.ready and slot.job is None and pending:
+                    slot.dispatch(pending.popleft(), self.timeout)
+            timeout = min([last_tick + self.tick, *(s.deadline for s in slots)]) - time.monotonic()
+            wait([s.conn for s in slots], timeout=max(0.0, timeout))
+            for i, slot in enumerate(slots):
+                message = slot.poll()
+                if message == "died":
+                    job, code = slot.job, slot.process.exitcode
+                    slots[i] = self._spawn()
+                    if job is None:
+                        start_failures += 1
+                        if start_failures > MAX_START_FAILURES * self.workers:
+                            raise RuntimeError(f"worker processes keep dying before they start (exit code {code})")
+                    elif job.key in retried:
+                        yield job, failure("error", f"worker process died (exit code {code}) while running the cell",
+                                           started_at=slot.started_at, calibration=slot.calibration)
+                    else:
+                        retried.add(job.key)
+                        pending.appendleft(job)
+                elif message is not None and message[0] == "result":
+                    job, slot.job = slot.job, None
+                    yield job, message[1]
+            now = time.monotonic()
+            for i, slot in enumerate(slots):
+                if now >= slot.deadline:
+                    job = slot.job
+                    slot.kill()
+                    slots[i] = self._spawn()
+                    if job is None:
+                        start_failures += 1
+                    else:
+                        yield job, failure("timeout", f"exceeded the {self.timeout:g} s cell timeout; worker killed",
+                                           wall_time=now - slot.sent, started_at=slot.started_at,
+                                           calibration=slot.calibration)
+            if now - last_tick >= self.tick:
+                last_tick = now
+                yield None
 
     def _spawn(self):
         parent, child = self._context.Pipe()
-        process = self._context.Process(target=_worker_main, args=(child, self.warmup, min(self.timeout, WARMUP_LIMIT)),
+        process = self._context.Process(target=_worker_main, args=(child, min(self.timeout, WARMUP_LIMIT)),
                                         daemon=True, name="roverbench-worker")
         process.start()
         child.close()
-        return _Slot(process, parent)
+        slot = _Slot(process, parent)
+        if self._warmup is not None:
+            slot.send(self._warmup)
+        return slot
 
 
 class _Slot:
-    """The parent's view of one worker process: its pipe, its current cell and deadline."""
+    """The parent's view of one worker process: its pipe, its current job and deadline."""
 
     def __init__(self, process, conn):
         self.process, self.conn = process, conn
-        self.ready, self.cell, self.calibration = False, None, float("nan")
+        self.ready, self.job, self.calibration = False, None, float("nan")
         self.sent = self.started_at = 0.0
         self.deadline = time.monotonic() + STARTUP_LIMIT
 
-    def dispatch(self, cell, timeout):
-        self.cell, self.sent, self.started_at = cell, time.monotonic(), time.time()
+    def send(self, message):
+        self.conn.send(message)
+
+    def dispatch(self, job, timeout):
+        self.job, self.sent, self.started_at = job, time.monotonic(), time.time()
         self.deadline = self.sent + timeout
-        self.conn.send(cell)
+        self.conn.send(job)
 
     def poll(self):
         """The next message, "died" if the worker is gone, or None if nothing arrived."""
@@ -123,9 +136,8 @@ class _Slot:
             self.kill()
             return "died"
         if message[0] == "ready":
-            self.ready, self.calibration, self.deadline = True, message[1], float("inf")
-        else:
-            self.deadline = float("inf")
+            self.ready, self.calibration = True, message[1]
+        self.deadline = float("inf")
         return message
 
     def kill(self):
@@ -135,29 +147,33 @@ class _Slot:
         self.conn.close()
 
     def stop(self):
-        try:
-            self.conn.send(None)
-        except (OSError, ValueError):
-            pass
-        self.process.join(2)
+        """Ask an idle worker to exit (a busy or starting one is killed)."""
+        if self.ready and self.job is None:
+            try:
+                self.conn.send(None)
+                self.process.join(2)
+            except (OSError, ValueError):
+                pass
         self.kill()
 
 
-def _worker_main(conn, warmup, warmup_limit):
-    """Worker loop: warm up, report ready (with the calibration time), then run cells until told to stop."""
+def _worker_main(conn, warmup_limit):
+    """Worker loop: import, receive the warm-up cells, warm up, report ready (with the calibration
+    time), then run jobs until told to stop."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _exit_with_parent()
     state = WorkerState()
-    state.warm_up(warmup, limit=warmup_limit)
-    conn.send(("ready", state.calibration))
-    while True:
-        try:
-            cell = conn.recv()
-        except EOFError:
+    state.import_all()
+    try:
+        warmup = conn.recv()
+        if warmup is None:
             return
-        if cell is None:
-            return
-        conn.send(("result", state.run(cell)))
+        state.warm_up(warmup, limit=warmup_limit)
+        conn.send(("ready", state.calibration))
+        while (job := conn.recv()) is not None:
+            conn.send(("result", state.run(job)))
+    except (EOFError, BrokenPipeError):
+        return
 
 
 def _exit_with_parent():

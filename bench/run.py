@@ -46,32 +46,43 @@ class RunReport:
 
 def run(config_path, out=None, workers=None, executor="local", scheduler=None, force=False,
         stream=None, out_stream=None):
-    """Run the config's grid into the store at `out` (default results/<name>); returns a RunReport."""
+    """Run the config's grid into the store at `out` (default results/<name>); returns a RunReport.
+
+    The wall time runs from here to the last committed row: it includes validation, worker start-up
+    and warm-up (the workers start right after the config parses, so their imports overlap the rest
+    of the validation)."""
+    start = time.monotonic()
     stream, out_stream = stream or sys.stderr, out_stream or sys.stdout
     config = config_lib.load(config_path)
-    grid = grid_lib.expand(config)
     workers = config.workers if workers is None else workers
     _check_options(workers, executor, scheduler)
-    store = Store(Path(out) if out else Path("results") / config.name).open()
+    pool = _executor(executor, workers, config.timeout, scheduler)
+    pool.start()
     try:
-        todo = _cells_to_run(store, grid, force)
-        t_refs, ref_jobs = references.plan(grid) if config.reference else ({}, [])
-        meta = _start_meta(store, config, config_path, executor, scheduler, workers, len(grid.cells), len(todo))
-        store.write_meta(meta)
-        report, calibrations = _execute(store, grid, config, todo, ref_jobs, t_refs,
-                                        _executor(executor, workers, config.timeout, _warmup(todo), scheduler), stream)
-        annotate(store, t_refs)
-        keys = {c.key for c in grid.cells}
-        rows = [r for r in store.read("runs").to_pylist() if r["key"] in keys]
-        print(summary_table(rows), file=out_stream)
-        print(_overhead_line(report), file=out_stream)
-        meta.update(finished_at=_now(), wall_time=report.wall_time, job_time=report.job_time,
-                    overhead=report.overhead, slots=report.slots,
-                    calibration=statistics.median(calibrations) if calibrations else None)
-        store.write_meta(meta)
-        return report
+        grid = grid_lib.expand(config)
+        store = Store(Path(out) if out else Path("results") / config.name).open()
+        try:
+            todo = _cells_to_run(store, grid, force)
+            t_refs, ref_jobs = references.plan(grid) if config.reference else ({}, [])
+            meta = _start_meta(store, config, config_path, executor, scheduler, workers, len(grid.cells), len(todo))
+            store.write_meta(meta)
+            if ref_jobs:
+                print(f"computing {len(ref_jobs)} continuous references (cached per terrain)", file=stream)
+            report, calibrations = _execute(store, grid, config, todo, ref_jobs, t_refs, pool, stream, start)
+            annotate(store, t_refs)
+            keys = {c.key for c in grid.cells}
+            rows = [r for r in store.read("runs").to_pylist() if r["key"] in keys]
+            print(summary_table(rows), file=out_stream)
+            print(_overhead_line(report), file=out_stream)
+            meta.update(finished_at=_now(), wall_time=report.wall_time, job_time=report.job_time,
+                        overhead=report.overhead, slots=report.slots,
+                        calibration=statistics.median(calibrations) if calibrations else None)
+            store.write_meta(meta)
+            return report
+        finally:
+            store.close()
     finally:
-        store.close()
+        pool.close()
 
 
 def _check_options(workers, executor, scheduler):
@@ -103,21 +114,20 @@ def _warmup(cells):
     return list(chosen.values())
 
 
-def _executor(name, workers, timeout, warmup, scheduler):
+def _executor(name, workers, timeout, scheduler):
     if name == "dask":
         from bench.cluster import DaskExecutor
-        return DaskExecutor(workers, timeout, warmup, scheduler=scheduler)
+        return DaskExecutor(workers, timeout, scheduler=scheduler)
     from bench.executors import LocalExecutor
-    return LocalExecutor(workers, timeout, warmup)
+    return LocalExecutor(workers, timeout)
 
 
-def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream):
+def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream, start):
     """Run reference jobs and cells (longest first), committing rows every FLUSH_SECONDS / FLUSH_ROWS."""
     jobs = sorted([*ref_jobs, *todo], key=lambda j: -j.cost)
     progress = Progress(todo, skipped=len(grid.cells) - len(todo), stream=stream)
     batch, calibrations = ([], [], []), []
     job_time, last_flush = 0.0, time.monotonic()
-    start = time.monotonic()
 
     def flush():
         nonlocal last_flush
@@ -127,7 +137,7 @@ def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream):
         last_flush = time.monotonic()
 
     try:
-        for event in executor.run(jobs) if jobs else ():
+        for event in executor.run(jobs, _warmup(todo)) if jobs else ():
             if event is not None:
                 job, result = event
                 job_time += _seconds(result.get("wall_time"))

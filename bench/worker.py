@@ -33,6 +33,13 @@ class WorkerState:
             raise RuntimeError(f"problem rebuilt in the worker has key {problem.key}, expected {cell.problem_key}")
         return problem
 
+    def import_all(self):
+        """Import the libraries and discover the plugins (done before the grid is known)."""
+        import bench.solve  # noqa: F401 - imports problems and solvers
+        import solvers
+
+        solvers.available()
+
     def warm_up(self, cells, limit=None):
         """Compile and import what the cells use (one short solve each, at most `limit` s in the main
         thread; failures are ignored, the cells themselves will show them), then calibrate."""

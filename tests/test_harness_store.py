@@ -1,0 +1,68 @@
+"""The parquet store: batches commit atomically, interrupted writes are repaired, rows are removed by key."""
+import math
+
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+
+from bench.annotate import annotate
+from bench.store import SCHEMAS, Store, StoreError
+
+
+def _row(key, problem_key="p", mission_time=500.0, status="ok"):
+    return {"key": key, "problem_key": problem_key, "status": status, "solver": "sqp",
+            "mission_time": mission_time, "bound_violation": 0.0, "y": [1.0, 2.0]}
+
+
+def _trace(key, nfev=1):
+    return {"key": key, "solver": "sqp", "nfev": nfev, "wall_time": 0.1, "best_mission_time": 500.0}
+
+
+def test_batches_are_readable_with_plain_pandas_and_keep_the_schema(tmp_path):
+    store = Store(tmp_path).open()
+    store.write([_row("a"), _row("b")], traces=[_trace("a"), _trace("b")])
+    store.write([_row("c", status="error", mission_time=math.nan)])
+    runs = pd.read_parquet(tmp_path / "runs")
+    assert sorted(runs.key) == ["a", "b", "c"]
+    assert list(runs.columns) == SCHEMAS["runs"].names
+    assert runs.set_index("key").y["a"].tolist() == [1.0, 2.0]
+    assert len(pd.read_parquet(tmp_path / "traces")) == 2
+
+
+def test_open_drops_uncommitted_traces_and_temporary_files(tmp_path):
+    store = Store(tmp_path).open()
+    store.write([_row("a")], traces=[_trace("a")])
+    store.close()
+    # a kill after the traces part of a batch and before its runs part, and one mid-write
+    pq.write_table(pq.read_table(next((tmp_path / "traces").glob("part-*"))), tmp_path / "traces" / "part-9.parquet")
+    (tmp_path / "runs" / ".part-9.parquet.tmp").write_bytes(b"half a file")
+    Store(tmp_path).open().close()
+    assert [p.name for p in (tmp_path / "traces").iterdir()] == [p.name for p in (tmp_path / "runs").iterdir()]
+    assert len(pd.read_parquet(tmp_path / "traces")) == 1
+
+
+def test_remove_drops_every_table_row_of_the_keys(tmp_path):
+    store = Store(tmp_path).open()
+    store.write([_row("a"), _row("b")], traces=[_trace("a"), _trace("b"), _trace("b", 2)],
+                iterates=[{"key": "b", "solver": "sqp", "iteration": 0, "y": [1.0], "mission_time": 1.0}])
+    store.remove({"b"})
+    assert store.keys("runs") == {"a"} and store.keys("traces") == {"a"} and store.keys("iterates") == set()
+
+
+def test_a_second_run_on_the_same_store_is_refused(tmp_path):
+    first = Store(tmp_path).open()
+    with pytest.raises(StoreError, match="in use"):
+        Store(tmp_path).open()
+    first.close()
+    Store(tmp_path).open().close()
+
+
+def test_best_known_is_the_least_ok_feasible_time_per_problem_key(tmp_path):
+    store = Store(tmp_path).open()
+    store.write([_row("a", "p", 510.0), _row("b", "p", 500.0), _row("c", "p", 490.0, status="failed")])
+    store.write([_row("d", "q", 600.0), {**_row("e", "q", 590.0), "bound_violation": 1.0}])
+    annotate(store, {"p": 400.0})
+    runs = pd.read_parquet(tmp_path / "runs").set_index("key")
+    assert runs.best_known_n.to_dict() == {"a": 500.0, "b": 500.0, "c": 500.0, "d": 600.0, "e": 600.0}
+    assert runs.gap_best["a"] == pytest.approx(10.0 / 500.0)
+    assert runs.gap["a"] == pytest.approx(110.0 / 400.0) and math.isnan(runs.gap["d"])
