@@ -40,12 +40,14 @@ def save(fig, out_dir, name):
     return files
 
 
-def draw_band(ax, stats, color, label):
-    """Median line with its interquartile band (error bars when there is a single N)."""
+def draw_band(ax, stats, color, label, shade=0.15):
+    """Median line with its interquartile band (edged, so overlapping bands stay apart; error bars for one N)."""
     x, med = stats["n"].to_numpy(), stats["median"].to_numpy()
     ax.plot(x, med, "-o", color=color, label=label, ms=4, lw=1.6)
     if len(x) > 1:
-        ax.fill_between(x, stats["q25"], stats["q75"], color=color, alpha=0.15, lw=0)
+        ax.fill_between(x, stats["q25"], stats["q75"], color=color, alpha=shade, lw=0)
+        for edge in ("q25", "q75"):
+            ax.plot(x, stats[edge], color=color, lw=0.6, alpha=0.7)
     else:
         ax.errorbar(x, med, yerr=[med - stats["q25"].to_numpy(), stats["q75"].to_numpy() - med], color=color,
                     capsize=4, lw=1)
