@@ -1,6 +1,7 @@
 """Bad configs are rejected before any cell runs, with one error naming the key; an existing store is untouched."""
 import io
 import textwrap
+from pathlib import Path
 
 import pytest
 from test_harness_support import write_config
@@ -10,6 +11,7 @@ from bench import config as config_lib
 from bench import grid as grid_lib
 from bench.store import Store
 
+CONFIGS = Path(__file__).resolve().parent.parent / "bench" / "configs"
 GOOD = textwrap.dedent("""\
     n = [3, 4]
     solvers = ["sqp", "sa"]
@@ -121,3 +123,18 @@ def test_progress_line_counts_and_summary(tmp_path):
                            {"solver": "sqp", "status": "error", "improvement": float("nan"),
                             "improvement_pct": float("nan"), "wall_time": 0.1}])
     assert table.splitlines()[2].split() == ["sqp", "2", "1", "2.000", "1.000", "0.3000"]
+
+
+@pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 32), ("full", 810)])
+def test_shipped_configs_validate(name, cells):
+    # seed: 10 terrains x 13 N x 5 schemes; quick: 2 x 2 x (6 deterministic + 2 sa seeds);
+    # full: 6 problems x 3 N x (24 deterministic + 3 seeds x 7 stochastic [sa, dual_annealing, DE, 4 NLopt])
+    grid = grid_lib.expand(config_lib.load(CONFIGS / f"{name}.toml"))
+    assert len(grid.cells) == cells
+
+
+def test_full_config_covers_every_solver_family():
+    import solvers
+
+    grid = grid_lib.expand(config_lib.load(CONFIGS / "full.toml"))
+    assert {c.solver_family for c in grid.cells} == {p.family for p in solvers.available().values()}
