@@ -1,0 +1,125 @@
+"""The counted objective a plugin receives: counts f and g, enforces the budget, keeps the anytime trace.
+
+Values are the true mission time (nothing is penalised); a point outside the bounds is evaluated but
+is not feasible, so it never enters the best point or the trace.
+"""
+import time
+
+import numpy as np
+
+from problems.problem import FD_STEP
+from solvers import BudgetExhausted
+
+GRADIENTS = ("exact", "fd")
+
+
+class ObjectiveError(ValueError):
+    """A plugin asked for a non-finite point, or the objective came out non-finite."""
+
+
+class CountedObjective:
+    """problem's mission time behind a meter: .f .grad .fg, .nfev .ngev, .trace, .best(), .iterates.
+
+    Counting rules: every value counts one evaluation, except the start point's (counted once, by start())
+    and the value inside a gradient at the point of the last counted value (not counted again). With
+    gradient="fd" a gradient is n forward differences through the counted value, so each counts.
+    """
+
+    def __init__(self, problem, max_evals, *, gradient="exact", record_iterates=False):
+        if gradient not in GRADIENTS:
+            raise ObjectiveError(f"gradient must be one of {', '.join(GRADIENTS)}, got {gradient!r}")
+        if isinstance(max_evals, bool) or not isinstance(max_evals, (int, np.integer)) or max_evals < 1:
+            raise ObjectiveError(f"budget must be a positive integer, got {max_evals!r}")
+        self.problem = problem
+        self.n = problem.n
+        self.bounds = tuple(np.array(b, dtype=float) for b in problem.bounds)
+        self.x0 = np.array(problem.straight_line(), dtype=float)
+        self.max_evals = int(max_evals)
+        self.gradient = gradient
+        self.nfev = self.ngev = 0
+        self.trace = []
+        self.iterates = [] if record_iterates else None
+        self._best = (None, np.inf)
+        self._known = []
+        self._clock = time.perf_counter()
+
+    def start(self):
+        """Start the clock and count the start point's value once (the trace begins there)."""
+        self._clock = time.perf_counter()
+        self._known = [(self.x0, self._count_value(self.x0, None))]
+
+    def f(self, y):
+        """Mission time at y (counted)."""
+        y = self._point(y)
+        cached = self._lookup(y, self._known[:1])
+        return cached if cached is not None else self._count_value(y, None)
+
+    def grad(self, y):
+        """Gradient at y: exact adjoint or forward differences, per the gradient mode (counted)."""
+        return self.fg(y)[1]
+
+    def fg(self, y):
+        """(mission time, gradient) at y (counted)."""
+        y = self._point(y)
+        self._check_budget(self.ngev, "gradient")
+        value = self._lookup(y, self._known)
+        if self.gradient == "fd":
+            value = self._count_value(y, None) if value is None else value
+            self.ngev += 1
+            return value, self._forward_differences(y, value)
+        if value is None:
+            self._check_budget(self.nfev, "function")
+            value, gradient = self.problem.value_and_grad(y)
+            self._count_value(y, value)
+        else:
+            gradient = self.problem.value_and_grad(y)[1]
+        self.ngev += 1
+        return value, gradient
+
+    def best(self):
+        """(y, mission time) of the best feasible point evaluated so far; (None, inf) before any."""
+        return self._best
+
+    def _forward_differences(self, y, f0):
+        gradient = np.empty(self.n)
+        for i in range(self.n):
+            shifted = y.copy()
+            shifted[i] += FD_STEP * max(abs(y[i]), 1.0) * (1.0 if y[i] >= 0 else -1.0)
+            gradient[i] = (self._count_value(shifted, None, probe=True) - f0) / (shifted[i] - y[i])
+        return gradient
+
+    def _point(self, y):
+        y = np.array(y, dtype=float).reshape(-1)
+        if y.shape != (self.n,) or not np.all(np.isfinite(y)):
+            raise ObjectiveError(f"the solver asked for the objective at a bad point {y!r}")
+        return y
+
+    @staticmethod
+    def _lookup(y, known_points):
+        for known, value in known_points:
+            if np.array_equal(known, y):
+                return value
+        return None
+
+    def _check_budget(self, count, what):
+        if count >= self.max_evals:
+            raise BudgetExhausted(f"{what} evaluation budget of {self.max_evals} exhausted")
+
+    def _count_value(self, y, value, probe=False):
+        """Count one evaluation at y (computing it unless given) and update best, trace, iterates."""
+        if value is None:
+            self._check_budget(self.nfev, "function")
+            value = self.problem.mission_time(y)
+        value = float(value)
+        if not np.isfinite(value):
+            raise ObjectiveError(f"the objective returned {value} at y = {y.tolist()}")
+        self.nfev += 1
+        lo, hi = self.bounds
+        if value < self._best[1] and np.all(y >= lo) and np.all(y <= hi):
+            self._best = (y.copy(), value)
+            self.trace.append((self.nfev, time.perf_counter() - self._clock, value))
+        if self.iterates is not None and not probe:
+            self.iterates.append((y.tolist(), value))
+        if not probe:
+            self._known = self._known[:1] + [(y.copy(), value)]
+        return value

@@ -1,0 +1,79 @@
+"""One solve of one problem by one solver: the timed region, the counted objective, failures as results."""
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import solvers
+from bench.objective import CountedObjective
+
+
+@dataclass
+class Outcome:
+    """What one solve produced. On status "error" with no evaluated point, y is None and evaluation {}."""
+
+    status: str                 # "ok" | "failed" (no success reported, a point exists) | "error"
+    message: str
+    y: list | None
+    evaluation: dict
+    nfev: int
+    ngev: int
+    nit: int | None
+    wall_time: float
+    cpu_time: float
+    budget: int
+    solver_name: str
+    solver_family: str
+    solver_options: dict
+    solver_version: str
+    stochastic: bool
+    trace: list = field(default_factory=list)
+    iterates: list | None = None
+
+
+def _run_plugin(plugin, options, objective, seed):
+    """plugin.solve with every way it can end turned into (result or None, status, message)."""
+    try:
+        result = plugin.solve(objective, dict(options), seed)
+    except solvers.BudgetExhausted as exc:
+        return None, "failed", f"stopped by the harness: {exc}; best feasible point returned"
+    except Exception as exc:  # a plugin failure is a result, never a crash of the caller
+        return None, "error", f"{type(exc).__name__}: {exc}"
+    if not isinstance(result, solvers.SolverResult):
+        return None, "error", f"plugin returned {type(result).__name__}, not a SolverResult"
+    y = np.asarray(result.y, dtype=float)
+    if y.shape != (objective.n,) or not np.all(np.isfinite(y)) or not np.isfinite(result.mission_time):
+        return None, "error", f"plugin returned a non-finite result (mission time {result.mission_time})"
+    return result, "ok" if result.success else "failed", str(result.message)
+
+
+def _final_point(problem, result, objective):
+    """The plugin's point, or the best feasible evaluated point when that one is better (never worse than start)."""
+    best_y, best_value = objective.best()
+    if result is None:
+        return best_y, ""
+    y = np.asarray(result.y, dtype=float)
+    if best_y is not None and best_value < problem.mission_time(y):
+        return best_y, "; the best evaluated point beat the final one and is returned"
+    return y, ""
+
+
+def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", record_iterates=False):
+    """Solve problem with the named solver (e.g. "sa[t0=0.01]") and return its Outcome."""
+    plugin, options = solvers.resolve(solver_name)
+    budget = plugin.default_budget(problem.n) if budget is None else budget
+    objective = CountedObjective(problem, budget, gradient=gradient, record_iterates=record_iterates)
+
+    wall, cpu = time.perf_counter(), time.process_time()
+    objective.start()
+    result, status, message = _run_plugin(plugin, options, objective, seed)
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+
+    y, note = (None, "") if status == "error" else _final_point(problem, result, objective)
+    return Outcome(status=status, message=message + note, y=None if y is None else y.tolist(),
+                   evaluation={} if y is None else problem.evaluate(y),
+                   nfev=objective.nfev, ngev=objective.ngev, nit=None if result is None else int(result.nit),
+                   wall_time=wall, cpu_time=cpu, budget=budget,
+                   solver_name=solvers.canonical_name(plugin, options), solver_family=plugin.family,
+                   solver_options=options, solver_version=plugin.version, stochastic=plugin.stochastic,
+                   trace=objective.trace, iterates=objective.iterates)

@@ -1,0 +1,65 @@
+"""The plugin interface: what a solver declares, what it receives and what it returns."""
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Protocol
+
+import numpy as np
+
+
+class SolverError(ValueError):
+    """Bad solver name, option or plugin definition."""
+
+
+class BudgetExhausted(Exception):
+    """Raised by the counted objective when the evaluation budget is spent."""
+
+
+class Objective(Protocol):
+    """The counted objective a plugin receives (built by bench/objective.py)."""
+
+    problem: object                     # the problems.Problem behind it (for problem-aware plugins)
+    n: int
+    x0: np.ndarray                      # start point: the straight line
+    bounds: tuple                       # (lo, hi) arrays of shape (n,)
+    max_evals: int                      # function-evaluation budget
+
+    def f(self, y) -> float: ...
+    def grad(self, y) -> np.ndarray: ...
+    def fg(self, y) -> tuple: ...
+
+
+@dataclass(frozen=True)
+class SolverResult:
+    """The one result type every plugin returns."""
+
+    y: np.ndarray
+    mission_time: float
+    success: bool
+    message: str
+    nit: int
+
+
+@dataclass(frozen=True)
+class Plugin:
+    """A solver: metadata plus solve(objective, options, seed) -> SolverResult.
+
+    `selector` names the option that the form "name:VALUE" sets (nlopt:LD_MMA);
+    `specialize(options)` validates options and returns metadata that depends on them.
+    """
+
+    name: str
+    family: str
+    solve: Callable[[Objective, dict, int], SolverResult]
+    uses_gradient: bool
+    handles_bounds: bool
+    handles_constraints: bool = False
+    stochastic: bool = False
+    options: Mapping = field(default_factory=dict)
+    version: str = "1"
+    evals_per_n: int = 500
+    selector: str | None = None
+    specialize: Callable[[dict], dict] | None = None
+    doc: str = ""
+
+    def default_budget(self, n):
+        """Function-evaluation budget for an n-variable problem (Table 1: 500 N, SA 3000 N)."""
+        return self.evals_per_n * n

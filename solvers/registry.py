@@ -1,0 +1,107 @@
+"""Discovery of solver plugins and the variant-name syntax "name[:SELECTOR][[key=value,...]]"."""
+import dataclasses
+import functools
+import importlib
+import importlib.metadata
+import pkgutil
+import re
+
+from .plugin import Plugin, SolverError
+
+ENTRY_POINT_GROUP = "roverbench.solvers"
+_NAME = re.compile(r"^(?P<name>[^:\[\]\s]+)(?::(?P<selector>[^\[\]\s]+))?(?:\[(?P<options>[^\[\]]*)\])?$")
+
+
+def _builtin_plugins():
+    """Every PLUGINS list defined by a module of this package."""
+    package = importlib.import_module(__package__)
+    for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda m: m.name):
+        module = importlib.import_module(f"{__package__}.{info.name}")
+        for plugin in getattr(module, "PLUGINS", ()):
+            yield plugin, module.__name__
+
+
+def _entry_point_plugins():
+    """Plugins declared by installed packages: an entry point loads a Plugin or a list of them."""
+    for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
+        loaded = ep.load()
+        for plugin in [loaded] if isinstance(loaded, Plugin) else loaded:
+            yield plugin, f"entry point {ep.name} ({ep.value})"
+
+
+@functools.cache
+def available():
+    """Name -> Plugin for the built-ins and every installed entry point (cached; see refresh)."""
+    found = {}
+    for plugin, origin in [*_builtin_plugins(), *_entry_point_plugins()]:
+        if not isinstance(plugin, Plugin):
+            raise SolverError(f"{origin} provides {plugin!r}, not a solvers.Plugin")
+        if not _NAME.match(plugin.name) or ":" in plugin.name:
+            raise SolverError(f"solver name {plugin.name!r} from {origin} may not contain ':', '[', ']' or spaces")
+        if plugin.name in found:
+            raise SolverError(f"solver name {plugin.name!r} from {origin} is already registered")
+        found[plugin.name] = plugin
+    return found
+
+
+def refresh():
+    """Forget the cached discovery (after installing a package that declares plugins)."""
+    available.cache_clear()
+
+
+def _coerce(plugin, key, text):
+    """Convert an option's text to the type of its default."""
+    default = plugin.options[key]
+    try:
+        if isinstance(default, bool):
+            lowered = text.lower()
+            if lowered not in ("true", "false", "1", "0", "yes", "no"):
+                raise ValueError(text)
+            return lowered in ("true", "1", "yes")
+        if isinstance(default, int):
+            value = float(text)
+            if value != int(value):
+                raise ValueError(text)
+            return int(value)
+        if isinstance(default, float):
+            return float(text)
+    except ValueError:
+        raise SolverError(f"option {key}={text!r} of solver {plugin.name!r} must be a {type(default).__name__}") from None
+    return text
+
+
+def resolve(spec):
+    """A name such as "sa[t0=50]" or "nlopt:LD_MMA[xtol_rel=1e-8]" -> (plugin, full options dict)."""
+    match = _NAME.match(spec.strip()) if isinstance(spec, str) else None
+    if match is None:
+        raise SolverError(f"bad solver name {spec!r}: expected name, name:SELECTOR or name[key=value,...]")
+    plugins = available()
+    plugin = plugins.get(match["name"])
+    if plugin is None:
+        raise SolverError(f"unknown solver {match['name']!r}; known: {', '.join(sorted(plugins))}")
+    given = {}
+    if match["selector"] is not None:
+        if plugin.selector is None:
+            raise SolverError(f"solver {plugin.name!r} takes no ':' selector")
+        given[plugin.selector] = match["selector"]
+    for item in filter(None, (part.strip() for part in (match["options"] or "").split(","))):
+        key, sep, value = (s.strip() for s in item.partition("="))
+        if not sep or key not in plugin.options:
+            known = ", ".join(sorted(plugin.options)) or "none"
+            raise SolverError(f"bad option {item!r} for solver {plugin.name!r}; options: {known}")
+        given[key] = value
+    options = dict(plugin.options)
+    options.update({key: _coerce(plugin, key, value) for key, value in given.items()})
+    if plugin.specialize is not None:
+        plugin = dataclasses.replace(plugin, **plugin.specialize(options))
+    return plugin, options
+
+
+def canonical_name(plugin, options):
+    """The one name string for a plugin and its options: selector shown, then non-default options sorted."""
+    name = plugin.name
+    if plugin.selector is not None:
+        name += f":{options[plugin.selector]}"
+    extra = [f"{k}={options[k]}" for k in sorted(options)
+             if k != plugin.selector and options[k] != plugin.options[k]]
+    return name + (f"[{','.join(extra)}]" if extra else "")

@@ -1,0 +1,91 @@
+"""The wider scipy family: local methods with library defaults, and scipy's global optimizers.
+
+Derivative-free local methods start with a step of `step` times the bound width (scipy's defaults are
+absolute: COBYLA's 1 m or Nelder-Mead's 5 % of |y| would say nothing about the method here).
+"""
+import numpy as np
+from scipy.optimize import Bounds, differential_evolution, direct, dual_annealing
+
+from .minimize import SCIPY_VERSION, minimize_solver
+from .plugin import Plugin, SolverResult
+
+VERSION = f"1/{SCIPY_VERSION}"
+
+
+def _budget(key):
+    return lambda options, objective: {key: objective.max_evals}
+
+
+def _nelder_mead(options, objective):
+    lo, hi = objective.bounds
+    simplex = np.vstack([objective.x0, objective.x0 + options["step"] * np.diag(hi - lo) * _inward(objective)])
+    return {"maxfev": objective.max_evals, "initial_simplex": np.clip(simplex, lo, hi)}
+
+
+def _inward(objective):
+    """+1 where a step up stays nearer the middle of the box, else -1 (the initial simplex stays inside)."""
+    lo, hi = objective.bounds
+    return np.where(objective.x0 <= 0.5 * (lo + hi), 1.0, -1.0)
+
+
+def _cobyla(options, objective):
+    width = float(np.mean(objective.bounds[1] - objective.bounds[0]))
+    return {"maxiter": objective.max_evals, "rhobeg": options["step"] * width}
+
+
+def _cobyqa(options, objective):
+    width = float(np.mean(objective.bounds[1] - objective.bounds[0]))
+    return {"maxfev": objective.max_evals, "initial_tr_radius": options["step"] * width}
+
+
+def _local(name, method, settings, *, gradient, options=None, doc):
+    return Plugin(name, "scipy", minimize_solver(method, gradient=gradient, bounds=True, settings=settings),
+                  uses_gradient=gradient, handles_bounds=True, options=options or {}, version=VERSION, doc=doc)
+
+
+def _result(res):
+    return SolverResult(res.x, float(res.fun), bool(res.success), str(res.message), int(res.get("nit", 0)))
+
+
+def _dual_annealing(objective, options, seed):
+    lo, hi = objective.bounds
+    return _result(dual_annealing(objective.f, Bounds(lo, hi), x0=objective.x0, maxfun=objective.max_evals,
+                                  rng=np.random.default_rng(seed),
+                                  no_local_search=options["no_local_search"]))
+
+
+def _differential_evolution(objective, options, seed):
+    lo, hi = objective.bounds
+    population = options["popsize"] * objective.n
+    generations = max(1, objective.max_evals // population - 1)
+    return _result(differential_evolution(objective.f, Bounds(lo, hi), x0=objective.x0, maxiter=generations,
+                                          popsize=options["popsize"], polish=options["polish"],
+                                          rng=np.random.default_rng(seed)))
+
+
+def _direct(objective, options, seed):
+    lo, hi = objective.bounds
+    return _result(direct(objective.f, Bounds(lo, hi), maxfun=objective.max_evals,
+                          locally_biased=options["locally_biased"]))
+
+
+def _global(name, solve, options, *, stochastic, doc):
+    return Plugin(name, "scipy", solve, uses_gradient=False, handles_bounds=True, stochastic=stochastic,
+                  options=options, version=VERSION, doc=doc)
+
+
+STEP = {"step": 0.1}
+PLUGINS = [
+    _local("L-BFGS-B", "L-BFGS-B", _budget("maxfun"), gradient=True, doc="bound-constrained limited-memory BFGS"),
+    _local("TNC", "TNC", _budget("maxfun"), gradient=True, doc="truncated Newton with bounds"),
+    _local("Nelder-Mead", "Nelder-Mead", _nelder_mead, gradient=False, options=dict(STEP),
+           doc="downhill simplex (bounds by clipping), initial edge step * width"),
+    _local("Powell", "Powell", _budget("maxfev"), gradient=False, doc="conjugate-direction line searches"),
+    _local("COBYLA", "COBYLA", _cobyla, gradient=False, options=dict(STEP), doc="linear-model trust region"),
+    _local("COBYQA", "COBYQA", _cobyqa, gradient=False, options=dict(STEP), doc="quadratic-model trust region"),
+    _global("dual_annealing", _dual_annealing, {"no_local_search": False}, stochastic=True,
+            doc="generalized simulated annealing + local search (the library reference for sa)"),
+    _global("differential_evolution", _differential_evolution, {"popsize": 15, "polish": False}, stochastic=True,
+            doc="best1bin DE, generations fitted to the budget (polish off: it would overrun it)"),
+    _global("direct", _direct, {"locally_biased": True}, stochastic=False, doc="DIRECT-L space partitioning"),
+]
