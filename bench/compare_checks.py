@@ -9,6 +9,7 @@ from bench.compare_stats import median_shift, stratified_rank_test
 # Status severity: moving right is a regression, moving left an improvement.
 STATUS_RANK = {"ok": 0, "failed": 1, "timeout": 2, "error": 2}
 COMPLETED = ("ok", "failed")  # the solve ran to its end, so its counts and wall time mean something
+SOLVER_SPEED_CELLS = 8  # a solver's own speed is gated from this many timed cells; the overall median always
 INSTANCE = ["problem", "problem_params", "terrain_seed", "n", "m", "gradient", "budget"]
 
 
@@ -106,20 +107,25 @@ def check_cost(base, cur, thresholds):
 
 
 def speed_ratios(base, cur):
-    """Per completed cell: (current wall / current calibration) / (baseline wall / baseline calibration)."""
-    normalized_before = base["wall_time"] / base["calibration"]
-    normalized_after = cur["wall_time"] / cur["calibration"]
-    ratio = normalized_after / normalized_before
+    """Per completed cell: current / baseline wall time, divided by current / baseline calibration time.
+
+    Each side's calibration is the median over its rows (the workers of one run time the same kernel),
+    so one worker's noisy calibration does not skew the cells it happened to run.
+    """
+    machine = cur["calibration"].median() / base["calibration"].median()
+    ratio = cur["wall_time"] / base["wall_time"] / machine
     usable = (base["status"].isin(COMPLETED) & cur["status"].isin(COMPLETED)
               & np.isfinite(ratio) & (ratio > 0))
     return ratio[usable]
 
 
 def check_speed(base, cur, thresholds):
-    """Per solver and overall: the median normalized wall-time ratio beyond max_slowdown (or below 1/it)."""
+    """The median normalized wall-time ratio beyond max_slowdown (or below 1/it): overall, and per solver
+    with at least SOLVER_SPEED_CELLS timed cells (fewer are too noisy to gate; they are still reported)."""
     ratios = speed_ratios(base, cur)
-    groups = [(solver, ratios[base.loc[ratios.index, "solver"] == solver])
-              for solver in sorted(base.loc[ratios.index, "solver"].unique())]
+    solver_of = base.loc[ratios.index, "solver"]
+    groups = [(solver, ratios[solver_of == solver]) for solver in sorted(solver_of.unique())]
+    groups = [(solver, group) for solver, group in groups if len(group) >= SOLVER_SPEED_CELLS]
     findings = []
     for solver, group in groups + [("overall", ratios)]:
         if group.empty:

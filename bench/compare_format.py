@@ -3,6 +3,7 @@ import json
 from dataclasses import asdict
 
 from bench.compare import CHECK_NAMES
+from bench.compare_checks import SOLVER_SPEED_CELLS
 
 LIST_LIMIT = 50  # cells listed per section in the text report; --json lists them all
 COUNTED = ("quality", "status", "cost")  # shown as worse/better counts; speed is shown as its median ratio
@@ -14,12 +15,14 @@ def _pair(row, check):
 
 def _solver_line(row, width):
     kind = {True: "stoch", False: "det", None: ""}[row["stochastic"]]
-    speed = "-" if row["speed_ratio"] is None else f"{row['speed_ratio']:.2f}x"
+    ungated = row["stochastic"] is not None and row["speed_cells"] < SOLVER_SPEED_CELLS
+    ratio = "-" if row["speed_ratio"] is None else f"{row['speed_ratio']:.2f}x"
+    speed = f"{ratio:>7}{'*' if ungated else ' '}"
     seeds = f"{row['seed_shift']:+.2%} p={row['seed_p_worse']:.2g}" if "seed_shift" in row else "-"
     worse = sum(row[f"{check}_worse"] for check in CHECK_NAMES)
     verdict = "REGRESSED" if worse else "ok"
     cells = " ".join(f"{_pair(row, check):>8}" for check in COUNTED)
-    return (f"{row['solver']:<{width}} {kind:<5} {row['matched']:>5} {cells} {speed:>7} {seeds:>20}  {verdict}")
+    return (f"{row['solver']:<{width}} {kind:<5} {row['matched']:>5} {cells} {speed} {seeds:>20}  {verdict}")
 
 
 def _section(title, entries, line):
@@ -48,10 +51,13 @@ def render_text(comparison):
              f"thresholds: rtol-time {t.rtol_time:g}, rtol-evals {t.rtol_evals:g}, max-slowdown "
              f"{t.max_slowdown:g}x, stochastic alpha {t.alpha:g} and min effect {t.min_effect:g}",
              "", f"{'solver':<{width}} {'kind':<5} {'cells':>5} "
-             + " ".join(f"{name:>8}" for name in COUNTED) + f" {'speed':>7} {'seeds shift, p':>20}  verdict",
+             + " ".join(f"{name:>8}" for name in COUNTED) + f" {'speed':>7}  {'seeds shift, p':>20}  verdict",
              f"{'':<{width}} {'':<5} {'':>5} {'(cells worse/better)':>26} {'(median)':>7}"]
     lines += [_solver_line(row, width) for row in comparison.solvers]
-    lines += [_solver_line(comparison.overall, width), ""]
+    lines += [_solver_line(comparison.overall, width)]
+    if any(row["speed_cells"] < SOLVER_SPEED_CELLS for row in comparison.solvers):
+        lines.append(f"* speed over fewer than {SOLVER_SPEED_CELLS} timed cells: reported, gated only overall")
+    lines.append("")
     lines += _section("REGRESSIONS", comparison.regressions, _finding_line)
     lines += _section("improvements", comparison.improvements, _finding_line)
     lines += _section("missing in current (baseline only)", comparison.missing_in_current, _cell_line)

@@ -163,8 +163,27 @@ def test_every_wall_time_tripled_fails_speed(stores, capsys):
     document = json.loads(out.out)
     assert code == 1
     assert {f["check"] for f in document["regressions"]} == {"speed"}
-    assert {f["solver"] for f in document["regressions"]} == set(DETERMINISTIC) | {STOCHASTIC, "overall"}
+    # Deterministic solvers have 6 timed cells each, below SOLVER_SPEED_CELLS: only the overall median and
+    # the stochastic solver (30 cells) are gated.
+    assert {f["solver"] for f in document["regressions"]} == {STOCHASTIC, "overall"}
     assert document["overall"]["speed_ratio"] == pytest.approx(3.0)
+
+
+def test_a_slower_solver_with_few_cells_is_reported_not_gated(stores, capsys):
+    baseline, current = stores
+    code, out = run_cli(capsys, baseline, current(scaled(3, solver="scipy:SLSQP", columns="wall_time")))
+    line = next(line for line in out.out.splitlines() if line.startswith("scipy:SLSQP"))
+    assert code == 0 and "3.00x*" in line
+
+
+def test_a_slower_solver_with_enough_cells_is_named(stores, capsys):
+    baseline, current = stores
+    slower = scaled(1.6, solver=STOCHASTIC, columns="wall_time")
+    code, out = run_cli(capsys, baseline, current(slower), "--json")
+    document = json.loads(out.out)
+    assert code == 1
+    assert [(f["check"], f["solver"]) for f in document["regressions"]] == [("speed", STOCHASTIC),
+                                                                         ("speed", "overall")]
 
 
 def test_wall_and_calibration_tripled_is_a_slower_machine_and_passes(stores, capsys):
