@@ -106,14 +106,23 @@ def check_cost(base, cur, thresholds):
     return findings
 
 
-def speed_ratios(base, cur):
-    """Per completed cell: current / baseline wall time, divided by current / baseline calibration time.
+def solve_time(runs):
+    """Wall time less the time spent waiting for a core: min(wall, cpu) per cell.
 
-    Each side's calibration is the median over its rows (the workers of one run time the same kernel),
-    so one worker's noisy calibration does not skew the cells it happened to run.
+    Solves run single-threaded (BLAS/numba threads are 1), so cpu = wall on an idle core and wall > cpu
+    only while another process holds the core; a multi-threaded solve (cpu > wall) keeps its wall time.
     """
-    machine = cur["calibration"].median() / base["calibration"].median()
-    ratio = cur["wall_time"] / base["wall_time"] / machine
+    return np.fmin(runs["wall_time"], runs["cpu_time"])
+
+
+def speed_ratios(base, cur):
+    """Per completed cell: current / baseline solve time, divided by current / baseline calibration time.
+
+    Each side's calibration is the least over its rows (each worker of a run times the same kernel, and
+    interference only adds time), so a worker that calibrated on a busy core skews none of its cells.
+    """
+    machine = cur["calibration"].min() / base["calibration"].min()
+    ratio = solve_time(cur) / solve_time(base) / machine
     usable = (base["status"].isin(COMPLETED) & cur["status"].isin(COMPLETED)
               & np.isfinite(ratio) & (ratio > 0))
     return ratio[usable]

@@ -13,6 +13,7 @@ DETERMINISTIC = ["scipy:SLSQP", "nlopt:LN_COBYLA"]
 STOCHASTIC = "sa"
 SEEDS = range(5)
 CALIBRATION = 0.05  # s: the calibration kernel time recorded by the run
+TIMES = ["wall_time", "cpu_time"]  # a single-threaded solve that gets slower takes longer on both clocks
 
 
 def make_runs(rng_seed=0):
@@ -27,6 +28,7 @@ def make_runs(rng_seed=0):
             for solver, stochastic, seed in cells:
                 identity = f"{solver}|gaussian|{terrain_seed}|{n}|{seed}"
                 mission = straight * (0.9 + 0.02 * rng.random())
+                wall = float(rng.lognormal(np.log(0.02), 0.5))
                 nfev = int(rng.integers(20, 200))
                 rows.append({
                     "key": hashlib.sha1(identity.encode()).hexdigest()[:16], "config_hash": "c0ffee",
@@ -36,7 +38,7 @@ def make_runs(rng_seed=0):
                     "seed": seed, "gradient": "exact", "budget": 500 * n, "status": "ok", "message": "",
                     "mission_time": mission, "straight_time": straight, "improvement": straight - mission,
                     "improvement_pct": 100 * (straight - mission) / straight,
-                    "wall_time": float(rng.lognormal(np.log(0.02), 0.5)), "cpu_time": 0.02,
+                    "wall_time": wall, "cpu_time": 0.98 * wall,
                     "nfev": nfev, "ngev": nfev if solver == "scipy:SLSQP" else 0, "nit": nfev // 3,
                     "min_speed": 8.0, "stalled": False, "bound_violation": 0.0, "y": list(rng.random(n)),
                     "t_ref": np.nan, "gap": np.nan, "best_known_n": np.nan, "gap_best": np.nan,
@@ -72,9 +74,14 @@ def first_key(runs, solver=DETERMINISTIC[0]):
 
 
 def scaled(factor, key=None, solver=None, columns="mission_time"):
-    """A store modifier multiplying `columns` by `factor` in the cell `key` (or every cell of `solver`)."""
+    """A store modifier multiplying `columns` by `factor` in the cell `key`, else every cell of `solver`
+    (every cell when both are None)."""
     def modify(runs):
-        at = runs["key"] == key if key is not None else runs["solver"] == solver
+        at = runs.index
+        if key is not None:
+            at = runs["key"] == key
+        elif solver is not None:
+            at = runs["solver"] == solver
         runs.loc[at, columns] *= factor
         return runs
     return modify
@@ -158,8 +165,7 @@ def test_doubled_evaluations_everywhere_fail_each_deterministic_cell(stores, cap
 
 def test_every_wall_time_tripled_fails_speed(stores, capsys):
     baseline, current = stores
-    code, out = run_cli(capsys, baseline, current(lambda runs: runs.assign(wall_time=runs["wall_time"] * 3)),
-                        "--json")
+    code, out = run_cli(capsys, baseline, current(scaled(3, solver=None, columns=TIMES)), "--json")
     document = json.loads(out.out)
     assert code == 1
     assert {f["check"] for f in document["regressions"]} == {"speed"}
@@ -171,14 +177,14 @@ def test_every_wall_time_tripled_fails_speed(stores, capsys):
 
 def test_a_slower_solver_with_few_cells_is_reported_not_gated(stores, capsys):
     baseline, current = stores
-    code, out = run_cli(capsys, baseline, current(scaled(3, solver="scipy:SLSQP", columns="wall_time")))
+    code, out = run_cli(capsys, baseline, current(scaled(3, solver="scipy:SLSQP", columns=TIMES)))
     line = next(line for line in out.out.splitlines() if line.startswith("scipy:SLSQP"))
     assert code == 0 and "3.00x*" in line
 
 
 def test_a_slower_solver_with_enough_cells_is_named(stores, capsys):
     baseline, current = stores
-    slower = scaled(1.6, solver=STOCHASTIC, columns="wall_time")
+    slower = scaled(1.6, solver=STOCHASTIC, columns=TIMES)
     code, out = run_cli(capsys, baseline, current(slower), "--json")
     document = json.loads(out.out)
     assert code == 1
@@ -189,9 +195,16 @@ def test_a_slower_solver_with_enough_cells_is_named(stores, capsys):
 def test_wall_and_calibration_tripled_is_a_slower_machine_and_passes(stores, capsys):
     baseline, current = stores
 
-    def slower_machine(runs):
-        return runs.assign(wall_time=runs["wall_time"] * 3, calibration=runs["calibration"] * 3)
+    slower_machine = scaled(3, solver=None, columns=TIMES + ["calibration"])
     code, out = run_cli(capsys, baseline, current(slower_machine), "--json")
+    assert code == 0
+    assert json.loads(out.out)["overall"]["speed_ratio"] == pytest.approx(1.0)
+
+
+def test_waiting_for_a_busy_core_is_not_a_slowdown(stores, capsys):
+    # Another process holds the core: wall time triples, the solve's CPU time does not.
+    baseline, current = stores
+    code, out = run_cli(capsys, baseline, current(scaled(3, solver=None, columns="wall_time")), "--json")
     assert code == 0
     assert json.loads(out.out)["overall"]["speed_ratio"] == pytest.approx(1.0)
 
@@ -201,7 +214,8 @@ def test_wall_time_noise_does_not_fail_the_median(stores, capsys):
     noise = np.random.default_rng(1).lognormal(0.0, 0.3, size=42)  # +-35 % per cell, one sigma
 
     def noisy(runs):
-        return runs.assign(wall_time=runs["wall_time"] * noise, calibration=runs["calibration"] * 1.2)
+        return runs.assign(wall_time=runs["wall_time"] * noise, cpu_time=runs["cpu_time"] * noise,
+                           calibration=runs["calibration"] * 1.2)
     assert run_cli(capsys, baseline, current(noisy))[0] == 0
 
 
@@ -226,7 +240,7 @@ def test_improvements_are_reported_and_never_fail(stores, capsys):
 
     def better(runs):
         runs.loc[runs["key"] == key, "mission_time"] *= 0.98
-        runs["wall_time"] /= 3
+        runs[TIMES] /= 3
         return runs
     code, out = run_cli(capsys, baseline, current(better), "--json")
     document = json.loads(out.out)
