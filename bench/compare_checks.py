@@ -129,7 +129,7 @@ def speed_ratios(base, cur):
 
 
 def check_speed(base, cur, thresholds):
-    """The median normalized wall-time ratio beyond max_slowdown (or below 1/it): overall, and per solver
+    """The median calibrated solve-time ratio beyond max_slowdown (or below 1/it): overall, and per solver
     with at least SOLVER_SPEED_CELLS timed cells (fewer are too noisy to gate; they are still reported)."""
     ratios = speed_ratios(base, cur)
     solver_of = base.loc[ratios.index, "solver"]
@@ -141,7 +141,7 @@ def check_speed(base, cur, thresholds):
             continue
         median = float(group.median())
         if median > thresholds.max_slowdown or median < 1 / thresholds.max_slowdown:
-            detail = (f"median normalized wall-time ratio {median:.2f}x over {len(group)} cells "
+            detail = (f"median calibrated solve-time ratio {median:.2f}x over {len(group)} cells "
                       f"(limit {thresholds.max_slowdown:g}x)")
             findings.append(Finding("speed", solver, median > thresholds.max_slowdown, f"{len(group)} cells",
                                     [], 1.0, median, median - 1, detail))
