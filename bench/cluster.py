@@ -6,6 +6,7 @@ the timeout is recorded as "timeout", its task is cancelled and its worker resta
 needs a nanny, which `dask worker` and LocalCluster have; a worker that cannot be restarted keeps running
 the solve to its end).
 """
+import logging
 import time
 
 from bench.executors import limit_threads
@@ -29,7 +30,7 @@ class DaskExecutor:
         limit_threads()
         if self.scheduler is None:
             self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                         dashboard_address=None)
+                                         dashboard_address=None, silence_logs=logging.CRITICAL)
         self._client = Client(self.scheduler or self._cluster)
 
     def close(self):

@@ -8,19 +8,23 @@ import time
 class Progress:
     """Redrawn in place on a terminal, one line every `every` seconds otherwise."""
 
-    def __init__(self, cells, skipped=0, stream=None, every=None):
+    def __init__(self, cells, skipped=0, references=(), stream=None, every=None):
         self.stream = stream or sys.stderr
         self.tty = self.stream.isatty()
         self.every = every if every is not None else (0.25 if self.tty else 10.0)
-        self.total, self.skipped = len(cells), skipped
-        self.total_cost = sum(c.cost for c in cells) or 1.0
-        self.done = self.failures = 0
+        self.total, self.skipped, self.references = len(cells), skipped, len(references)
+        self.total_cost = sum(j.cost for j in [*cells, *references]) or 1.0
+        self.done = self.failures = self.references_done = 0
         self.done_cost = 0.0
         self.start = self._last = time.monotonic()
 
-    def update(self, cell, status):
+    def update(self, job, status=None):
+        """Count a finished cell (with its status) or reference job (status None)."""
+        self.done_cost += job.cost
+        if status is None:
+            self.references_done += 1
+            return
         self.done += 1
-        self.done_cost += cell.cost
         self.failures += status != "ok"
 
     def draw(self, force=False):
@@ -38,7 +42,8 @@ class Progress:
         eta = elapsed * (1 - share) / share if share > 0 else math.nan
         pct = 100.0 * self.done / self.total if self.total else 100.0
         skipped = f", {self.skipped} stored" if self.skipped else ""
-        return (f"[{self.done}/{self.total} cells {pct:3.0f}%{skipped}] failures {self.failures}  "
+        refs = f", references {self.references_done}/{self.references}" if self.references else ""
+        return (f"[{self.done}/{self.total} cells {pct:3.0f}%{skipped}{refs}] failures {self.failures}  "
                 f"elapsed {_clock(elapsed)}  ETA {_clock(eta)}")
 
     def finish(self):

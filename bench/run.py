@@ -66,8 +66,6 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
             t_refs, ref_jobs = references.plan(grid) if config.reference else ({}, [])
             meta = _start_meta(store, config, config_path, executor, scheduler, workers, len(grid.cells), len(todo))
             store.write_meta(meta)
-            if ref_jobs:
-                print(f"computing {len(ref_jobs)} continuous references (cached per terrain)", file=stream)
             report, calibrations = _execute(store, grid, config, todo, ref_jobs, t_refs, pool, stream, start)
             annotate(store, t_refs)
             keys = {c.key for c in grid.cells}
@@ -75,7 +73,7 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
             print(summary_table(rows), file=out_stream)
             print(_overhead_line(report), file=out_stream)
             meta.update(finished_at=_now(), wall_time=report.wall_time, job_time=report.job_time,
-                        overhead=report.overhead, slots=report.slots,
+                        overhead=report.overhead, slots=report.slots, parent_cpu_time=time.process_time(),
                         calibration=statistics.median(calibrations) if calibrations else None)
             store.write_meta(meta)
             return report
@@ -125,7 +123,7 @@ def _executor(name, workers, timeout, scheduler):
 def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream, start):
     """Run reference jobs and cells (longest first), committing rows every FLUSH_SECONDS / FLUSH_ROWS."""
     jobs = sorted([*ref_jobs, *todo], key=lambda j: -j.cost)
-    progress = Progress(todo, skipped=len(grid.cells) - len(todo), stream=stream)
+    progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream)
     batch, calibrations = ([], [], []), []
     job_time, last_flush = 0.0, time.monotonic()
 
@@ -143,6 +141,7 @@ def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream, star
                 job_time += _seconds(result.get("wall_time"))
                 if isinstance(job, references.ReferenceJob):
                     _reference_done(grid, job, result, t_refs, stream)
+                    progress.update(job)
                     continue
                 batch[0].append(run_row(job, result, config.hash))
                 batch[1].extend(trace_rows(job, result))
@@ -155,7 +154,7 @@ def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream, star
     finally:
         flush()
     wall = time.monotonic() - start
-    if todo:
+    if jobs:
         progress.finish()
     calibrations = [c for c in calibrations if c is not None and math.isfinite(c)]
     return RunReport(store=store.root, cells=len(grid.cells), ran=len(todo), wall_time=wall, job_time=job_time,

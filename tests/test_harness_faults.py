@@ -3,15 +3,9 @@ import io
 import time
 
 import pandas as pd
-import pytest
-from test_harness_support import install_plugins, runs, write_config
+from test_harness_support import plugins, runs, write_config  # noqa: F401 - plugins is a fixture
 
 from bench.run import run
-
-
-@pytest.fixture
-def plugins(tmp_path, monkeypatch):
-    install_plugins(tmp_path / "plugins", monkeypatch)
 
 
 def test_faulty_plugins_become_rows_and_leave_other_cells_alone(tmp_path, plugins):

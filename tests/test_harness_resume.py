@@ -6,18 +6,12 @@ import time
 from pathlib import Path
 
 import pandas as pd
-import pytest
-from test_harness_support import install_plugins, python, runs, write_config
+from test_harness_support import plugins, python, runs, write_config  # noqa: F401 - plugins is a fixture
 
 from bench import config as config_lib
 from bench import grid as grid_lib
 
 CELLS = 30
-
-
-@pytest.fixture
-def plugins(tmp_path, monkeypatch):
-    install_plugins(tmp_path / "plugins", monkeypatch)
 
 
 def _children(pid):

@@ -4,6 +4,7 @@ import sys
 import textwrap
 
 import pandas as pd
+import pytest
 
 import solvers
 
@@ -56,6 +57,15 @@ def install_plugins(root, monkeypatch):
     (info / "entry_points.txt").write_text("[roverbench.solvers]\nfaults = rbtestplugins:PLUGINS\n")
     monkeypatch.syspath_prepend(str(root))
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join(filter(None, [str(root), os.environ.get("PYTHONPATH")])))
+    solvers.refresh()
+
+
+@pytest.fixture
+def plugins(tmp_path, monkeypatch):
+    """The throwaway plugins, registered for one test and forgotten after it."""
+    install_plugins(tmp_path / "plugins", monkeypatch)
+    yield
+    monkeypatch.undo()
     solvers.refresh()
 
 
