@@ -53,8 +53,9 @@ def _final_point(problem, result, objective):
     if result is None:
         return best_y, ""
     y = np.asarray(result.y, dtype=float)
-    if best_y is not None and best_value < problem.mission_time(y):
-        return best_y, "; the best evaluated point beat the final one and is returned"
+    final_value = problem.mission_time(y)
+    if best_y is not None and best_value < final_value:
+        return best_y, f"; returned the best evaluated point ({final_value - best_value:.3g} s better than the final one)"
     return y, ""
 
 

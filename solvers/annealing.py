@@ -1,24 +1,30 @@
 """`sa`: our penalty-based simulated annealing (the paper's fifth scheme, for simulannealbnd).
 
-Neighbours (Corana et al. 1987): sweeps move one waypoint at a time, y_i += U(-1, 1) * step_i * (hi_i - lo_i);
-after `cycles` sweeps each step_i is widened when more than 60 % of its moves were accepted and narrowed
-below 40 %, so steps follow the temperature. Energy: f(y) / f(x0) + w * (sum of bound violations / width);
-bounds are never clipped, the weight w grows by `growth` at every stage, so late points are feasible.
-Schedule: stage k (`adjust` step adaptations) runs at T = t0 * cooling^k, then restarts from the best point.
-Stop (Table 1): the stage-end energy changed by less than `ftol` (normalized) over the last `patience`
-stages and lies within ftol of the best, or the budget (3000 N) is spent. Seeded: same seed, same run.
+Neighbours (Corana et al. 1987): a sweep visits i = 1..n and moves y_i by U(-1, 1) * step_i * (hi_i - lo_i);
+with probability `block` the same shift moves the whole run y_i..y_j (j uniform in i..n), so a stretch of
+path can cross a hill in one move. After `cycles` sweeps each step_i widens when more than 60 % of its
+moves were accepted and narrows below 40 %, so the steps follow the temperature.
+Energy: f(y) / f(x0) + w * (sum of bound violations / width). Bounds are never clipped; the penalty
+weight w grows by `growth` per stage, so late points are feasible.
+Schedule: stage k (`adjust` step adaptations) runs at T = t0 * cooling^k (Table 1: 0.95^k).
+Stop (Table 1): the stage-end energy changed by less than `ftol` (normalized) over `patience` stages.
+Then a zero-temperature quench from the best point (until every step < xtol box widths), and a reheat
+from the best point while the budget (3000 N) lasts; each anneal stops early to leave `reserve` of the
+budget to its quench. Seeded: the same seed gives the same run.
 """
 import numpy as np
 
 from .plugin import BudgetExhausted, Plugin, SolverError, SolverResult
 
 DEFAULTS = {"t0": 0.1, "cooling": 0.95, "step": 0.1, "cycles": 3, "adjust": 2, "ftol": 1e-4, "patience": 4,
-            "penalty": 1.0, "growth": 1.1, "reset": False, "quench": True, "xtol": 1e-10, "block": 0.0,
-            "restarts": 1000}
+            "penalty": 1.0, "growth": 1.1, "quench": True, "xtol": 1e-6, "reserve": 0.05, "block": 0.4}
+
+
+MAX_WEIGHT = 1e12      # the penalty weight stops growing here (it only has to dominate f / f(x0) ~ 1)
 
 
 class _Anneal:
-    """State of one annealing run: current point, best feasible point, steps, temperature, penalty weight."""
+    """One run's state: current point, best feasible point, steps, penalty weight, evaluations spent."""
 
     def __init__(self, objective, options, seed):
         self.objective, self.options = objective, options
@@ -31,19 +37,21 @@ class _Anneal:
         self.best = (self.x.copy(), self.fx)
         self.steps = np.full(objective.n, options["step"])
         self.weight = options["penalty"]
+        self.evals = 1
 
     def energy(self, y, value):
         violation = np.maximum(0.0, np.maximum(self.lo - y, y - self.hi)) / self.width
         return value / self.scale + self.weight * violation.sum()
 
     def sweep(self, temperature, accepted):
-        """One pass over the coordinates with Metropolis acceptance."""
+        """One pass over the coordinates with Metropolis acceptance (greedy at temperature 0)."""
         current = self.energy(self.x, self.fx)
         for i in range(self.objective.n):
-            candidate = self.x.copy()
             last = self.rng.integers(i, self.objective.n) + 1 if self.rng.random() < self.options["block"] else i + 1
+            candidate = self.x.copy()
             candidate[i:last] += self.rng.uniform(-1.0, 1.0) * self.steps[i] * self.width[i:last]
             value = self.objective.f(candidate)
+            self.evals += 1
             trial = self.energy(candidate, value)
             if trial <= current or (temperature > 0 and self.rng.random() < np.exp((current - trial) / temperature)):
                 self.x, self.fx, current = candidate, value, trial
@@ -52,66 +60,63 @@ class _Anneal:
                     self.best = (candidate.copy(), value)
         return current
 
-    def adapt_steps(self, accepted):
-        """Corana's rule: keep each coordinate's acceptance ratio between 0.4 and 0.6."""
-        ratio = accepted / self.options["cycles"]
-        grow = 1.0 + 2.0 * (ratio - 0.6) / 0.4
-        shrink = 1.0 + 2.0 * (0.4 - ratio) / 0.4
-        steps = np.where(ratio > 0.6, self.steps * grow, np.where(ratio < 0.4, self.steps / shrink, self.steps))
-        self.steps = np.clip(steps, 1e-12, 1.0)
+    def stage(self, temperature):
+        """`adjust` rounds of `cycles` sweeps, each round followed by Corana's step adaptation."""
+        for _ in range(self.options["adjust"]):
+            accepted = np.zeros(self.objective.n)
+            for _ in range(self.options["cycles"]):
+                current = self.sweep(temperature, accepted)
+            ratio = accepted / self.options["cycles"]
+            grow, shrink = 1.0 + 2.0 * (ratio - 0.6) / 0.4, 1.0 + 2.0 * (0.4 - ratio) / 0.4
+            steps = np.where(ratio > 0.6, self.steps * grow, np.where(ratio < 0.4, self.steps / shrink, self.steps))
+            self.steps = np.clip(steps, 1e-12, 1.0)
+        return current
+
+    def restart_from_best(self):
+        self.x, self.fx = self.best[0].copy(), self.best[1]
+        self.steps[:] = self.options["step"]
 
 
-def _anneal(run, options):
-    """Cool from t0 until the stage-end energy settles (Table 1's normalized-change stop); return the stages."""
+def _anneal(run, options, stop_at):
+    """Cool from t0 until the stage-end energy settles or `stop_at` evaluations are spent; return the stages."""
     temperature, history = options["t0"], []
-    while True:
-        for _ in range(options["adjust"]):
-            accepted = np.zeros(run.objective.n)
-            for _ in range(options["cycles"]):
-                current = run.sweep(temperature, accepted)
-            run.adapt_steps(accepted)
-        history.append(current)
+    stage_cost = options["adjust"] * options["cycles"] * run.objective.n
+    while run.evals + stage_cost <= stop_at:
+        history.append(run.stage(temperature))
         recent = history[-options["patience"] - 1:]
-        if (len(recent) > options["patience"] and max(recent) - min(recent) <= options["ftol"]
-                and current - run.best[1] / run.scale <= options["ftol"]):
-            return len(history)
+        if len(recent) > options["patience"] and max(recent) - min(recent) <= options["ftol"]:
+            break
         temperature *= options["cooling"]
-        run.weight *= options["growth"]
-        if options["reset"]:
-            run.x, run.fx = run.best[0].copy(), run.best[1]
+        run.weight = min(run.weight * options["growth"], MAX_WEIGHT)
+    return len(history)
 
 
 def _quench(run, options):
-    """Zero-temperature sweeps from the best point until every step is below xtol; return the rounds."""
+    """Zero-temperature stages from the best point until every step is below xtol; return the stages."""
     run.x, run.fx = run.best[0].copy(), run.best[1]
-    rounds = 0
+    stages = 0
     while run.steps.max() > options["xtol"]:
-        rounds += 1
-        accepted = np.zeros(run.objective.n)
-        for _ in range(options["cycles"]):
-            run.sweep(0.0, accepted)
-        run.adapt_steps(accepted)
-    return rounds
+        stages += 1
+        run.stage(0.0)
+    return stages
 
 
 def _solve(objective, options, seed):
     run = _Anneal(objective, options, seed)
-    stages, runs = 0, 0
+    stop_at = objective.max_evals - int(options["reserve"] * objective.max_evals) if options["quench"] else np.inf
+    stages, anneals = 0, 0
     try:
-        while True:
-            runs += 1
-            stages += _anneal(run, options)
+        while run.evals < stop_at:
+            anneals += 1
+            stages += _anneal(run, options, stop_at)
             if options["quench"]:
                 stages += _quench(run, options)
-            if runs > options["restarts"]:
-                break
-            run.x, run.fx = run.best[0].copy(), run.best[1]
-            run.steps[:] = options["step"]
-        message = f"normalized change below ftol after {runs} anneals"
+            run.restart_from_best()
     except BudgetExhausted:
-        message = f"evaluation budget spent in anneal {runs}"
+        pass
     y, value = run.best
-    return SolverResult(y, value, True, message, stages)
+    return SolverResult(y, value, True, f"{anneals} anneals, each to a normalized change below ftol, "
+                        f"within the budget", stages)
 
 
 def _check(options):
@@ -119,6 +124,8 @@ def _check(options):
         raise SolverError("sa needs t0 > 0, 0 < cooling < 1 and 0 < step <= 1")
     if min(options["cycles"], options["adjust"], options["patience"]) < 1 or options["growth"] < 1:
         raise SolverError("sa needs cycles, adjust, patience >= 1 and growth >= 1")
+    if not (0 <= options["reserve"] < 1 and options["xtol"] > 0):
+        raise SolverError("sa needs 0 <= reserve < 1 and xtol > 0")
     return {}
 
 

@@ -1,0 +1,31 @@
+"""`roverbench solve`: one solve of one problem by one solver, and its result."""
+from bench.commands.common import add_problem_args, print_result, problem_from_args
+from bench.objective import GRADIENTS
+from bench.solve import solve_one
+
+
+def register(sub):
+    parser = sub.add_parser("solve", help="run one solver on one problem")
+    add_problem_args(parser)
+    parser.add_argument("--solver", required=True, metavar="NAME",
+                        help='solver name, e.g. sqp, "sa[t0=0.05]", nlopt:LD_MMA (see `roverbench solvers`)')
+    parser.add_argument("--gradient", choices=GRADIENTS, default="exact",
+                        help="exact adjoint gradient, or the paper's forward differences (counted)")
+    parser.add_argument("--budget", type=int, help="function evaluations (default: the solver's, 500*N or 3000*N)")
+    parser.add_argument("--solver-seed", type=int, default=0, help="seed of a stochastic solver")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(func=run)
+
+
+def run(args):
+    problem = problem_from_args(args, n=args.n)
+    out = solve_one(problem, args.solver, seed=args.solver_seed, budget=args.budget, gradient=args.gradient)
+    evaluation = out.evaluation
+    result = {"solver": out.solver_name, "status": out.status, "message": out.message,
+              "mission_time": evaluation.get("mission_time"), "straight_time": problem.straight_time,
+              "improvement": evaluation.get("improvement"), "improvement_pct": evaluation.get("improvement_pct"),
+              "bound_violation": evaluation.get("bound_violation"), "stalled": evaluation.get("stalled"),
+              "y": out.y, "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit, "budget": out.budget,
+              "wall_time": out.wall_time, "cpu_time": out.cpu_time}
+    print_result(result, args.json)
+    return 0 if out.status != "error" else 1

@@ -1,0 +1,36 @@
+"""`roverbench solvers`: every registered solver plugin and its metadata."""
+import json
+
+import solvers
+
+
+def register(sub):
+    parser = sub.add_parser("solvers", help="list the solver plugins (built-in and entry points)")
+    parser.add_argument("--json", action="store_true", help="print one JSON list")
+    parser.set_defaults(func=run)
+
+
+def describe(plugin):
+    """The plugin's metadata as a JSON-able dict."""
+    return {"name": plugin.name, "family": plugin.family, "uses_gradient": plugin.uses_gradient,
+            "handles_bounds": plugin.handles_bounds, "handles_constraints": plugin.handles_constraints,
+            "stochastic": plugin.stochastic, "budget": f"{plugin.evals_per_n}*N", "version": plugin.version,
+            "selector": plugin.selector, "options": dict(plugin.options), "doc": plugin.doc}
+
+
+def run(args):
+    rows = [describe(p) for _, p in sorted(solvers.available().items(), key=lambda item: item[0].lower())]
+    if args.json:
+        print(json.dumps(rows))
+        return 0
+    flags = [("uses_gradient", "grad"), ("handles_bounds", "bounds"), ("handles_constraints", "constr"),
+             ("stochastic", "stoch")]
+    width = max(len(r["name"]) for r in rows)
+    print(f"{'name':<{width}}  {'family':<10}  {'budget':<7}  {'grad bounds constr stoch':<24}  version / doc")
+    for r in rows:
+        marks = " ".join(f"{'yes' if r[key] else '-':<{len(label)}}" for key, label in flags)
+        print(f"{r['name']:<{width}}  {r['family']:<10}  {r['budget']:<7}  {marks:<24}  {r['version']}  {r['doc']}")
+        options = ", ".join(f"{k}={v}" for k, v in r["options"].items())
+        if options:
+            print(f"{'':<{width}}  options{' (' + r['selector'] + ' via name:VALUE)' if r['selector'] else ''}: {options}")
+    return 0

@@ -1,0 +1,79 @@
+"""solve_one's guarantees: failures are results, the budget is the harness's, never worse than start."""
+import math
+
+import numpy as np
+import pytest
+
+import problems
+import solvers
+from bench.solve import solve_one
+from solvers import Plugin, SolverResult
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return problems.make("gaussian", n=3, m=200, seed=0)
+
+
+@pytest.fixture
+def plugin_as(monkeypatch):
+    """Make solve_one resolve any name to the given throwaway solve function."""
+    def install(solve):
+        plugin = Plugin("t-plugin", "test", solve, uses_gradient=False, handles_bounds=True)
+        monkeypatch.setattr(solvers, "resolve", lambda name: (plugin, {}))
+    return install
+
+
+def test_a_raising_plugin_is_an_error_result(problem, plugin_as):
+    def boom(objective, options, seed):
+        objective.f(objective.x0 + 1.0)
+        raise RuntimeError("planted failure")
+    plugin_as(boom)
+    out = solve_one(problem, "t-plugin")
+    assert (out.status, out.message) == ("error", "RuntimeError: planted failure")
+    assert out.y is None and out.evaluation == {} and out.nfev == 2
+
+
+@pytest.mark.parametrize("y, value", [([math.nan] * 3, math.nan), ([1.0, 2.0, 3.0], math.inf)])
+def test_a_non_finite_result_is_an_error(problem, plugin_as, y, value):
+    plugin_as(lambda objective, options, seed: SolverResult(np.array(y), value, True, "", 1))
+    out = solve_one(problem, "t-plugin")
+    assert out.status == "error" and "non-finite" in out.message
+
+
+def test_asking_for_a_nan_point_is_an_error(problem, plugin_as):
+    plugin_as(lambda objective, options, seed: objective.f(np.full(objective.n, math.nan)))
+    out = solve_one(problem, "t-plugin")
+    assert out.status == "error" and "bad point" in out.message
+
+
+def test_a_solver_that_overruns_is_stopped_with_its_best_point(problem, plugin_as):
+    def forever(objective, options, seed):
+        rng = np.random.default_rng(seed)
+        while True:
+            objective.f(np.clip(objective.x0 + rng.normal(0, 300, objective.n), *objective.bounds))
+    plugin_as(forever)
+    out = solve_one(problem, "t-plugin", budget=40)
+    assert out.status == "failed" and "budget of 40" in out.message
+    assert out.nfev == 40 and out.evaluation["mission_time"] == out.trace[-1][2]
+
+
+def test_a_final_point_worse_than_the_best_evaluated_is_replaced(problem, plugin_as):
+    good, worse = problem.straight_line() + 600.0, problem.straight_line() - np.array([0.0, 200.0, 0.0])
+    assert problem.mission_time(good) < problem.mission_time(worse) < problem.straight_time   # 721 < 777 < 786 s
+
+    def regress(objective, options, seed):
+        objective.f(good)
+        return SolverResult(worse, objective.f(worse), True, "done", 2)
+    plugin_as(regress)
+    out = solve_one(problem, "t-plugin")
+    assert out.status == "ok" and "best evaluated point" in out.message
+    assert out.y == good.tolist() and out.evaluation["mission_time"] == out.trace[-1][2]
+
+
+def test_outcome_carries_what_the_store_needs(problem):
+    out = solve_one(problem, "sa[t0=0.05]", seed=3, budget=200, record_iterates=True)
+    assert (out.solver_name, out.solver_family, out.stochastic, out.budget) == ("sa[t0=0.05]", "roverbench", True, 200)
+    assert out.solver_options["t0"] == 0.05 and out.solver_version == solvers.available()["sa"].version
+    assert len(out.iterates) == out.nfev and out.wall_time > 0 and out.cpu_time >= 0
+    assert out.evaluation["mission_time"] == pytest.approx(problem.mission_time(out.y), rel=0, abs=0)
