@@ -9,6 +9,8 @@ the solve to its end).
 import logging
 import time
 
+from distributed import Client, LocalCluster, WorkerPlugin, wait
+
 from bench.executors import limit_threads
 from bench.worker import dask_task, failure
 
@@ -25,13 +27,12 @@ class DaskExecutor:
         self._cluster = self._client = None
 
     def start(self):
-        from distributed import Client, LocalCluster
-
         limit_threads()
         if self.scheduler is None:
             self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
                                          dashboard_address=None, silence_logs=logging.CRITICAL)
         self._client = Client(self.scheduler or self._cluster)
+        self._client.register_plugin(_ImportPlugins(), name="roverbench-imports")
 
     def close(self):
         if self._client is not None:
@@ -41,8 +42,6 @@ class DaskExecutor:
         self._client = self._cluster = None
 
     def run(self, jobs, warmup):
-        from distributed import wait
-
         if self._client is None:
             self.start()
         client, warmup = self._client, list(warmup)
@@ -69,6 +68,18 @@ class DaskExecutor:
                     yield job, failure("timeout", f"exceeded the {self.timeout:g} s cell timeout (dask, best effort)",
                                        wall_time=now - sent, started_at=started)
             yield None
+
+
+class _ImportPlugins(WorkerPlugin):
+    """A Dask worker plugin: import the libraries and discover the solvers when a worker starts
+    (restarted ones included), so that no task's deadline pays for it."""
+
+    idempotent = True
+
+    def setup(self, worker):
+        from bench.worker import WorkerState
+
+        WorkerState().import_all()
 
 
 def _result(future, started):

@@ -17,6 +17,7 @@ class WorkerState:
 
     def __init__(self):
         self._bases = {}
+        self._warm = set()
         self.calibration = math.nan
 
     def problem(self, cell):
@@ -41,18 +42,23 @@ class WorkerState:
         solvers.available()
 
     def warm_up(self, cells, limit=None):
-        """Compile and import what the cells use (one short solve each, at most `limit` s in the main
-        thread; failures are ignored, the cells themselves will show them), then calibrate."""
+        """Compile and import what the cells use (one short solve per solver and gradient mode not yet
+        warm, at most `limit` s in the main thread; failures are ignored, the cells themselves will show
+        them), then time the calibration kernel once."""
         from bench import calibration
         from bench.solve import solve_one
 
         for cell in cells:
+            if (cell.solver, cell.gradient) in self._warm:
+                continue
+            self._warm.add((cell.solver, cell.gradient))
             try:
                 with _time_limit(limit):
                     solve_one(self.problem(cell), cell.solver, seed=0, budget=WARMUP_BUDGET, gradient=cell.gradient)
             except Exception:  # noqa: BLE001 - warm-up only; the real cell records any failure
                 pass
-        self.calibration = calibration.measure()
+        if math.isnan(self.calibration):
+            self.calibration = calibration.measure()
         return self.calibration
 
     def run(self, cell):
@@ -122,10 +128,11 @@ _STATE = None
 
 
 def dask_task(cell, warmup_cells):
-    """Entry point of a Dask task: one WorkerState per worker process, warmed up on its first task."""
+    """Entry point of a Dask task: one WorkerState per worker process, warmed up for a solver on the
+    first task that uses it (tasks run in threads, so a hanging warm-up cannot be interrupted: it is
+    confined to the cells of its own solver)."""
     global _STATE
     if _STATE is None:
-        state = WorkerState()
-        state.warm_up(warmup_cells)
-        _STATE = state
+        _STATE = WorkerState()
+    _STATE.warm_up([w for w in warmup_cells if (w.solver, w.gradient) == (cell.solver, cell.gradient)])
     return _STATE.run(cell)

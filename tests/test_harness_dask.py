@@ -2,7 +2,8 @@
 import io
 
 import numpy as np
-from test_harness_support import runs, write_config
+import pytest
+from test_harness_support import plugins, runs, write_config  # noqa: F401 - plugins is a fixture
 
 from bench.run import run
 
@@ -23,3 +24,14 @@ def test_local_and_dask_agree(tmp_path):
     assert local[DETERMINISTIC].equals(dask[DETERMINISTIC])
     assert all(np.array_equal(a, b) for a, b in zip(local.y, dask.y))
     assert (dask.calibration > 0).all()
+
+
+@pytest.mark.slow
+def test_dask_timeouts_are_best_effort_but_recorded(tmp_path, plugins):
+    # a hanging cell becomes a timeout row, its worker is restarted, and the sqp cells still run
+    config = write_config(tmp_path / "hang.toml", ["t-hang", "sqp"], n=[3, 4], timeout=2.0)
+    run(config, out=tmp_path / "store", executor="dask", workers=2, stream=io.StringIO(), out_stream=io.StringIO())
+    rows = runs(tmp_path / "store")
+    assert rows.groupby("solver").status.agg(lambda s: sorted(set(s))).to_dict() == {
+        "t-hang": ["timeout"], "sqp": ["ok"]}
+    assert (rows[rows.solver == "t-hang"].wall_time >= 2.0).all()
