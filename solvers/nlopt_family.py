@@ -78,10 +78,12 @@ def _solve(objective, options, seed):
         x = opt.optimize(objective.x0.copy())
         code, value = opt.last_optimize_result(), opt.last_optimum_value()
         message = RESULTS.get(code, f"result {code}")
-    except (nlopt.ForcedStop, nlopt.RoundoffLimited) as exc:
+    except Exception as exc:  # after force_stop NLopt raises ForcedStop, or RuntimeError from inside MLSL
         if raised:
             raise raised[0] from None
-        x, value, code, message = best[0], best[1], -4, f"{type(exc).__name__}: best point returned"
+        if not isinstance(exc, nlopt.RoundoffLimited) or best[0] is None:
+            raise
+        x, value, code, message = best[0], best[1], -4, "roundoff limited: best point returned"
     if raised:
         raise raised[0]
     return SolverResult(x, float(value), code > 0, f"NLopt {options['algorithm']}: {message}",

@@ -77,3 +77,10 @@ def test_outcome_carries_what_the_store_needs(problem):
     assert out.solver_options["t0"] == 0.05 and out.solver_version == solvers.available()["sa"].version
     assert len(out.iterates) == out.nfev and out.wall_time > 0 and out.cpu_time >= 0
     assert out.evaluation["mission_time"] == pytest.approx(problem.mission_time(out.y), rel=0, abs=0)
+
+
+@pytest.mark.parametrize("name", ["nlopt:LD_LBFGS", "nlopt:G_MLSL_LDS"])
+def test_nlopt_is_stopped_cleanly_when_the_harness_budget_runs_out_first(problem, name):
+    out = solve_one(problem, name, gradient="fd", budget=10)   # NLopt counts calls, the harness n + 1 per gradient
+    assert out.status == "failed" and "stopped by the harness" in out.message
+    assert out.nfev == 10 and out.evaluation["mission_time"] <= problem.straight_time
