@@ -47,20 +47,20 @@ def expand(config):
     plugins = _solvers(config)
     selected = _iterate_filter(config, plugins)
     cells, seen = [], {}
-    for (where, problem), (label, plugin, options) in itertools.product(built, plugins):
+    for (where, problem, problem_key), (label, plugin, options) in itertools.product(built, plugins):
         params = json.dumps(problem.source_params, sort_keys=True, default=str)
         terrain_seed = problem.source_params.get("seed")
         seeds = range(config.repetitions) if plugin.stochastic else [0]
         for gradient, budget, seed in itertools.product(config.gradients, config.budgets, seeds):
             budget = plugin.default_budget(problem.n) if budget is None else budget
-            key = content_key(problem.key, plugin, options, seed, budget, gradient)
+            key = content_key(problem_key, plugin, options, seed, budget, gradient)
             if key in seen:
-                raise ConfigError(f"config key '{where}': problem {problem.key} (n={problem.n}) with solver "
+                raise ConfigError(f"config key '{where}': problem {problem_key} (n={problem.n}) with solver "
                                   f"'{label}' duplicates a cell of {seen[key]}")
             seen[key] = where
             cells.append(Cell(
                 key=key, recipe=(problem.source, params, config.m), n=problem.n,
-                problem_key=problem.key, source=problem.source, problem_params=params,
+                problem_key=problem_key, source=problem.source, problem_params=params,
                 terrain_seed=terrain_seed, m=config.m, straight_time=float(problem.straight_time),
                 solver=label, solver_name=solvers_lib.canonical_name(plugin, options), solver_family=plugin.family,
                 solver_params=json.dumps(options, sort_keys=True, default=str),
@@ -68,7 +68,7 @@ def expand(config):
                 gradient=gradient, budget=budget,
                 record_iterates=selected(label, plugin, options, problem.n, terrain_seed, seed),
                 cost=_cost(problem.n, plugin, gradient, budget)))
-    return Grid(cells=tuple(cells), problems={p.key: p for _, p in built})
+    return Grid(cells=tuple(cells), problems={key: p for _, p, key in built})
 
 
 def content_key(problem_key, plugin, options, seed, budget, gradient):
@@ -80,7 +80,7 @@ def content_key(problem_key, plugin, options, seed, budget, gradient):
 
 
 def _problems(config):
-    """Every (where, Problem) of the grid; the terrain is built once per param set."""
+    """Every (where, Problem, its key) of the grid; the terrain is built once per param set."""
     built = []
     for axis in config.problems:
         names = list(axis.params)
@@ -90,7 +90,8 @@ def _problems(config):
             try:
                 base = problems_lib.make(axis.source, n=axis.n[0], m=config.m, **params)
                 for n in axis.n:
-                    built.append((axis.where, base if n == base.n else base.with_n(n)))
+                    problem = base if n == base.n else base.with_n(n)
+                    built.append((axis.where, problem, problem.key))
             except (ValueError, TypeError) as exc:
                 raise ConfigError(f"config key '{label}': {exc}") from None
     return built

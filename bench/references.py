@@ -20,6 +20,7 @@ class ReferenceJob:
     recipe: tuple
     n: int
     problem_key: str
+    problem_keys: tuple     # every problem key of the grid that shares this reference
     cost: float = REFERENCE_COST
 
 
@@ -27,10 +28,10 @@ def plan(grid):
     """(t_ref by problem key for references already cached, jobs for the missing ones)."""
     if reference_lib is None:
         return {}, []
+    ref_keys = {key: reference_lib.reference_key(p) for key, p in grid.problems.items()}
     by_ref = {}
     for cell in grid.cells:
-        ref_key = reference_lib.reference_key(grid.problems[cell.problem_key])
-        by_ref.setdefault(ref_key, {})[cell.problem_key] = cell
+        by_ref.setdefault(ref_keys[cell.problem_key], {})[cell.problem_key] = cell
     t_refs, jobs = {}, []
     for ref_key, cells in by_ref.items():
         record = reference_cache.load(ref_key)
@@ -38,13 +39,9 @@ def plan(grid):
             t_refs.update({problem_key: float(record["t_ref"]) for problem_key in cells})
         else:
             cell = min(cells.values(), key=lambda c: c.n)
-            jobs.append(ReferenceJob(key=ref_key, recipe=cell.recipe, n=cell.n, problem_key=cell.problem_key))
+            jobs.append(ReferenceJob(key=ref_key, recipe=cell.recipe, n=cell.n, problem_key=cell.problem_key,
+                                     problem_keys=tuple(cells)))
     return t_refs, jobs
-
-
-def spread(grid, job, t_ref):
-    """t_ref of a finished job for every problem key of the grid that shares its reference."""
-    return {k: t_ref for k, p in grid.problems.items() if reference_lib.reference_key(p) == job.key}
 
 
 def compute(problem):

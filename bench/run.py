@@ -140,7 +140,7 @@ def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream, star
                 job, result = event
                 job_time += _seconds(result.get("wall_time"))
                 if isinstance(job, references.ReferenceJob):
-                    _reference_done(grid, job, result, t_refs, stream)
+                    _reference_done(job, result, t_refs, stream)
                     progress.update(job)
                     continue
                 batch[0].append(run_row(job, result, config.hash))
@@ -165,12 +165,12 @@ def _seconds(value):
     return value if value is not None and math.isfinite(value) else 0.0
 
 
-def _reference_done(grid, job, result, t_refs, stream):
+def _reference_done(job, result, t_refs, stream):
     if references.failed(result):
         print(f"roverbench: warning: reference {job.key} failed ({result.get('status')}: "
               f"{result.get('message')}); its t_ref and gap stay NaN", file=stream)
     else:
-        t_refs.update(references.spread(grid, job, result["t_ref"]))
+        t_refs.update({key: result["t_ref"] for key in job.problem_keys})
 
 
 def _overhead_line(report):
