@@ -37,6 +37,8 @@ class RunReport:
     wall_time: float
     job_time: float
     slots: int
+    references: int = 0
+    reference_time: float = 0.0
 
     @property
     def overhead(self):
@@ -74,6 +76,7 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
             print(_overhead_line(report), file=out_stream)
             meta.update(finished_at=_now(), wall_time=report.wall_time, job_time=report.job_time,
                         overhead=report.overhead, slots=report.slots, parent_cpu_time=time.process_time(),
+                        references=report.references, reference_time=report.reference_time,
                         calibration=statistics.median(calibrations) if calibrations else None)
             store.write_meta(meta)
             return report
@@ -125,7 +128,7 @@ def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream, star
     jobs = sorted([*ref_jobs, *todo], key=lambda j: -j.cost)
     progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream)
     batch, calibrations = ([], [], []), []
-    job_time, last_flush = 0.0, time.monotonic()
+    job_time, reference_time, last_flush = 0.0, 0.0, time.monotonic()
 
     def flush():
         nonlocal last_flush
@@ -140,6 +143,7 @@ def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream, star
                 job, result = event
                 job_time += _seconds(result.get("wall_time"))
                 if isinstance(job, references.ReferenceJob):
+                    reference_time += _seconds(result.get("wall_time"))
                     _reference_done(job, result, t_refs, stream)
                     progress.update(job)
                     continue
@@ -158,7 +162,7 @@ def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream, star
         progress.finish()
     calibrations = [c for c in calibrations if c is not None and math.isfinite(c)]
     return RunReport(store=store.root, cells=len(grid.cells), ran=len(todo), wall_time=wall, job_time=job_time,
-                     slots=executor.slots), calibrations
+                     slots=executor.slots, references=len(ref_jobs), reference_time=reference_time), calibrations
 
 
 def _seconds(value):
@@ -174,9 +178,11 @@ def _reference_done(job, result, t_refs, stream):
 
 
 def _overhead_line(report):
-    if report.ran == 0:
+    if report.ran == 0 and not report.references:
         return f"all {report.cells} cells were already in {report.store}; nothing ran"
-    return (f"ran {report.ran} of {report.cells} cells in {report.wall_time:.1f} s on {report.slots} workers; "
+    refs = (f" and {report.references} references ({report.reference_time:.1f} s of the job time)"
+            if report.references else "")
+    return (f"ran {report.ran} of {report.cells} cells{refs} in {report.wall_time:.1f} s on {report.slots} workers; "
             f"harness overhead = workers x wall / sum of job times = {report.slots} x {report.wall_time:.1f} s / "
             f"{report.job_time:.1f} s = {report.overhead:.3f}")
 
