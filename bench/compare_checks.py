@@ -13,6 +13,10 @@ SOLVER_SPEED_CELLS = 8  # a solver's own speed is gated from this many timed cel
 INSTANCE = ["problem", "problem_params", "terrain_seed", "n", "m", "gradient", "budget"]
 
 
+class ThresholdError(ValueError):
+    """A compare tolerance out of its range."""
+
+
 @dataclass(frozen=True)
 class Thresholds:
     """What counts as a change: relative mission time, evaluation counts, speed, and the stochastic test."""
@@ -24,11 +28,11 @@ class Thresholds:
 
     def __post_init__(self):
         if min(self.rtol_time, self.rtol_evals, self.min_effect) < 0:
-            raise ValueError("rtol-time, rtol-evals and min-effect must be >= 0")
+            raise ThresholdError("rtol-time, rtol-evals and min-effect must be >= 0")
         if self.max_slowdown < 1:
-            raise ValueError(f"max-slowdown must be >= 1, got {self.max_slowdown:g}")
+            raise ThresholdError(f"max-slowdown must be >= 1, got {self.max_slowdown:g}")
         if not 0 < self.alpha < 1:
-            raise ValueError(f"alpha must be in (0, 1), got {self.alpha:g}")
+            raise ThresholdError(f"alpha must be in (0, 1), got {self.alpha:g}")
 
 
 @dataclass

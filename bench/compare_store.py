@@ -30,7 +30,7 @@ def load_runs(directory):
     missing = [column for column in REQUIRED if column not in runs.columns]
     if missing:
         raise StoreError(f"{root}: runs table lacks column(s) {', '.join(missing)}")
-    unknown = sorted(set(runs["status"].dropna()) - set(STATUSES)) + (["<missing>"] if runs["status"].isna().any() else [])
+    unknown = sorted(set(runs["status"].fillna("<missing>")) - set(STATUSES))
     if unknown:
         raise StoreError(f"{root}: unknown status value(s) {', '.join(map(str, unknown))}")
     duplicated = runs["key"][runs["key"].duplicated()].unique()

@@ -285,6 +285,18 @@ def test_a_runs_table_without_required_columns_is_bad_input(stores, capsys):
     assert code == 2 and "lacks column(s) nfev, calibration" in out.err
 
 
+def test_a_key_stored_twice_is_bad_input(stores, capsys):
+    baseline, current = stores
+    code, out = run_cli(capsys, baseline, current(lambda runs: pd.concat([runs, runs.iloc[[0]]])))
+    assert code == 2 and "stored more than once" in out.err
+
+
+def test_an_unknown_status_is_bad_input(stores, capsys):
+    baseline, current = stores
+    code, out = run_cli(capsys, baseline, current(lambda runs: runs.assign(status="crashed")))
+    assert code == 2 and "unknown status value(s) crashed" in out.err
+
+
 def test_stores_without_a_common_cell_are_bad_input(stores, capsys):
     baseline, current = stores
     code, out = run_cli(capsys, baseline, current(lambda runs: runs.assign(key=runs["key"] + "x")))
