@@ -54,18 +54,19 @@ class Store:
             raise StoreError(f"results directory {self.root} is not empty and is not a roverbench store")
         for table in TABLES:
             (self.root / table).mkdir(parents=True, exist_ok=True)
-        self._lock = open(self.root / ".lock", "w")
+        self._lock = os.open(self.root, os.O_RDONLY)      # flock on the directory itself: no lock file
         try:
             fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            self._lock.close()
+            os.close(self._lock)
+            self._lock = None
             raise StoreError(f"results directory {self.root} is in use by another run") from None
         self._repair()
         return self
 
     def close(self):
         if self._lock is not None:
-            self._lock.close()
+            os.close(self._lock)
             self._lock = None
 
     def parts(self, table):
