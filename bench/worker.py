@@ -5,7 +5,6 @@ import math
 import signal
 import threading
 import time
-import traceback
 
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS",
                "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
@@ -16,22 +15,25 @@ class WorkerState:
     """Per-process state: terrains built once (by recipe), warm-up done once, the calibration time."""
 
     def __init__(self):
-        self._bases = {}
+        self._bases, self._problems = {}, {}
         self._warm = set()
         self.calibration = math.nan
 
     def problem(self, cell):
-        """The cell's Problem, built from its recipe once per worker and re-posed at the cell's N."""
+        """The cell's Problem: its terrain built from the recipe once per worker, re-posed once per N."""
+        problem = self._problems.get((cell.recipe, cell.n))
+        if problem is not None:
+            return problem
         base = self._bases.get(cell.recipe)
         if base is None:
             import problems
 
             source, params, m = cell.recipe
-            base = problems.make(source, n=cell.n, m=m, **json.loads(params))
-            self._bases[cell.recipe] = base
+            base = self._bases[cell.recipe] = problems.make(source, n=cell.n, m=m, **json.loads(params))
         problem = base if base.n == cell.n else base.with_n(cell.n)
         if problem.key != cell.problem_key:
             raise RuntimeError(f"problem rebuilt in the worker has key {problem.key}, expected {cell.problem_key}")
+        self._problems[(cell.recipe, cell.n)] = problem
         return problem
 
     def import_all(self):
@@ -75,8 +77,7 @@ class WorkerState:
                             gradient=cell.gradient, record_iterates=cell.record_iterates)
             result = _from_outcome(out)
         except Exception as exc:  # noqa: BLE001 - a cell's failure is a result, the grid goes on
-            result = failure("error", f"{type(exc).__name__}: {exc}",
-                             traceback=traceback.format_exc(limit=5))
+            result = failure("error", f"{type(exc).__name__}: {exc}")
         result["started_at"] = started
         result["calibration"] = self.calibration
         return result
