@@ -1,7 +1,8 @@
 """After a grid: the reference columns of every runs row (t_ref, gap, best_known_n, gap_best).
 
 best_known_n is the least mission time over the store's "ok" rows of the same problem key (the key
-includes N), feasible to FEASIBLE metres; solvers such as reference-polish in the grid count like any other.
+includes N), feasible to FEASIBLE metres, and the reference-seeded optimum of that problem when known;
+solvers such as reference-polish in the grid count like any other.
 """
 import numpy as np
 import pyarrow as pa
@@ -18,10 +19,12 @@ def best_known(store):
     return ok.groupby("problem_key").mission_time.min().to_dict()
 
 
-def annotate(store, t_refs):
-    """Rewrite the runs parts whose reference columns change; t_refs maps problem key -> t_ref [s]
-    (rows of other problems keep the t_ref they have)."""
+def annotate(store, t_refs, seeded=None):
+    """Rewrite the runs parts whose reference columns change; t_refs maps problem key -> t_ref [s],
+    seeded problem key -> the reference-seeded optimum [s] (rows of other problems keep their t_ref)."""
     best = best_known(store)
+    for key, value in (seeded or {}).items():
+        best[key] = min(best.get(key, np.inf), value)
 
     def update(table):
         keys = table.column("problem_key").to_pylist()

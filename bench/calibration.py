@@ -1,4 +1,4 @@
-"""A fixed small numpy + numba kernel whose time, measured in every run, normalizes wall times across machines."""
+"""A fixed small numpy + numba kernel whose time, measured by every worker, normalizes wall times across machines."""
 import time
 
 import numba
@@ -29,15 +29,18 @@ def _kernel(h, ds):
     return acc
 
 
-def measure(repeats=7):
-    """Median seconds of one kernel call over `repeats` timings (compilation excluded)."""
+def measure(repeats=11):
+    """Least CPU seconds of one kernel call over `repeats` timings (compilation excluded).
+
+    CPU time and the minimum, not the wall-clock median: another process on the same core (or a
+    second worker calibrating at the same moment) stretches wall time, not the kernel's own cost."""
     rng = np.random.default_rng(12345)
     h = np.cumsum(rng.normal(0.0, 0.5, SAMPLES))
     ds = np.full(SAMPLES, 5.0)
     _kernel(h, ds)
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         _kernel(h, ds)
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
+        times.append(time.process_time() - start)
+    return min(times)

@@ -1,8 +1,10 @@
-"""Continuous references t_ref for a grid's problems: taken from problems.reference's cache, or computed
-as jobs on the same workers as the cells (one per distinct terrain/vehicle/endpoints)."""
+"""Continuous references for a grid's problems (issue 7): t_ref per terrain, and the reference-seeded
+N-waypoint optimum per problem, which enters best_known_n. Taken from problems.reference's cache, or
+computed as jobs on the same workers as the cells (one job per distinct terrain/vehicle/endpoints)."""
+import dataclasses
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 try:
     from problems import reference as reference_lib
@@ -10,48 +12,66 @@ try:
 except ImportError:         # the reference module is optional: without it the t_ref columns stay NaN
     reference_lib = None
 
-REFERENCE_COST = 6.0        # s: a 5 x 2.5 km map at 25 m cells on one core here
+REFERENCE_COST = 1.5        # s: a 5 x 2.5 km map at 25 m cells takes 1.1-1.3 s CPU here, plus its polishes
 
 
 @dataclass(frozen=True)
 class ReferenceJob:
-    """Compute the reference of one problem (any N on its terrain shares it)."""
+    """Compute one reference, then the seeded optimum of every grid problem that shares it."""
     key: str
     recipe: tuple
     n: int
     problem_key: str
-    problem_keys: tuple     # every problem key of the grid that shares this reference
+    variants: tuple         # (n, problem key) of every grid problem sharing this reference
     cost: float = REFERENCE_COST
 
 
+@dataclass
+class Known:
+    """Per problem key: t_ref [s] and the reference-seeded optimum's mission time [s]."""
+    t_ref: dict = field(default_factory=dict)
+    seeded: dict = field(default_factory=dict)
+
+
 def plan(grid):
-    """(t_ref by problem key for references already cached, jobs for the missing ones)."""
+    """(Known for the references already cached, jobs for the missing ones)."""
+    known = Known()
     if reference_lib is None:
-        return {}, []
-    ref_keys = {key: reference_lib.reference_key(p) for key, p in grid.problems.items()}
-    by_ref = {}
-    for cell in grid.cells:
-        by_ref.setdefault(ref_keys[cell.problem_key], {})[cell.problem_key] = cell
-    t_refs, jobs = {}, []
-    for ref_key, cells in by_ref.items():
+        return known, []
+    groups = {}
+    for key, problem in grid.problems.items():
+        groups.setdefault(reference_lib.reference_key(problem), {})[key] = problem
+    jobs = []
+    for ref_key, members in groups.items():
         record = reference_cache.load(ref_key)
-        if record is not None:
-            t_refs.update({problem_key: float(record["t_ref"]) for problem_key in cells})
-        else:
-            cell = min(cells.values(), key=lambda c: c.n)
-            jobs.append(ReferenceJob(key=ref_key, recipe=cell.recipe, n=cell.n, problem_key=cell.problem_key,
-                                     problem_keys=tuple(cells)))
-    return t_refs, jobs
+        if record is None:
+            first = min(members, key=lambda k: members[k].n)
+            recipe = next(c.recipe for c in grid.cells if c.problem_key == first)
+            jobs.append(ReferenceJob(key=ref_key, recipe=recipe, n=members[first].n, problem_key=first,
+                                     variants=tuple((p.n, k) for k, p in members.items())))
+            continue
+        ref = reference_lib.Reference.from_record(record)
+        for key, problem in members.items():
+            known.t_ref[key] = ref.t_ref
+            known.seeded[key] = reference_lib.reference_seeded_optimum(problem, ref)[1]
+    return known, jobs
 
 
-def compute(problem):
-    """Worker side: the (cached) reference of the problem as a result dict."""
+def compute(job, problem_of):
+    """Worker side: the reference and the seeded optima of a job; problem_of(job-like) -> Problem."""
     start = time.perf_counter()
-    ref = reference_lib.reference(problem)
-    return {"status": "ok", "t_ref": ref.t_ref, "error_estimate": ref.error_estimate,
+    ref = reference_lib.reference(problem_of(job))
+    seeded = {key: reference_lib.reference_seeded_optimum(problem_of(dataclasses.replace(job, n=n, problem_key=key)),
+                                                          ref)[1]
+              for n, key in job.variants}
+    return {"status": "ok", "t_ref": ref.t_ref, "seeded": seeded, "error_estimate": ref.error_estimate,
             "wall_time": time.perf_counter() - start, "message": ""}
 
 
-def failed(result):
-    """True when a reference job gave no usable t_ref."""
-    return result.get("status") != "ok" or not math.isfinite(result.get("t_ref", math.nan))
+def absorb(job, result, known):
+    """Add a finished job's values to `known`; False when it gave no usable t_ref."""
+    if result.get("status") != "ok" or not math.isfinite(result.get("t_ref", math.nan)):
+        return False
+    known.t_ref.update({key: result["t_ref"] for _, key in job.variants})
+    known.seeded.update(result["seeded"])
+    return True

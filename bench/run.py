@@ -65,11 +65,11 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
         store = Store(Path(out) if out else Path("results") / config.name).open()
         try:
             todo = _cells_to_run(store, grid, force)
-            t_refs, ref_jobs = references.plan(grid) if config.reference else ({}, [])
+            known, ref_jobs = references.plan(grid) if config.reference else (references.Known(), [])
             meta = _start_meta(store, config, config_path, executor, scheduler, workers, len(grid.cells), len(todo))
             store.write_meta(meta)
-            report, calibrations = _execute(store, grid, config, todo, ref_jobs, t_refs, pool, stream, start)
-            annotate(store, t_refs)
+            report, calibrations = _execute(store, grid, config, todo, ref_jobs, known, pool, stream, start)
+            annotate(store, known.t_ref, known.seeded)
             keys = {c.key for c in grid.cells}
             rows = [r for r in store.read("runs").to_pylist() if r["key"] in keys]
             print(summary_table(rows), file=out_stream)
@@ -123,7 +123,7 @@ def _executor(name, workers, timeout, scheduler):
     return LocalExecutor(workers, timeout)
 
 
-def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream, start):
+def _execute(store, grid, config, todo, ref_jobs, known, executor, stream, start):
     """Run reference jobs and cells (longest first), committing rows every FLUSH_SECONDS / FLUSH_ROWS."""
     jobs = sorted([*ref_jobs, *todo], key=lambda j: -j.cost)
     progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream)
@@ -144,7 +144,9 @@ def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream, star
                 job_time += _seconds(result.get("wall_time"))
                 if isinstance(job, references.ReferenceJob):
                     reference_time += _seconds(result.get("wall_time"))
-                    _reference_done(job, result, t_refs, stream)
+                    if not references.absorb(job, result, known):
+                        print(f"roverbench: warning: reference {job.key} failed ({result.get('status')}: "
+                              f"{result.get('message')}); its t_ref and gap stay NaN", file=stream)
                     progress.update(job)
                     continue
                 batch[0].append(run_row(job, result, config.hash))
@@ -167,14 +169,6 @@ def _execute(store, grid, config, todo, ref_jobs, t_refs, executor, stream, star
 
 def _seconds(value):
     return value if value is not None and math.isfinite(value) else 0.0
-
-
-def _reference_done(job, result, t_refs, stream):
-    if references.failed(result):
-        print(f"roverbench: warning: reference {job.key} failed ({result.get('status')}: "
-              f"{result.get('message')}); its t_ref and gap stay NaN", file=stream)
-    else:
-        t_refs.update({key: result["t_ref"] for key in job.problem_keys})
 
 
 def _overhead_line(report):

@@ -70,9 +70,9 @@ class WorkerState:
             from bench import references
             from bench.solve import solve_one
 
-            problem = self.problem(cell)
             if isinstance(cell, references.ReferenceJob):
-                return references.compute(problem)
+                return references.compute(cell, self.problem)
+            problem = self.problem(cell)
             out = solve_one(problem, cell.solver, seed=cell.seed, budget=cell.budget,
                             gradient=cell.gradient, record_iterates=cell.record_iterates)
             result = _from_outcome(out)

@@ -31,8 +31,10 @@ def test_reference_columns_are_filled_and_reused(tmp_path, monkeypatch):
     assert np.allclose(rows.gap, (rows.mission_time - rows.t_ref) / rows.t_ref)
     # the continuous optimum is no slower than any N-waypoint path (to its error estimate)
     assert (rows.gap > -1e-3).all()
+    # best known per N: the best cell or the reference-seeded optimum, whichever is less
     best = rows.groupby("n").mission_time.min()
-    assert np.allclose(rows.best_known_n, rows.n.map(best))
+    assert (rows.best_known_n <= rows.n.map(best) + 1e-9).all() and (rows.gap_best >= -1e-12).all()
+    assert rows.groupby("n").best_known_n.nunique().eq(1).all()
 
     again = io.StringIO()
     run(config, out=tmp_path / "other", stream=again, out_stream=io.StringIO())

@@ -66,3 +66,7 @@ def test_best_known_is_the_least_ok_feasible_time_per_problem_key(tmp_path):
     assert runs.best_known_n.to_dict() == {"a": 500.0, "b": 500.0, "c": 500.0, "d": 600.0, "e": 600.0}
     assert runs.gap_best["a"] == pytest.approx(10.0 / 500.0)
     assert runs.gap["a"] == pytest.approx(110.0 / 400.0) and math.isnan(runs.gap["d"])
+    annotate(store, {}, seeded={"q": 595.0, "p": 505.0})     # a reference-seeded optimum beats q's cells only
+    runs = pd.read_parquet(tmp_path / "runs").set_index("key")
+    assert runs.best_known_n.to_dict() == {"a": 500.0, "b": 500.0, "c": 500.0, "d": 595.0, "e": 595.0}
+    assert runs.gap["a"] == pytest.approx(110.0 / 400.0)     # t_ref kept when not given again
