@@ -3,6 +3,7 @@
 Values are the true mission time (nothing is penalised); a point outside the bounds is evaluated but
 is not feasible, so it never enters the best point or the trace.
 """
+import math
 import time
 
 import numpy as np
@@ -46,7 +47,7 @@ class CountedObjective:
     def start(self):
         """Start the clock and count the start point's value once (the trace begins there)."""
         self._clock = time.perf_counter()
-        self._known = [(self.x0, self._count_value(self.x0, None))]
+        self._known = [(self.x0.tobytes(), self._count_value(self.x0, None))]
 
     def f(self, y):
         """Mission time at y (counted)."""
@@ -90,14 +91,15 @@ class CountedObjective:
 
     def _point(self, y):
         y = np.array(y, dtype=float).reshape(-1)
-        if y.shape != (self.n,) or not np.all(np.isfinite(y)):
+        if y.shape != (self.n,) or not math.isfinite(y.sum()):     # a NaN or inf makes the sum non-finite
             raise ObjectiveError(f"the solver asked for the objective at a bad point {y!r}")
         return y
 
     @staticmethod
     def _lookup(y, known_points):
+        key = y.tobytes()
         for known, value in known_points:
-            if np.array_equal(known, y):
+            if known == key:
                 return value
         return None
 
@@ -111,7 +113,7 @@ class CountedObjective:
             self._check_budget(self.nfev, "function")
             value = self.problem.mission_time(y)
         value = float(value)
-        if not np.isfinite(value):
+        if not math.isfinite(value):
             raise ObjectiveError(f"the objective returned {value} at y = {y.tolist()}")
         self.nfev += 1
         lo, hi = self.bounds
@@ -121,5 +123,5 @@ class CountedObjective:
         if self.iterates is not None and not probe:
             self.iterates.append((y.tolist(), value))
         if not probe:
-            self._known = self._known[:1] + [(y.copy(), value)]
+            self._known = self._known[:1] + [(y.tobytes(), value)]
         return value

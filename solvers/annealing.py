@@ -31,6 +31,7 @@ class _Anneal:
         self.rng = np.random.default_rng(seed)
         self.lo, self.hi = objective.bounds
         self.width = self.hi - self.lo
+        self.lo_max, self.hi_min = self.lo.max(), self.hi.min()
         self.x = objective.x0.copy()
         self.fx = objective.f(self.x)
         self.scale = abs(self.fx) or 1.0
@@ -40,6 +41,8 @@ class _Anneal:
         self.evals = 1
 
     def energy(self, y, value):
+        if self.lo_max <= y.min() and y.max() <= self.hi_min:      # inside the box: no penalty (fast path)
+            return value / self.scale
         violation = np.maximum(0.0, np.maximum(self.lo - y, y - self.hi)) / self.width
         return value / self.scale + self.weight * violation.sum()
 
