@@ -8,10 +8,12 @@ export NUMBA_NUM_THREADS ?= 1
 
 .PHONY: test bench microbench baseline regress clean
 
-$(STAMP): pyproject.toml
+# constraints.txt pins the versions the committed baseline was made with: cell keys carry library
+# versions, so a drifting scipy would make every baseline cell "missing". Update both together.
+$(STAMP): pyproject.toml constraints.txt
 	test -x $(PY) || python3 -m venv .venv
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[test]'
+	$(PY) -m pip install -q -c constraints.txt -e '.[test]'
 	touch $(STAMP)
 
 test: $(STAMP)

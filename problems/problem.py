@@ -43,7 +43,10 @@ class Problem:
         self.straight_time = self.mission_time(self.straight_line())
 
     def _on_map(self, name, value):
-        value = float(value)
+        try:
+            value = float(value)
+        except (TypeError, ValueError):
+            raise ProblemError(f"{name} y must be a number, got {value!r}") from None
         if not (self.terrain.y0 <= value <= self.terrain.y1):
             raise ProblemError(f"{name} y = {value} is off the map [{self.terrain.y0}, {self.terrain.y1}]")
         return value
@@ -84,7 +87,7 @@ class Problem:
 
     def _run(self, y, want_grad):
         """(time, gradient, min speed) from the compiled kernel; bad y is named by check_y."""
-        y = np.asarray(y, dtype=float) if isinstance(y, (np.ndarray, list, tuple)) else self.check_y(y)
+        y = y if isinstance(y, np.ndarray) and y.dtype == np.float64 else self.check_y(y)
         if y.shape != (self.n,):
             self.check_y(y)
         breaks, coef = self._columns

@@ -55,6 +55,9 @@ def build_terrain(name, **params):
     missing = [k for k, v in full.items() if v is None]
     if missing:
         raise ProblemError(f"terrain source {name!r} needs parameter(s) {', '.join(missing)}")
+    for key, value in full.items():
+        if not isinstance(value, (bool, int, float, str, np.integer, np.floating)):
+            raise ProblemError(f"terrain parameter {key} must be a number or a string, got {value!r}")
     if name == "file":
         return source.build(**full), full
     return _cached_build(name, tuple(sorted(full.items()))), full
@@ -65,10 +68,18 @@ def _cached_build(name, items):
     return _SOURCES[name].build(**dict(items))
 
 
-def _positive(name, value):
-    if not isinstance(value, (int, float)) or isinstance(value, bool) or not value > 0:
-        raise ProblemError(f"terrain parameter {name} must be a positive number, got {value!r}")
+def _number(name, value, minimum=-np.inf, strict=False):
+    """A finite real parameter above minimum (strictly if strict), or a ProblemError naming it."""
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool) \
+        and np.isfinite(value) and (value > minimum if strict else value >= minimum)
+    if not ok:
+        bound = "" if minimum == -np.inf else f" {'>' if strict else '>='} {minimum:g}"
+        raise ProblemError(f"terrain parameter {name} must be a finite number{bound}, got {value!r}")
     return float(value)
+
+
+def _positive(name, value):
+    return _number(name, value, 0.0, strict=True)
 
 
 def gaussian(seed=0, size_x=5000.0, size_y=2500.0, cell=25.0, smoothing=400.0, mean=150.0, relief=5.0):
@@ -76,10 +87,8 @@ def gaussian(seed=0, size_x=5000.0, size_y=2500.0, cell=25.0, smoothing=400.0, m
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
         raise ProblemError(f"terrain parameter seed must be a non-negative integer, got {seed!r}")
     size_x, size_y, cell = _positive("size_x", size_x), _positive("size_y", size_y), _positive("cell", cell)
-    if not isinstance(smoothing, (int, float)) or smoothing < 0:
-        raise ProblemError(f"terrain parameter smoothing must be >= 0, got {smoothing!r}")
-    if not isinstance(relief, (int, float)) or relief < 0:
-        raise ProblemError(f"terrain parameter relief must be >= 0, got {relief!r}")
+    smoothing, relief = _number("smoothing", smoothing, 0.0), _number("relief", relief, 0.0)
+    mean = _number("mean", mean)
     nx, ny = round(size_x / cell) + 1, round(size_y / cell) + 1
     if min(nx, ny) < 4:
         raise ProblemError(f"terrain cell {cell} m is too coarse for a {size_x} x {size_y} m map (need 4 nodes per axis)")
@@ -88,7 +97,7 @@ def gaussian(seed=0, size_x=5000.0, size_y=2500.0, cell=25.0, smoothing=400.0, m
     field = gaussian_filter(noise, sigma=(smoothing / (x[1] - x[0]), smoothing / (y[1] - y[0])))
     spread = field.std()
     shape = (field - field.mean()) / spread if relief > 0 and spread > 0 else np.zeros_like(field)
-    return Terrain(x, y, float(mean) + float(relief) * shape)
+    return Terrain(x, y, mean + relief * shape)
 
 
 def file(path=None):
@@ -108,6 +117,8 @@ def jacksboro(x_offset=8000.0, y_offset=8000.0, size_x=10000.0, size_y=5000.0, v
     """
     from matplotlib import cbook
 
+    x_offset, y_offset = _number("x_offset", x_offset, 0.0), _number("y_offset", y_offset, 0.0)
+    size_x, size_y, vscale = _positive("size_x", size_x), _positive("size_y", size_y), _positive("vscale", vscale)
     with cbook.get_sample_data("jacksboro_fault_dem.npz") as dem:
         elevation = dem["elevation"].astype(float)        # rows north to south, columns west to east
         step_deg = float(dem["dy"])

@@ -1,5 +1,6 @@
 """A height grid and its bicubic interpolating spline H(x, y) (the spec's terrain)."""
 import hashlib
+import zipfile
 
 import numpy as np
 from scipy.interpolate import BSpline, RectBivariateSpline
@@ -9,8 +10,16 @@ from problems.errors import ProblemError
 MIN_NODES = 4
 
 
+def _real_array(name, values):
+    """values as a float array; complex, text, dates and objects are refused by name."""
+    values = np.asarray(values)
+    if values.dtype == bool or not (np.issubdtype(values.dtype, np.floating) or np.issubdtype(values.dtype, np.integer)):
+        raise ProblemError(f"terrain {name} must hold real numbers, got dtype {values.dtype}")
+    return values.astype(float)
+
+
 def _check_axis(name, axis):
-    axis = np.asarray(axis, dtype=float)
+    axis = _real_array(f"axis {name}", axis)
     if axis.ndim != 1:
         raise ProblemError(f"terrain axis {name} must be 1-D, got shape {axis.shape}")
     if axis.size < MIN_NODES:
@@ -28,7 +37,7 @@ class Terrain:
     def __init__(self, x, y, z):
         self.x = _check_axis("x", x)
         self.y = _check_axis("y", y)
-        z = np.asarray(z, dtype=float)
+        z = _real_array("z", z)
         if z.shape != (self.x.size, self.y.size):
             raise ProblemError(f"terrain z has shape {z.shape}, expected (len(x), len(y)) = {(self.x.size, self.y.size)}")
         if not np.all(np.isfinite(z)):
@@ -46,9 +55,11 @@ class Terrain:
         return self.spline.ev(*self._clamp(px, py))
 
     def gradient(self, px, py):
-        """(dH/dx, dH/dy) at points (clamped to the map)."""
+        """(dH/dx, dH/dy) of the clamped height: zero across an edge where a point lies off the map."""
         cx, cy = self._clamp(px, py)
-        return self.spline.ev(cx, cy, dx=1), self.spline.ev(cx, cy, dy=1)
+        gx = np.where(cx == np.asarray(px, dtype=float), self.spline.ev(cx, cy, dx=1), 0.0)
+        gy = np.where(cy == np.asarray(py, dtype=float), self.spline.ev(cx, cy, dy=1), 0.0)
+        return gx, gy
 
     def columns_in_y(self, xs):
         """Piecewise cubics in y of H(x_k, .) for fixed x_k: (breaks (B,), coefficients (B-1, len(xs), 4)).
@@ -76,7 +87,10 @@ class Terrain:
 def load_npz(path):
     """Read a terrain `.npz` with arrays x, y, z (no pickles)."""
     try:
-        with np.load(path, allow_pickle=False) as data:
+        data = np.load(path, allow_pickle=False)
+        if not isinstance(data, np.lib.npyio.NpzFile):
+            raise ProblemError(f"terrain file {path} is not an npz archive (arrays x, y, z)")
+        with data:
             missing = [k for k in ("x", "y", "z") if k not in data.files]
             if missing:
                 raise ProblemError(f"terrain file {path} lacks array(s) {', '.join(missing)}")
@@ -87,5 +101,5 @@ def load_npz(path):
         if isinstance(exc, ProblemError):
             raise
         raise ProblemError(f"terrain file {path} is not a plain npz of numeric arrays ({exc})") from None
-    except OSError as exc:
+    except (OSError, zipfile.BadZipFile, EOFError) as exc:
         raise ProblemError(f"terrain file {path} cannot be read ({exc})") from None

@@ -59,6 +59,12 @@ def bad_npz(tmp_path, name, **arrays):
     (lambda d: ["--problem", "gaussian", "--y", "1,x"], "comma-separated numbers"),
     (lambda d: ["--problem", "nowhere", "--y", "1"], "unknown terrain source"),
     (lambda d: ["--problem", "gaussian", "--param", "relief", "--y", "1"], "KEY=VALUE"),
+    (lambda d: ["--problem", "gaussian", "--n", "0", "--y", "1"], "n (number of waypoints) must be an integer >= 1"),
+    (lambda d: ["--problem", "gaussian", "--n", "3", "--y", "1,2"], "expected (3,)"),
+    (lambda d: ["--problem", "gaussian", "--start-y", "-5", "--y", "1"], "start y = -5.0 is off the map"),
+    (lambda d: ["--problem", "gaussian", "--goal-y", "9999", "--y", "1"], "goal y = 9999.0 is off the map"),
+    (lambda d: ["--problem", "jacksboro", "--param", "vscale=abc", "--y", "1"], "vscale"),
+    (lambda d: ["--problem", "gaussian", "--param", "size_x=[1]", "--y", "1"], "size_x"),
 ])
 def test_bad_input_exits_2_with_one_line(capsys, tmp_path, make_args, message):
     code, out, err = run_cli(capsys, "eval", *make_args(tmp_path))

@@ -66,7 +66,7 @@ def test_tilted_plane_matches_closed_form_within_the_trapezoid_bound(a):
     assert np.all(np.abs(orders - 2) < 0.05), orders   # second order in the sample spacing
 
 
-def independent_mission_time(terrain, n, y, m=1000, start_y=1250.0, goal_y=1250.0):
+def independent_mission_time(terrain, n, y, m=1000, start_y=1250.0, goal_y=1250.0, f_net=0.0, mass=170.0):
     """The spec's recipe written plainly with numpy and RectBivariateSpline."""
     spline = RectBivariateSpline(terrain.x, terrain.y, terrain.z, kx=3, ky=3, s=0)
     lx = terrain.x[-1] - terrain.x[0]
@@ -77,7 +77,7 @@ def independent_mission_time(terrain, n, y, m=1000, start_y=1250.0, goal_y=1250.
     hk = spline.ev(xk, np.clip(yk, terrain.y[0], terrain.y[-1]))
     ds = np.sqrt(np.diff(xk) ** 2 + np.diff(yk) ** 2 + np.diff(hk) ** 2)
     s = np.r_[0.0, np.cumsum(ds)]
-    v = np.maximum(V0 - G * (hk - hk[0]) / V0 + 0 * s, 0.5)
+    v = np.maximum(V0 + (f_net * s - mass * G * (hk - hk[0])) / (mass * V0), 0.5)
     return np.sum(ds * (1 / v[:-1] + 1 / v[1:]) / 2)
 
 
@@ -85,6 +85,22 @@ def test_file_terrain_matches_an_independent_evaluation(terrain_file):
     p = problems.from_file(terrain_file, n=7)
     y = np.random.default_rng(5).uniform(0, 2500, 7)
     assert p.mission_time(y) == pytest.approx(independent_mission_time(p.terrain, 7, y), rel=1e-9)
+
+
+def test_offset_non_uniform_map_with_torque_and_endpoints_matches_an_independent_evaluation():
+    """A map that starts at (1000, -3000), non-square non-uniform cells, off-centre ends, torque above cruise."""
+    rng = np.random.default_rng(9)
+    x = 1000 + np.concatenate(([0.0], np.sort(rng.uniform(50, 3950, 14)), [4000.0]))
+    y = -3000 + np.concatenate(([0.0], np.sort(rng.uniform(30, 1970, 9)), [2000.0]))
+    terrain = problems.Terrain(x, y, 20 + 4 * rng.standard_normal((16, 11)))
+    vehicle = problems.SeedVehicle()
+    p = problems.Problem(terrain, 5, start_y=-2800.0, goal_y=-1500.0, vehicle={"torque": vehicle.cruise_torque + 0.5})
+    assert p.start == (1000.0, -2800.0) and p.goal == (5000.0, -1500.0) and p.bounds[0][0] == -3000.0
+    waypoints = rng.uniform(-3000, -1000, 5)
+    expected = independent_mission_time(terrain, 5, waypoints, start_y=-2800.0, goal_y=-1500.0,
+                                        f_net=4 * 0.5 / vehicle.R)
+    assert p.mission_time(waypoints) == pytest.approx(expected, rel=1e-9)
+    assert p.straight_line()[0] == pytest.approx(-2800.0 + 1300.0 / 6)
 
 
 def test_torque_above_cruise_speeds_the_rover_on_flat_ground():
@@ -144,6 +160,7 @@ def test_straight_line_and_bounds():
     (dict(n=3, m=1), "m .* >= 2"),
     (dict(n=3, vehicle={"mass": 1}), "unknown vehicle parameter"),
     (dict(n=3, vehicle={"v0": -1.0}), "v0 must be positive"),
+    (dict(n=3, start_y="x"), "start y must be a number"),
 ])
 def test_bad_problems_raise(kwargs, message):
     with pytest.raises(problems.ProblemError, match=message):
@@ -155,6 +172,8 @@ def test_bad_problems_raise(kwargs, message):
     (np.array([1.0, np.nan, 2.0, 3.0]), "NaN or inf"),
     (np.zeros((2, 2)), "shape"),
     ("abc", "sequence of 4 numbers"),
+    (["a", "b", "c", "d"], "sequence of 4 numbers"),
+    (np.array(["a", "b", "c", "d"]), "sequence of 4 numbers"),
 ])
 def test_bad_y_raises(y, message):
     p = problems.Problem(random_terrain(0), 4)

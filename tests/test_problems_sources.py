@@ -51,6 +51,20 @@ def test_unknown_source_and_parameter_are_named():
         problems.make("gaussian", n=3, seed=-1)
 
 
+@pytest.mark.parametrize("source, params, message", [
+    ("gaussian", {"size_x": [1]}, "size_x must be a number or a string"),
+    ("gaussian", {"mean": "x"}, "mean must be a finite number"),
+    ("gaussian", {"mean": float("nan")}, "mean must be a finite number"),
+    ("gaussian", {"relief": -1.0}, "relief must be a finite number >= 0"),
+    ("jacksboro", {"vscale": "abc"}, "vscale must be a finite number > 0"),
+    ("jacksboro", {"x_offset": "abc"}, "x_offset must be a finite number >= 0"),
+    ("jacksboro", {"x_offset": 1e6}, "fewer than 4 nodes"),
+])
+def test_bad_source_parameters_are_named(source, params, message):
+    with pytest.raises(problems.ProblemError, match=message):
+        problems.make(source, n=3, **params)
+
+
 def test_a_user_can_register_a_source():
     def bowl(depth=10.0):
         """A paraboloid bowl."""

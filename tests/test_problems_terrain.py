@@ -60,6 +60,8 @@ GOOD = dict(x=np.linspace(0, 3, 4), y=np.linspace(0, 4, 5), z=np.zeros((4, 5)))
     (dict(z=np.zeros((5, 4))), "expected (len(x), len(y))"),
     (dict(x=np.zeros((2, 2))), "1-D"),
     (dict(y=np.array([0.0, 1.0, np.nan, 3.0, 4.0])), "NaN or inf"),
+    (dict(z=np.zeros((4, 5)) + 1j), "real numbers"),
+    (dict(x=np.array(["a", "b", "c", "d"])), "real numbers"),
 ])
 def test_bad_grids_raise_a_problem_error(change, message):
     with pytest.raises(problems.ProblemError, match=message.replace("(", r"\(").replace(")", r"\)")):
@@ -75,6 +77,26 @@ def test_npz_with_a_pickle_is_rejected(tmp_path):
     np.savez(path, x=GOOD["x"], y=GOOD["y"], z=np.array([{"a": 1}], dtype=object))
     with pytest.raises(problems.ProblemError, match="not a plain npz"):
         problems.load_npz(path)
+
+
+def test_gradient_is_zero_across_the_edge_off_the_map():
+    terrain = random_terrain(5)
+    gx, gy = terrain.gradient(np.array([2500.0, 6000.0]), np.array([-10.0, 1000.0]))
+    assert gy[0] == 0.0 and gx[0] != 0.0 and gx[1] == 0.0 and gy[1] != 0.0
+
+
+def test_truncated_and_non_npz_files_are_named(tmp_path):
+    good = tmp_path / "good.npz"
+    np.savez(good, **GOOD)
+    truncated = tmp_path / "truncated.npz"
+    truncated.write_bytes(good.read_bytes()[:100])
+    with pytest.raises(problems.ProblemError, match="cannot be read"):
+        problems.load_npz(truncated)
+    plain = tmp_path / "plain.npz"
+    with open(plain, "wb") as handle:
+        np.save(handle, np.zeros(3))
+    with pytest.raises(problems.ProblemError, match="not an npz archive"):
+        problems.load_npz(plain)
 
 
 def test_npz_missing_arrays_and_missing_file(tmp_path):

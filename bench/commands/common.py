@@ -7,15 +7,16 @@ import problems
 
 
 def add_problem_args(parser, n_required=True):
-    """--terrain FILE.npz | --problem NAME [--seed S] [--param KEY=VALUE ...], and --n."""
+    """--terrain FILE.npz | --problem NAME [--seed S] [--param KEY=VALUE ...], --start-y, --goal-y, --n."""
     where = parser.add_mutually_exclusive_group(required=True)
     where.add_argument("--terrain", metavar="FILE.npz", help="terrain file with arrays x, y, z")
     where.add_argument("--problem", metavar="NAME", help="registered terrain source (see `roverbench problems`)")
     parser.add_argument("--seed", type=int, help="terrain seed (sources that take one)")
     parser.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                         help="terrain source parameter, repeatable")
-    if n_required is not None:
-        parser.add_argument("--n", type=int, required=n_required, help="number of waypoints N")
+    parser.add_argument("--start-y", type=float, help="start y [m] (default: the middle of the map)")
+    parser.add_argument("--goal-y", type=float, help="goal y [m] (default: the middle of the map)")
+    parser.add_argument("--n", type=int, required=n_required, help="number of waypoints N")
 
 
 def parse_value(text):
@@ -36,11 +37,12 @@ def problem_from_args(args, n):
         params[key] = parse_value(value)
     if args.seed is not None:
         params["seed"] = args.seed
+    ends = {"start_y": args.start_y, "goal_y": args.goal_y}
     if args.terrain:
         if params:
             raise problems.ProblemError("--seed/--param apply to --problem sources, not to --terrain files")
-        return problems.from_file(args.terrain, n=n)
-    return problems.make(args.problem, n=n, **params)
+        return problems.from_file(args.terrain, n=n, **ends)
+    return problems.make(args.problem, n=n, **params, **ends)
 
 
 def to_jsonable(value):

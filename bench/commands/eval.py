@@ -7,7 +7,7 @@ from bench.commands.common import add_problem_args, print_result, problem_from_a
 
 def register(sub):
     parser = sub.add_parser("eval", help="mission time of a path given by its waypoints")
-    add_problem_args(parser, n_required=None)
+    add_problem_args(parser, n_required=False)
     parser.add_argument("--y", required=True, metavar="Y1,Y2,...", help="waypoint y values [m]")
     parser.add_argument("--grad", action="store_true", help="also print the exact gradient")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -27,7 +27,7 @@ def parse_y(text):
 
 def run(args):
     y = parse_y(args.y)
-    problem = problem_from_args(args, n=y.size)
+    problem = problem_from_args(args, n=y.size if args.n is None else args.n)
     result = problem.evaluate(y)
     result["n"] = problem.n
     if args.grad:
