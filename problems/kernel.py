@@ -26,55 +26,69 @@ def _height(coef, breaks, scale, k, yc):
 
 
 @numba.njit(cache=True)
-def mission_time_kernel(y, y_start, y_goal, seg, alpha, dx, coef, breaks, y_lo, y_hi,
-                        v0, accel, climb, v_min, want_grad):
-    """Mission time of the polyline start -> waypoints y -> goal; NaN if y is not finite.
+def _forward(y, y_start, y_goal, seg, alpha, dx, coef, breaks, y_lo, y_hi, v0, accel, climb, v_min, work):
+    """Forward sweep: (time, min speed before the floor), NaN if y is not finite.
 
     Sample k sits on segment seg[k] at fraction alpha[k]; v_k = v0 + accel*s_k - climb*(h_k - h_0),
-    floored at v_min. Returns (time, d time / d y, min speed before the floor).
+    floored at v_min. With work of shape (6, m) it keeps ds, dy, dh, dH/dy, 1/v, v for the adjoint;
+    with shape (6, 0) it keeps nothing (value only).
     """
     n = y.size
     nodes = np.empty(n + 2)
     nodes[0], nodes[n + 1] = y_start, y_goal
     for i in range(n):
         if not np.isfinite(y[i]):
-            return np.nan, np.zeros(n), np.nan
+            return np.nan, np.nan
         nodes[i + 1] = y[i]
-    m = seg.size
-    ds = np.empty(m)
-    dys = np.empty(m)
-    dhs = np.empty(m)
-    slope = np.empty(m)
-    inv = np.empty(m)
-    vel = np.empty(m)
-    total = 0.0
-    s = 0.0
+    keep = work.shape[1] > 0
+    total = s = step = inv_prev = 0.0
     v_low = np.inf
     y_prev = h_prev = h0 = 0.0
     scale = (breaks.size - 2) / (breaks[-1] - breaks[0])
-    for k in range(m):
+    for k in range(seg.size):
         a = alpha[k]
         yk = (1.0 - a) * nodes[seg[k]] + a * nodes[seg[k] + 1]
         h, dhdy = _height(coef, breaks, scale, k, min(max(yk, y_lo), y_hi))
-        slope[k] = dhdy if y_lo <= yk <= y_hi else 0.0
         if k == 0:
             h0 = h
         else:
             dy = yk - y_prev
             dh = h - h_prev
             step = np.sqrt(dx * dx + dy * dy + dh * dh)
-            ds[k - 1], dys[k - 1], dhs[k - 1] = step, dy, dh
             s += step
+            if keep:
+                work[0, k - 1], work[1, k - 1], work[2, k - 1] = step, dy, dh
         v = v0 + accel * s - climb * (h - h0)
-        vel[k] = v
         v_low = min(v_low, v)
-        inv[k] = 1.0 / max(v, v_min)
+        inv = 1.0 / max(v, v_min)
         if k > 0:
-            total += 0.5 * ds[k - 1] * (inv[k - 1] + inv[k])
-        y_prev, h_prev = yk, h
-    grad = np.zeros(n + 2)
-    if not want_grad:
+            total += 0.5 * step * (inv_prev + inv)
+        if keep:
+            work[3, k] = dhdy if y_lo <= yk <= y_hi else 0.0
+            work[4, k], work[5, k] = inv, v
+        y_prev, h_prev, inv_prev = yk, h, inv
+    return total, v_low
+
+
+@numba.njit(cache=True)
+def mission_time_value(y, y_start, y_goal, seg, alpha, dx, coef, breaks, y_lo, y_hi, v0, accel, climb, v_min):
+    """Mission time of the polyline start -> waypoints y -> goal, and the minimum speed."""
+    return _forward(y, y_start, y_goal, seg, alpha, dx, coef, breaks, y_lo, y_hi, v0, accel, climb, v_min,
+                    np.empty((6, 0)))
+
+
+@numba.njit(cache=True)
+def mission_time_and_gradient(y, y_start, y_goal, seg, alpha, dx, coef, breaks, y_lo, y_hi,
+                              v0, accel, climb, v_min):
+    """(time, d time / d y, min speed): the forward sweep, then its adjoint (reverse) sweep."""
+    m = seg.size
+    work = np.empty((6, m))
+    total, v_low = _forward(y, y_start, y_goal, seg, alpha, dx, coef, breaks, y_lo, y_hi,
+                            v0, accel, climb, v_min, work)
+    grad = np.zeros(y.size + 2)
+    if total != total:
         return total, grad[1:-1], v_low
+    ds, dys, dhs, slope, inv, vel = work[0], work[1], work[2], work[3], work[4], work[5]
     g_s_later = 0.0      # sum over samples j >= k of d t / d s_j
     g_h0 = 0.0           # d t / d h_0 through every v_k
     carry_y = carry_h = 0.0   # adjoints of y_k, h_k from the step k -> k+1

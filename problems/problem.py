@@ -5,7 +5,7 @@ import json
 import numpy as np
 
 from problems.errors import ProblemError
-from problems.kernel import mission_time_kernel, sample_layout
+from problems.kernel import mission_time_and_gradient, mission_time_value, sample_layout
 from problems.vehicle import make_vehicle
 
 FD_STEP = np.sqrt(np.finfo(float).eps)   # MATLAB's forward-difference step factor
@@ -85,21 +85,21 @@ class Problem:
     def _nodes(self, y):
         return np.concatenate(([self.start[1]], self.check_y(y), [self.goal[1]]))
 
-    def _run(self, y, want_grad):
-        """(time, gradient, min speed) from the compiled kernel; bad y is named by check_y."""
+    def _run(self, kernel, y):
+        """The compiled kernel's result at y; bad y is named by check_y."""
         y = y if isinstance(y, np.ndarray) and y.dtype == np.float64 else self.check_y(y)
         if y.shape != (self.n,):
             self.check_y(y)
         breaks, coef = self._columns
-        result = mission_time_kernel(y, self.start[1], self.goal[1], self._seg, self._alpha, self._dx, coef,
-                                     breaks, self.terrain.y0, self.terrain.y1, *self._physics, want_grad)
+        result = kernel(y, self.start[1], self.goal[1], self._seg, self._alpha, self._dx, coef, breaks,
+                        self.terrain.y0, self.terrain.y1, *self._physics)
         if result[0] != result[0]:
             self.check_y(y)
         return result
 
     def mission_time(self, y):
         """Mission time [s] of the path through waypoints y."""
-        return self._run(y, False)[0]
+        return self._run(mission_time_value, y)[0]
 
     def value_and_grad(self, y, gradient="exact"):
         """(mission time, d time / d y): exact adjoint, or the paper's forward differences with gradient='fd'."""
@@ -108,7 +108,7 @@ class Problem:
             return value, self.fd_gradient(y, value)
         if gradient != "exact":
             raise ProblemError(f"gradient must be 'exact' or 'fd', got {gradient!r}")
-        value, grad, _ = self._run(y, True)
+        value, grad, _ = self._run(mission_time_and_gradient, y)
         return value, grad
 
     def fd_gradient(self, y, f0=None):
@@ -142,7 +142,7 @@ class Problem:
 
     def evaluate(self, y):
         """Everything a result reports about the path through y."""
-        value, _, v_low = self._run(y, False)
+        value, v_low = self._run(mission_time_value, y)
         return {"mission_time": value, "straight_time": self.straight_time,
                 "improvement": self.straight_time - value,
                 "improvement_pct": 100.0 * (self.straight_time - value) / self.straight_time,
