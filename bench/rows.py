@@ -20,7 +20,7 @@ def run_row(cell, result, config_hash):
         "wall_time": _float(result.get("wall_time")), "cpu_time": _float(result.get("cpu_time")),
         "nfev": result.get("nfev"), "ngev": result.get("ngev"), "nit": result.get("nit"),
         "min_speed": _float(ev.get("min_speed")), "stalled": ev.get("stalled"),
-        "bound_violation": _float(ev.get("bound_violation")), "y": result.get("y"),
+        "bound_violation": _float(ev.get("bound_violation")), "feasible": ev.get("feasible"), "y": result.get("y"),
         "t_ref": math.nan, "gap": math.nan, "best_known_n": math.nan, "gap_best": math.nan,
         "calibration": _float(result.get("calibration")),
         "started_at": datetime.fromtimestamp(result.get("started_at") or 0.0, tz=timezone.utc),

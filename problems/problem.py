@@ -143,8 +143,9 @@ class Problem:
     def evaluate(self, y):
         """Everything a result reports about the path through y."""
         value, v_low = self._run(mission_time_value, y)
+        violation = self.bound_violation(y)
         return {"mission_time": value, "straight_time": self.straight_time,
                 "improvement": self.straight_time - value,
                 "improvement_pct": 100.0 * (self.straight_time - value) / self.straight_time,
                 "min_speed": v_low, "stalled": bool(v_low < self.vehicle.v_min),
-                "bound_violation": self.bound_violation(y)}
+                "bound_violation": violation, "feasible": violation == 0.0}

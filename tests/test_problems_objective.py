@@ -149,7 +149,9 @@ def test_straight_line_and_bounds():
     np.testing.assert_allclose(p.straight_line(), 500 + 1000 * np.arange(1, 5) / 5)
     lo, hi = p.bounds
     assert lo.tolist() == [0.0] * 4 and hi.tolist() == [2500.0] * 4
-    assert p.evaluate(np.array([0, 0, 2600.0, 0]))["bound_violation"] == pytest.approx(100.0)
+    outside = p.evaluate(np.array([0, 0, 2600.0, 0]))
+    assert outside["bound_violation"] == pytest.approx(100.0) and not outside["feasible"]
+    assert p.evaluate(np.array([0, 0, 2500.0, 0]))["feasible"]
 
 
 @pytest.mark.parametrize("kwargs, message", [

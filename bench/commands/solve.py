@@ -24,7 +24,8 @@ def run(args):
     result = {"solver": out.solver_name, "status": out.status, "message": out.message,
               "mission_time": evaluation.get("mission_time"), "straight_time": problem.straight_time,
               "improvement": evaluation.get("improvement"), "improvement_pct": evaluation.get("improvement_pct"),
-              "bound_violation": evaluation.get("bound_violation"), "stalled": evaluation.get("stalled"),
+              "bound_violation": evaluation.get("bound_violation"), "feasible": evaluation.get("feasible"),
+              "stalled": evaluation.get("stalled"),
               "y": out.y, "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit, "budget": out.budget,
               "wall_time": out.wall_time, "cpu_time": out.cpu_time}
     print_result(result, args.json)
