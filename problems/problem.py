@@ -52,11 +52,10 @@ class Problem:
         return value
 
     def with_n(self, n):
-        """The same terrain, vehicle and endpoints with n waypoints."""
-        same_samples = self._columns
+        """The same terrain, vehicle and endpoints with n waypoints (the samples' spline pieces are shared)."""
         return Problem(self.terrain, n, vehicle=self.vehicle, m=self.m, start_y=self.start[1],
                        goal_y=self.goal[1], source=self.source, source_params=self.source_params,
-                       _columns=same_samples)
+                       _columns=self._columns)
 
     @property
     def spec(self):
