@@ -10,6 +10,7 @@ GRADIENTS = ("exact", "fd")
 TOP_KEYS = {"name", "description", "n", "m", "solvers", "repetitions", "gradient", "budget",
             "timeout", "workers", "problems", "iterates", "reference"}
 ITERATE_KEYS = {"solver", "n", "terrain_seed", "seed"}
+POSE_KEYS = ("vehicle", "start_y", "goal_y")   # [[problems]] keys passed to problems.make beside the source's
 
 
 class ConfigError(ValueError):
@@ -170,6 +171,12 @@ def _problems(value, ns):
         for key, v in table.items():
             if key in ("source", "n"):
                 continue
+            if key == "vehicle":
+                params[key] = _vehicle_axis(v, f"{where}.vehicle")
+                continue
+            if key in POSE_KEYS:
+                params[key] = _axis(v, f"{where}.{key}")
+                continue
             if key not in defaults:
                 raise ConfigError(f"config key '{where}.{key}': unknown parameter of source '{source}' "
                                   f"(known: {', '.join(sorted(defaults))})")
@@ -182,6 +189,19 @@ def _problems(value, ns):
             raise ConfigError(f"config key 'n': missing (give n at the top level or in {where})")
         axes.append(ProblemAxis(source=source, params=params, n=n, where=where))
     return tuple(axes)
+
+
+def _vehicle_axis(value, key):
+    """One [problems.vehicle] table (fixed) or a list of them (swept); each checked by problems.make_vehicle."""
+    tables = value if isinstance(value, list) else [value]
+    if not tables or not all(isinstance(t, dict) for t in tables):
+        raise ConfigError(f"config key '{key}': expected a table of vehicle parameters or a list of tables")
+    for table in tables:
+        try:
+            problems_lib.make_vehicle(table)
+        except ValueError as exc:
+            raise ConfigError(f"config key '{key}': {exc}") from None
+    return tuple(tables)
 
 
 def _param_axis(value, default, key):

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import problems as problems_lib
 import solvers as solvers_lib
-from bench.config import ConfigError
+from bench.config import POSE_KEYS, ConfigError
 
 
 @dataclass(frozen=True)
@@ -47,8 +47,8 @@ def expand(config):
     plugins = _solvers(config)
     selected = _iterate_filter(config, plugins)
     cells, seen = [], {}
-    for (where, problem, problem_key), (label, plugin, options) in itertools.product(built, plugins):
-        params = json.dumps(problem.source_params, sort_keys=True, default=str)
+    for (where, problem, problem_key, recipe), (label, plugin, options) in itertools.product(built, plugins):
+        params = json.dumps(recipe, sort_keys=True, default=str)
         terrain_seed = problem.source_params.get("seed")
         seeds = range(config.repetitions) if plugin.stochastic else [0]
         for gradient, budget, seed in itertools.product(config.gradients, config.budgets, seeds):
@@ -68,7 +68,7 @@ def expand(config):
                 gradient=gradient, budget=budget,
                 record_iterates=selected(label, plugin, options, problem.n, terrain_seed, seed),
                 cost=_cost(problem.n, plugin, gradient, budget)))
-    return Grid(cells=tuple(cells), problems={key: p for _, p, key in built})
+    return Grid(cells=tuple(cells), problems={key: p for _, p, key, _ in built})
 
 
 def content_key(problem_key, plugin, options, seed, budget, gradient):
@@ -80,7 +80,7 @@ def content_key(problem_key, plugin, options, seed, budget, gradient):
 
 
 def _problems(config):
-    """Every (where, Problem, its key) of the grid; the terrain is built once per param set."""
+    """Every (where, Problem, its key, make() keywords rebuilding it) of the grid; one terrain per param set."""
     built = []
     for axis in config.problems:
         names = list(axis.params)
@@ -91,7 +91,8 @@ def _problems(config):
                 base = problems_lib.make(axis.source, n=axis.n[0], m=config.m, **params)
                 for n in axis.n:
                     problem = base if n == base.n else base.with_n(n)
-                    built.append((axis.where, problem, problem.key))
+                    recipe = {**problem.source_params, **{k: params[k] for k in POSE_KEYS if k in params}}
+                    built.append((axis.where, problem, problem.key, recipe))
             except (ValueError, TypeError) as exc:
                 raise ConfigError(f"config key '{label}': {exc}") from None
     return built

@@ -3,9 +3,11 @@ import io
 import textwrap
 from pathlib import Path
 
+import pandas as pd
 import pytest
 from test_harness_support import write_config
 
+import problems
 from bench import cli
 from bench import config as config_lib
 from bench import grid as grid_lib
@@ -138,3 +140,39 @@ def test_full_config_covers_every_solver_family():
 
     grid = grid_lib.expand(config_lib.load(CONFIGS / "full.toml"))
     assert {c.solver_family for c in grid.cells} == {p.family for p in solvers.available().values()}
+
+
+def test_problem_tables_pose_vehicle_and_endpoints():
+    """vehicle (a table or a list of tables), start_y and goal_y reach problems.make and the cell keys."""
+    text = GOOD.replace('solvers = ["sqp", "sa"]', 'solvers = ["sqp"]') + textwrap.dedent("""\
+        start_y = 500.0
+        goal_y = [1000.0, 2000.0]
+        vehicle = [{torque = 50.0}, {v0 = 8.0}]
+        """)
+    grid = grid_lib.expand(config_lib.parse(text))
+    assert len(grid.cells) == 2 * 2 * 2 * 2          # seeds x goal_y x vehicles x N
+    problems_built = list(grid.problems.values())
+    assert {p.start[1] for p in problems_built} == {500.0}
+    assert {p.goal[1] for p in problems_built} == {1000.0, 2000.0}
+    assert {(p.vehicle.torque, p.vehicle.v0) for p in problems_built} == {(50.0, 10.0), (None, 8.0)}
+    assert len({c.key for c in grid.cells}) == len(grid.cells)
+
+
+@pytest.mark.parametrize("extra, key", [
+    ("vehicle = {mass = 3}\n", "problems[0].vehicle"),
+    ("vehicle = 3\n", "problems[0].vehicle"),
+    ("start_y = -10.0\n", "start y = -10.0 is off the map"),
+])
+def test_bad_vehicle_or_endpoints_name_the_key(extra, key):
+    with pytest.raises(config_lib.ConfigError, match=key.replace("[", r"\[").replace("]", r"\]")):
+        grid_lib.expand(config_lib.parse(GOOD + extra))
+
+
+def test_a_posed_grid_runs_and_its_workers_rebuild_the_same_problems(tmp_path):
+    """The cell recipe carries the pose, so a worker's rebuilt problem has the grid's key (else an error row)."""
+    config = write_config(tmp_path / "posed.toml", ["sqp"], extra="start_y = 500.0\nvehicle = {torque = 50.0}\n")
+    assert cli.main(["run", str(config), "--out", str(tmp_path / "store"), "--workers", "1"]) == 0
+    row = pd.read_parquet(tmp_path / "store" / "runs").iloc[0]
+    expected = problems.make("gaussian", n=3, seed=0, start_y=500.0, vehicle={"torque": 50.0})
+    assert row.status == "ok" and row.straight_time == expected.straight_time
+    assert row.mission_time == pytest.approx(expected.mission_time(row.y), rel=1e-12)
