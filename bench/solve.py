@@ -1,6 +1,6 @@
 """One solve of one problem by one solver: the timed region, the counted objective, failures as results."""
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -41,9 +41,15 @@ def _run_plugin(plugin, options, objective, seed):
         return None, "error", f"{type(exc).__name__}: {exc}"
     if not isinstance(result, solvers.SolverResult):
         return None, "error", f"plugin returned {type(result).__name__}, not a SolverResult"
-    y = np.asarray(result.y, dtype=float)
-    if y.shape != (objective.n,) or not np.all(np.isfinite(y)) or not np.isfinite(result.mission_time):
+    try:
+        y = np.asarray(result.y, dtype=float)
+        value = float(result.mission_time)
+        nit = None if result.nit is None else int(result.nit)
+    except (TypeError, ValueError, OverflowError) as exc:
+        return None, "error", f"plugin returned a malformed result ({type(exc).__name__}: {exc})"
+    if y.shape != (objective.n,) or not np.all(np.isfinite(y)) or not np.isfinite(value):
         return None, "error", f"plugin returned a non-finite result (mission time {result.mission_time})"
+    result = replace(result, y=y, mission_time=value, nit=nit)
     return result, "ok" if result.success else "failed", str(result.message)
 
 
@@ -73,7 +79,7 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
     y, note = (None, "") if status == "error" else _final_point(problem, result, objective)
     return Outcome(status=status, message=message + note, y=None if y is None else y.tolist(),
                    evaluation={} if y is None else problem.evaluate(y),
-                   nfev=objective.nfev, ngev=objective.ngev, nit=None if result is None else int(result.nit),
+                   nfev=objective.nfev, ngev=objective.ngev, nit=None if result is None else result.nit,
                    wall_time=wall, cpu_time=cpu, budget=budget,
                    solver_name=solvers.canonical_name(plugin, options), solver_family=plugin.family,
                    solver_options=options, solver_version=plugin.version, stochastic=plugin.stochastic,

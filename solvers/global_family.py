@@ -47,9 +47,14 @@ class _Share:
     def __init__(self, objective, x0, max_evals):
         self.n, self.bounds, self.x0, self.max_evals = objective.n, objective.bounds, x0, max(1, max_evals)
         self.problem = getattr(objective, "problem", None)
-        self.used = 0
         self.best = (None, np.inf)
         self._objective = objective
+        self._first = objective.nfev
+
+    @property
+    def used(self):
+        """Evaluations this start has spent, as the harness counts them (a forward-difference gradient is n)."""
+        return self._objective.nfev - self._first
 
     def f(self, y):
         self._spend()
@@ -66,7 +71,6 @@ class _Share:
     def _spend(self):
         if self.used >= self.max_evals:
             raise _ShareSpent
-        self.used += 1
 
     def keep(self, y, value):
         y = np.asarray(y, dtype=float)
@@ -82,9 +86,9 @@ def _multistart(objective, options, seed):
     if options["reference"]:
         starts.append(("reference path", _reference_start(objective)))
     starts += [(f"detour {i + 1}", y) for i, y in enumerate(detour_starts(objective, options["k"] - len(starts)))]
-    best, best_label, used, nit, converged = (None, np.inf), "", 0, 0, 0
+    best, best_label, nit, converged, exhausted = (None, np.inf), "", 0, 0, False
     for i, (label, x0) in enumerate(starts):
-        share = _Share(objective, x0, (objective.max_evals - used) // (len(starts) - i))
+        share = _Share(objective, x0, (objective.max_evals - objective.nfev) // (len(starts) - i))
         try:
             result = local.solve(share, dict(local_options), seed + i)
             nit, converged = nit + result.nit, converged + bool(result.success)
@@ -92,13 +96,14 @@ def _multistart(objective, options, seed):
         except _ShareSpent:
             pass
         except BudgetExhausted:
-            used = objective.max_evals
-        used += share.used
+            exhausted = True
         if share.best[1] < best[1]:
             best, best_label = share.best, label
-        if used >= objective.max_evals:
+        if exhausted or objective.nfev >= objective.max_evals:
             break
     if best[0] is None:
+        if exhausted:
+            raise BudgetExhausted("the budget ran out before any start finished an evaluation")
         raise SolverError("multistart evaluated no feasible point")
     message = f"best of {i + 1}/{len(starts)} starts: {best_label}; {converged} local runs converged"
     return SolverResult(best[0], best[1], converged > 0, message, nit)

@@ -11,6 +11,7 @@ from .plugin import Plugin, SolverError, SolverResult
 
 PREFIXES = ("LD_", "LN_", "GN_", "GD_", "G_MLSL", "AUGLAG")
 STOCHASTIC = ("CRS", "ISRES", "ESCH", "MLSL", "RAND", "PRAXIS")
+DETERMINISTIC = ("_LDS",)      # MLSL on a low-discrepancy sequence ignores the seed
 NEEDS_LOCAL = ("MLSL", "AUGLAG")
 RESULTS = {1: "success", 2: "stopval reached", 3: "ftol reached", 4: "xtol reached",
            5: "maxeval reached", 6: "maxtime reached"}
@@ -34,7 +35,8 @@ def _specialize(options):
     _algorithm(options["algorithm"])
     _algorithm(options["local"])
     return {"uses_gradient": _uses_gradient(options),
-            "stochastic": any(tag in options["algorithm"] for tag in STOCHASTIC)}
+            "stochastic": any(tag in options["algorithm"] for tag in STOCHASTIC)
+            and not options["algorithm"].endswith(DETERMINISTIC)}
 
 
 def _configure(opt, objective, options):

@@ -5,6 +5,7 @@ import importlib
 import importlib.metadata
 import pkgutil
 import re
+import warnings
 
 from .plugin import Plugin, SolverError
 
@@ -22,11 +23,23 @@ def _builtin_plugins():
 
 
 def _entry_point_plugins():
-    """Plugins declared by installed packages: an entry point loads a Plugin or a list of them."""
+    """Plugins declared by installed packages: an entry point loads a Plugin or a list of them.
+
+    A broken entry point is skipped with a warning, so one bad package cannot disable every solver.
+    """
     for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
-        loaded = ep.load()
-        for plugin in [loaded] if isinstance(loaded, Plugin) else loaded:
-            yield plugin, f"entry point {ep.name} ({ep.value})"
+        origin = f"entry point {ep.name} ({ep.value})"
+        try:
+            loaded = ep.load()
+            plugins = [loaded] if isinstance(loaded, Plugin) else list(loaded)
+        except Exception as exc:  # noqa: BLE001 - any import-time failure of a third-party package
+            warnings.warn(f"roverbench: skipped solver {origin}: {type(exc).__name__}: {exc}", stacklevel=2)
+            continue
+        for plugin in plugins:
+            if not isinstance(plugin, Plugin):
+                warnings.warn(f"roverbench: skipped solver {origin}: {plugin!r} is not a solvers.Plugin", stacklevel=2)
+                continue
+            yield plugin, origin
 
 
 @functools.cache
@@ -65,7 +78,7 @@ def _coerce(plugin, key, text):
             return int(value)
         if isinstance(default, float):
             return float(text)
-    except ValueError:
+    except (ValueError, OverflowError):
         raise SolverError(f"option {key}={text!r} of solver {plugin.name!r} must be a {type(default).__name__}") from None
     return text
 

@@ -42,6 +42,18 @@ def test_multistart_shares_its_budget_between_starts(trap):
     assert "starts" in outcome.message
 
 
+def test_multistart_shares_count_forward_differences_as_evaluations(trap):
+    """With gradient=fd a gradient costs n + 1 evaluations; every start still gets its turn."""
+    outcome = solve_one(trap, "multistart[local=TNC,k=4,reference=false]", gradient="fd", budget=1400)
+    assert outcome.nfev <= 1400 and outcome.message.startswith("best of 4/4 starts")
+
+
+def test_multistart_out_of_budget_before_any_point_returns_the_harness_best(trap):
+    outcome = solve_one(trap, "multistart[local=quasi-newton,k=4,reference=false]", gradient="fd", budget=3)
+    assert outcome.status == "failed" and outcome.y is not None
+    assert outcome.evaluation["mission_time"] == pytest.approx(trap.straight_time)
+
+
 def test_multistart_default_budget_is_k_local_budgets():
     plugin, options = solvers.resolve("multistart[local=sqp,k=3]")
     local, _ = solvers.resolve("sqp")

@@ -37,7 +37,7 @@ def test_variant_names_resolve_to_options_and_one_canonical_name(spec, name, opt
 @pytest.mark.parametrize("spec, message", [
     ("no-such", "unknown solver"), ("sa[t1=3]", "bad option"), ("sa[t0=hot]", "must be a float"),
     ("sa[cycles=2.5]", "must be a int"), ("sqp:fast", "no ':' selector"), ("nlopt:LD_NOPE", "unknown NLopt"),
-    ("sa[cooling=1.5]", "cooling"), ("sa[t0=1", "bad solver name"), ("scp[qp=NOPE]", "not installed"),
+    ("sa[cooling=1.5]", "cooling"), ("sa[cycles=inf]", "must be a int"), ("sqp[maxiter=1e400]", "must be a int"), ("sa[t0=1", "bad solver name"), ("scp[qp=NOPE]", "not installed"),
 ])
 def test_bad_names_and_options_are_value_errors(spec, message):
     with pytest.raises(ValueError, match=message):
@@ -46,7 +46,8 @@ def test_bad_names_and_options_are_value_errors(spec, message):
 
 @pytest.mark.parametrize("spec, gradient, stochastic", [
     ("nlopt:LD_MMA", True, False), ("nlopt:LN_BOBYQA", False, False), ("nlopt:GN_ISRES", False, True),
-    ("nlopt:G_MLSL_LDS", True, True), ("nlopt:G_MLSL_LDS[local=LN_BOBYQA]", False, True),
+    ("nlopt:G_MLSL_LDS", True, False), ("nlopt:G_MLSL_LDS[local=LN_BOBYQA]", False, False),
+    ("nlopt:G_MLSL", True, True),
 ])
 def test_nlopt_metadata_follows_the_algorithm(spec, gradient, stochastic):
     plugin, _ = solvers.resolve(spec)
@@ -101,3 +102,17 @@ def test_an_entry_point_plugin_is_found_and_run(third_party):
     assert outcome.nfev == 1 + 2 * 3 * 2                    # x0 once, then 2 rounds x 3 coordinates x 2 signs
     assert outcome.evaluation["mission_time"] < problem.straight_time
     assert outcome.solver_name == "third-party-cd[rounds=2]"
+
+
+def test_a_broken_entry_point_is_skipped_with_a_warning(third_party, tmp_path):
+    """One package that fails to import (or exports a non-plugin) must not disable every solver."""
+    info = next(tmp_path.glob("rb_thirdparty-*.dist-info"))
+    (tmp_path / "rb_not_plugin.py").write_text("PLUGIN = 42\n")
+    (info / "entry_points.txt").write_text(f"[{solvers.ENTRY_POINT_GROUP}]\ncd = rb_thirdparty:PLUGIN\n"
+                                           "gone = rb_no_such_module:PLUGIN\nodd = rb_not_plugin:PLUGIN\n")
+    solvers.refresh()
+    with pytest.warns(UserWarning) as caught:
+        found = solvers.available()
+    assert "third-party-cd" in found and "sqp" in found
+    messages = " ".join(str(w.message) for w in caught)
+    assert "gone" in messages and "ModuleNotFoundError" in messages and "odd" in messages

@@ -41,6 +41,16 @@ def test_a_non_finite_result_is_an_error(problem, plugin_as, y, value):
     assert out.status == "error" and "non-finite" in out.message
 
 
+@pytest.mark.parametrize("fields", [
+    dict(y="abc", mission_time=500.0, nit=1), dict(y=[1.0, 2.0, 3.0], mission_time=None, nit=1),
+    dict(y=[1.0, 2.0, 3.0], mission_time=500.0, nit=math.inf), dict(y=[1.0, 2.0], mission_time=500.0, nit=1),
+])
+def test_a_malformed_result_is_an_error_not_a_crash(problem, plugin_as, fields):
+    plugin_as(lambda objective, options, seed: SolverResult(success=True, message="", **fields))
+    out = solve_one(problem, "t-plugin")
+    assert out.status == "error" and out.y is None
+
+
 def test_asking_for_a_nan_point_is_an_error(problem, plugin_as):
     plugin_as(lambda objective, options, seed: objective.f(np.full(objective.n, math.nan)))
     out = solve_one(problem, "t-plugin")
