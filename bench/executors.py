@@ -9,6 +9,7 @@ parent's validation. Each worker exits when its parent disappears.
 import multiprocessing
 import os
 import signal
+import sys
 import threading
 import time
 from collections import deque
@@ -67,12 +68,12 @@ class LocalExecutor:
                 message = slot.poll()
                 if message == "died":
                     job, code = slot.job, slot.process.exitcode
+                    if job is None:
+                        start_failures = self._start_failed(start_failures, f"died (exit code {code})")
                     slots[i] = self._spawn()
                     if job is None:
-                        start_failures += 1
-                        if start_failures > MAX_START_FAILURES * self.workers:
-                            raise RuntimeError(f"worker processes keep dying before they start (exit code {code})")
-                    elif job.key in retried:
+                        continue
+                    if job.key in retried:
                         yield job, failure("error", f"worker process died (exit code {code}) while running the cell",
                                            started_at=slot.started_at, calibration=slot.calibration)
                     else:
@@ -86,16 +87,27 @@ class LocalExecutor:
                 if now >= slot.deadline:
                     job = slot.job
                     slot.kill()
-                    slots[i] = self._spawn()
                     if job is None:
-                        start_failures += 1
-                    else:
+                        start_failures = self._start_failed(start_failures, f"overran the {STARTUP_LIMIT:g} s start-up")
+                    slots[i] = self._spawn()
+                    if job is not None:
                         yield job, failure("timeout", f"exceeded the {self.timeout:g} s cell timeout; worker killed",
                                            wall_time=now - slot.sent, started_at=slot.started_at,
                                            calibration=slot.calibration)
             if now - last_tick >= self.tick:
                 last_tick = now
                 yield None
+
+    def _start_failed(self, failures, what):
+        """A worker failed before it was ready: the next workers start cold (no warm-up solves, which may be
+        what kills them: the cells then record the failure); give up only when even cold workers keep failing."""
+        failures += 1
+        if self._warmup:
+            print(f"roverbench: a worker {what} while warming up; starting workers without warm-up", file=sys.stderr)
+            self._warmup = []
+        if failures > MAX_START_FAILURES * self.workers:
+            raise RuntimeError(f"worker processes keep failing before they start (last: {what})")
+        return failures
 
     def _spawn(self):
         parent, child = self._context.Pipe()

@@ -36,3 +36,14 @@ def test_faulty_plugins_become_rows_and_leave_other_cells_alone(tmp_path, plugin
     faulty = rows[rows.solver == "sqp"][columns].sort_values("key").reset_index(drop=True)
     alone = runs(tmp_path / "clean")[columns].sort_values("key").reset_index(drop=True)
     pd.testing.assert_frame_equal(faulty, alone, check_dtype=False)
+
+
+def test_a_plugin_that_kills_its_process_is_an_error_row_even_in_warm_up(tmp_path, plugins, capsys):
+    """The warm-up solve kills the worker too: workers then start cold and the cell records the crash."""
+    config = write_config(tmp_path / "crash.toml", ["t-crash", "sqp"], n=[3], timeout=20.0)
+    report = run(config, out=tmp_path / "store", stream=io.StringIO(), out_stream=io.StringIO())
+    rows = runs(tmp_path / "store").set_index("solver")
+    assert report.cells == 2 and len(rows) == 2
+    assert rows.status["t-crash"] == "error" and "died" in rows.message["t-crash"]
+    assert rows.status["sqp"] == "ok"
+    assert "without warm-up" in capsys.readouterr().err

@@ -11,6 +11,7 @@ import solvers
 PLUGINS = textwrap.dedent('''
     """Throwaway solver plugins for the harness tests."""
     import math
+    import os
     import time
 
     import numpy as np
@@ -33,6 +34,10 @@ PLUGINS = textwrap.dedent('''
         raise RuntimeError("planted failure")
 
 
+    def _crash(objective, options, seed):
+        os._exit(9)
+
+
     def _nan(objective, options, seed):
         return SolverResult(y=np.full(objective.n, np.nan), mission_time=math.nan, success=True,
                             message="nan", nit=1)
@@ -43,7 +48,8 @@ PLUGINS = textwrap.dedent('''
                for name, solve, stochastic, options in [("t-nap", _nap, True, {"seconds": 0.0}),
                                                         ("t-hang", _hang, False, {}),
                                                         ("t-boom", _boom, False, {}),
-                                                        ("t-nan", _nan, False, {})]]
+                                                        ("t-nan", _nan, False, {}),
+                                                        ("t-crash", _crash, False, {})]]
 ''')
 
 
