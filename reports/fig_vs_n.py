@@ -19,8 +19,13 @@ def solver_lines(ax, runs, labels, colors, value):
         if not stats.empty:
             draw_band(ax, stats, colors[label], label, shade)
         marked += mark_failures(ax, cells, value, colors[label], shift[label])
+    ns = np.unique(runs["n"].to_numpy(int))
+    ax.set_xlim(ns[0] - 0.5, ns[-1] + 0.5)            # marks drawn in axes coordinates do not autoscale
     ax.set_xlabel("N (design waypoints)")
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    if ns.size <= 15:
+        ax.set_xticks(ns)
+    else:
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     return marked
 
 

@@ -154,6 +154,21 @@ def test_doubled_evaluations_in_one_cell_are_named(stores, capsys):
     assert all(f["check"] == "cost" and f["keys"] == [key] and f["change"] == 1.0 for f in findings)
 
 
+def test_json_stays_strict_when_a_count_rises_from_zero(stores, capsys):
+    """A change from a baseline count of 0 is infinite: the JSON says null, never the non-standard Infinity."""
+    baseline, _ = stores
+    key = first_key(make_runs())
+    base_runs = make_runs()
+    base_runs.loc[base_runs["key"] == key, "ngev"] = 0
+    zero = write_store(baseline.parent / "zero", base_runs)
+    code, out = run_cli(capsys, zero, baseline, "--json")
+
+    def refuse(constant):
+        raise ValueError(constant)
+    findings = json.loads(out.out, parse_constant=refuse)["regressions"]
+    assert code == 1 and any(f["keys"] == [key] and f["change"] is None for f in findings)
+
+
 def test_doubled_evaluations_everywhere_fail_each_deterministic_cell(stores, capsys):
     baseline, current = stores
     code, out = run_cli(capsys, baseline, current(lambda runs: runs.assign(nfev=runs["nfev"] * 2)), "--json")
