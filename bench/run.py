@@ -96,12 +96,12 @@ def _check_options(workers, executor, scheduler):
 
 
 def _cells_to_run(store, grid, force):
-    """Cells missing from the store (all with force; also those lacking requested iterates);
-    stored rows of cells that run again are removed first, so every cell has one row."""
+    """Cells missing from the store (all with force; also those lacking requested iterates); the stored
+    rows of cells that run again are superseded as their new rows commit, so every cell keeps one row."""
     done, with_iterates = store.keys("runs"), store.keys("iterates")
     todo = [c for c in grid.cells
             if force or c.key not in done or (c.record_iterates and c.key not in with_iterates)]
-    store.remove({c.key for c in todo} & done)
+    store.supersede({c.key for c in todo} & done)
     return todo
 
 

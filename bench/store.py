@@ -45,6 +45,7 @@ class Store:
         self.root = Path(root)
         self._lock = None
         self._counter = 0
+        self._superseded = set()
 
     def open(self):
         """Create or reuse the store; refuse a non-empty directory that is not a store."""
@@ -95,15 +96,26 @@ class Store:
         for table, rows in (("traces", traces), ("iterates", iterates), ("runs", runs)):
             if rows or table == "runs":
                 _write_atomic(self.root / table / name, pa.Table.from_pylist(list(rows), schema=SCHEMAS[table]))
+        rerun = self._superseded & {row["key"] for row in runs}
+        if rerun:
+            self._superseded -= rerun
+            self.remove(rerun, keep=name)
 
-    def remove(self, keys):
-        """Drop every row of the given cell keys (runs first, so a kill leaves only droppable orphans)."""
+    def supersede(self, keys):
+        """These cells run again: each one's old rows are dropped once its new row is committed (so an
+        interrupted rerun loses nothing it has not replaced; open() resolves a kill in between)."""
+        self._superseded = set(keys)
+
+    def remove(self, keys, keep=None):
+        """Drop every row of the given cell keys, except in the part named `keep` (runs first, so a kill
+        leaves only droppable orphans)."""
         keys = set(keys)
         if not keys:
             return
         for table in TABLES:
             for part in self.parts(table):
-                self._filter_part(part, lambda t: [k not in keys for k in t.column("key").to_pylist()])
+                if part.name != keep:
+                    self._filter_part(part, lambda t: [k not in keys for k in t.column("key").to_pylist()])
 
     def rewrite_runs(self, update):
         """Replace each runs part by update(pyarrow Table), unless it returns None (atomic per part)."""
@@ -123,10 +135,18 @@ class Store:
         os.replace(tmp, self.root / "meta.json")
 
     def _repair(self):
-        """Drop temporary files and the traces/iterates rows no same-named runs part commits."""
+        """Drop temporary files, rows superseded by a newer part of the same cell (a rerun killed before it
+        dropped the old row), and the traces/iterates rows no same-named runs part commits."""
         for table in TABLES:
             for tmp in (self.root / table).glob(".*"):
                 tmp.unlink()
+        newer = set()
+        for part in reversed(self.parts("runs")):
+            keys = pq.read_table(part, columns=["key"]).column("key").to_pylist()
+            stale = newer.intersection(keys)
+            if stale:
+                self._filter_part(part, lambda t: [k not in stale for k in t.column("key").to_pylist()])
+            newer.update(keys)
         for table in ("traces", "iterates"):
             for part in self.parts(table):
                 runs_part = self.root / "runs" / part.name

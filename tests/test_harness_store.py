@@ -49,6 +49,28 @@ def test_remove_drops_every_table_row_of_the_keys(tmp_path):
     assert store.keys("runs") == {"a"} and store.keys("traces") == {"a"} and store.keys("iterates") == set()
 
 
+def test_a_rerun_cell_keeps_its_old_row_until_its_new_row_commits(tmp_path):
+    store = Store(tmp_path).open()
+    store.write([_row("a", mission_time=500.0), _row("b", mission_time=501.0)], traces=[_trace("a")])
+    store.supersede({"a", "b"})
+    store.write([_row("a", mission_time=490.0)], traces=[_trace("a", nfev=7)])
+    runs = pd.read_parquet(tmp_path / "runs").set_index("key")
+    assert runs.mission_time.to_dict() == {"a": 490.0, "b": 501.0}     # b not rerun yet: its row survives
+    assert pd.read_parquet(tmp_path / "traces").nfev.tolist() == [7]
+
+
+def test_open_keeps_the_newest_row_of_a_cell_written_twice(tmp_path):
+    """A rerun killed after committing its new row but before dropping the old one."""
+    store = Store(tmp_path).open()
+    store.write([_row("a", mission_time=500.0), _row("b")], traces=[_trace("a", nfev=1)])
+    store.write([_row("a", mission_time=490.0)], traces=[_trace("a", nfev=2)])
+    store.close()
+    Store(tmp_path).open().close()
+    runs = pd.read_parquet(tmp_path / "runs").set_index("key")
+    assert runs.index.is_unique and runs.mission_time["a"] == 490.0 and "b" in runs.index
+    assert pd.read_parquet(tmp_path / "traces").nfev.tolist() == [2]
+
+
 def test_a_second_run_on_the_same_store_is_refused(tmp_path):
     first = Store(tmp_path).open()
     with pytest.raises(StoreError, match="in use"):
