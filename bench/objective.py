@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from problems.problem import FD_STEP
+from problems.problem import forward_differences
 from solvers import BudgetExhausted
 
 GRADIENTS = ("exact", "fd")
@@ -82,12 +82,8 @@ class CountedObjective:
         return self._best
 
     def _forward_differences(self, y, f0):
-        gradient = np.empty(self.n)
-        for i in range(self.n):
-            shifted = y.copy()
-            shifted[i] += FD_STEP * max(abs(y[i]), 1.0) * (1.0 if y[i] >= 0 else -1.0)
-            gradient[i] = (self._count_value(shifted, None, probe=True) - f0) / (shifted[i] - y[i])
-        return gradient
+        return forward_differences(lambda shifted: self._count_value(shifted, None, probe=True), y, f0,
+                                   *self.bounds)
 
     def _point(self, y):
         y = np.array(y, dtype=float).reshape(-1)

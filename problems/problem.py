@@ -11,6 +11,20 @@ from problems.vehicle import make_vehicle
 FD_STEP = np.sqrt(np.finfo(float).eps)   # MATLAB's forward-difference step factor
 
 
+def forward_differences(value, y, f0, lo, hi):
+    """The paper's forward differences of value() at y (n calls): MATLAB's step sqrt(eps) max(|y_i|, 1)
+    with the sign of y_i, taken backwards where it would leave [lo, hi] and the backward step would not."""
+    grad = np.empty(y.size)
+    for i in range(y.size):
+        step = FD_STEP * max(abs(y[i]), 1.0) * (1.0 if y[i] >= 0 else -1.0)
+        if not lo[i] <= y[i] + step <= hi[i] and lo[i] <= y[i] - step <= hi[i]:
+            step = -step
+        shifted = y.copy()
+        shifted[i] += step
+        grad[i] = (value(shifted) - f0) / (shifted[i] - y[i])
+    return grad
+
+
 def _count(name, value, minimum):
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise ProblemError(f"{name} must be an integer >= {minimum}, got {value!r}")
@@ -111,16 +125,10 @@ class Problem:
         return value, grad
 
     def fd_gradient(self, y, f0=None):
-        """Forward differences with MATLAB's step sqrt(eps) * max(|y_i|, 1): n extra evaluations."""
+        """Forward differences (see forward_differences): n extra evaluations."""
         y = self.check_y(y)
         f0 = self.mission_time(y) if f0 is None else f0
-        grad = np.empty(self.n)
-        for i in range(self.n):
-            step = FD_STEP * max(abs(y[i]), 1.0) * (1.0 if y[i] >= 0 else -1.0)
-            shifted = y.copy()
-            shifted[i] += step
-            grad[i] = (self.mission_time(shifted) - f0) / (shifted[i] - y[i])
-        return grad
+        return forward_differences(self.mission_time, y, f0, *self.bounds)
 
     def straight_line(self):
         """Waypoints y of the straight start-goal path."""

@@ -69,9 +69,9 @@ def _direct(objective, options, seed):
                           locally_biased=options["locally_biased"]))
 
 
-def _global(name, solve, options, *, stochastic, doc):
+def _global(name, solve, options, *, stochastic, doc, evals_per_n=500):
     return Plugin(name, "scipy", solve, uses_gradient=False, handles_bounds=True, stochastic=stochastic,
-                  options=options, version=VERSION, doc=doc)
+                  options=options, version=VERSION, doc=doc, evals_per_n=evals_per_n)
 
 
 STEP = {"step": 0.1}
@@ -83,8 +83,8 @@ PLUGINS = [
     _local("Powell", "Powell", _budget("maxfev"), gradient=False, doc="conjugate-direction line searches"),
     _local("COBYLA", "COBYLA", _cobyla, gradient=False, options=dict(STEP), doc="linear-model trust region"),
     _local("COBYQA", "COBYQA", _cobyqa, gradient=False, options=dict(STEP), doc="quadratic-model trust region"),
-    _global("dual_annealing", _dual_annealing, {"no_local_search": False}, stochastic=True,
-            doc="generalized simulated annealing + local search (the library reference for sa)"),
+    _global("dual_annealing", _dual_annealing, {"no_local_search": False}, stochastic=True, evals_per_n=3000,
+            doc="generalized simulated annealing + local search (the library reference for sa: same 3000 N budget)"),
     _global("differential_evolution", _differential_evolution, {"popsize": 15, "polish": False}, stochastic=True,
             doc="best1bin DE, generations fitted to the budget (polish off: it would overrun it)"),
     _global("direct", _direct, {"locally_biased": True}, stochastic=False, doc="DIRECT-L space partitioning"),

@@ -144,6 +144,19 @@ def test_forward_differences_option_approximates_the_gradient():
     assert np.max(np.abs(fd - exact)) < 1e-4 * np.max(np.abs(exact)) + 1e-6
 
 
+def test_forward_differences_step_back_inside_at_an_upper_bound():
+    """At y_i = y1 a forward step would leave the map (as fmincon would not): it is taken backwards."""
+    p = problems.Problem(random_terrain(4, nx=25, ny=15), 5)
+    y = p.straight_line()
+    y[2] = p.terrain.y1
+    seen, mission_time = [], p.mission_time
+    p.mission_time = lambda point: seen.append(np.array(point)) or mission_time(point)
+    fd = p.fd_gradient(y)
+    assert len(seen) == 6 and all(np.all(point <= p.terrain.y1) for point in seen)
+    exact = p.value_and_grad(y)[1]
+    assert np.max(np.abs(fd - exact)) < 1e-4 * np.max(np.abs(exact))
+
+
 def test_straight_line_and_bounds():
     p = problems.Problem(random_terrain(1), 4, start_y=500.0, goal_y=1500.0)
     np.testing.assert_allclose(p.straight_line(), 500 + 1000 * np.arange(1, 5) / 5)
