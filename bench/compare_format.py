@@ -1,8 +1,8 @@
 """Render a Comparison as a readable report or as JSON."""
 import json
-import math
 from dataclasses import asdict
 
+from bench.commands.common import to_jsonable
 from bench.compare import CHECK_NAMES
 from bench.compare_checks import SOLVER_SPEED_CELLS
 
@@ -72,19 +72,6 @@ def render_json(comparison):
     """The whole comparison as JSON, with `verdict` and `exit_code` on top."""
     document = {"verdict": "regressed" if comparison.exit_code else "clean", "exit_code": comparison.exit_code,
                 **asdict(comparison)}
-    return json.dumps(_strict(document), indent=2, allow_nan=False)
+    return json.dumps(to_jsonable(document), indent=2, allow_nan=False)
 
 
-def _strict(value):
-    """Plain JSON data: numpy scalars as Python numbers, NaN and inf (a change from 0) as null."""
-    if isinstance(value, dict):
-        return {k: _strict(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_strict(v) for v in value]
-    if hasattr(value, "item"):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if value is None or isinstance(value, (bool, int, float, str)):
-        return value
-    return str(value)

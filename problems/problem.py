@@ -95,9 +95,6 @@ class Problem:
             raise ProblemError("y contains NaN or inf")
         return y
 
-    def _nodes(self, y):
-        return np.concatenate(([self.start[1]], self.check_y(y), [self.goal[1]]))
-
     def _run(self, kernel, y):
         """The compiled kernel's result at y; bad y is named by check_y."""
         y = y if isinstance(y, np.ndarray) and y.dtype == np.float64 else self.check_y(y)
@@ -137,7 +134,7 @@ class Problem:
 
     def path_xy(self, y):
         """The m sample points (x_k, y_k) of the polyline through y."""
-        nodes = self._nodes(y)
+        nodes = np.concatenate(([self.start[1]], self.check_y(y), [self.goal[1]]))
         x = self.terrain.x0 + np.arange(self.m) * self._dx
         return np.column_stack((x, (1 - self._alpha) * nodes[self._seg] + self._alpha * nodes[self._seg + 1]))
 

@@ -1,5 +1,6 @@
 """Shared CLI pieces: choosing a problem (--terrain FILE | --problem NAME) and printing results."""
 import json
+import math
 
 import numpy as np
 
@@ -46,21 +47,25 @@ def problem_from_args(args, n):
 
 
 def to_jsonable(value):
-    """numpy scalars and arrays to plain Python for json.dumps."""
+    """Plain JSON data: numpy scalars and arrays as Python values, NaN and inf as null, other objects as text."""
     if isinstance(value, dict):
         return {k: to_jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple, np.ndarray)):
         return [to_jsonable(v) for v in value]
     if isinstance(value, np.generic):
-        return value.item()
-    return value
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    return str(value)
 
 
 def print_result(result, as_json):
     """One JSON object, or aligned `key: value` lines."""
     result = to_jsonable(result)
     if as_json:
-        print(json.dumps(result))
+        print(json.dumps(result, allow_nan=False))
         return
     width = max(map(len, result))
     for key, value in result.items():
