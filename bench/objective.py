@@ -41,19 +41,20 @@ class CountedObjective:
         self.trace = []
         self.iterates = [] if record_iterates else None
         self._best = (None, np.inf)
-        self._known = []
+        self._start = self._last = (None, None)     # (y bytes, value) of the start point and the last value
         self._clock = time.perf_counter()
 
     def start(self):
         """Start the clock and count the start point's value once (the trace begins there)."""
         self._clock = time.perf_counter()
-        self._known = [(self.x0.tobytes(), self._count_value(self.x0, None))]
+        key = self.x0.tobytes()
+        self._start = (key, self._count_value(self.x0, None, key))
 
     def f(self, y):
         """Mission time at y (counted)."""
         y = self._point(y)
-        cached = self._lookup(y, self._known[:1])
-        return cached if cached is not None else self._count_value(y, None)
+        key = y.tobytes()
+        return self._start[1] if key == self._start[0] else self._count_value(y, None, key)
 
     def grad(self, y):
         """Gradient at y: exact adjoint or forward differences, per the gradient mode (counted)."""
@@ -63,15 +64,16 @@ class CountedObjective:
         """(mission time, gradient) at y (counted)."""
         y = self._point(y)
         self._check_budget(self.ngev, "gradient")
-        value = self._lookup(y, self._known)
+        key = y.tobytes()
+        value = next((v for k, v in (self._start, self._last) if k == key), None)
         if self.gradient == "fd":
-            value = self._count_value(y, None) if value is None else value
+            value = self._count_value(y, None, key) if value is None else value
             self.ngev += 1
             return value, self._forward_differences(y, value)
         if value is None:
             self._check_budget(self.nfev, "function")
             value, gradient = self.problem.value_and_grad(y)
-            self._count_value(y, value)
+            self._count_value(y, value, key)
         else:
             gradient = self.problem.value_and_grad(y)[1]
         self.ngev += 1
@@ -82,8 +84,7 @@ class CountedObjective:
         return self._best
 
     def _forward_differences(self, y, f0):
-        return forward_differences(lambda shifted: self._count_value(shifted, None, probe=True), y, f0,
-                                   *self.bounds)
+        return forward_differences(lambda shifted: self._count_value(shifted, None), y, f0, *self.bounds)
 
     def _point(self, y):
         y = np.array(y, dtype=float).reshape(-1)
@@ -91,20 +92,13 @@ class CountedObjective:
             raise ObjectiveError(f"the solver asked for the objective at a bad point {y!r}")
         return y
 
-    @staticmethod
-    def _lookup(y, known_points):
-        key = y.tobytes()
-        for known, value in known_points:
-            if known == key:
-                return value
-        return None
-
     def _check_budget(self, count, what):
         if count >= self.max_evals:
             raise BudgetExhausted(f"{what} evaluation budget of {self.max_evals} exhausted")
 
-    def _count_value(self, y, value, probe=False):
-        """Count one evaluation at y (computing it unless given) and update best, trace, iterates."""
+    def _count_value(self, y, value, key=None):
+        """Count one evaluation at y (computing it unless given) and update best, trace, and, unless it is a
+        forward-difference probe (key None), the iterates and the last value."""
         if value is None:
             self._check_budget(self.nfev, "function")
             value = self.problem.mission_time(y)
@@ -116,8 +110,8 @@ class CountedObjective:
         if value < self._best[1] and np.all(y >= lo) and np.all(y <= hi):
             self._best = (y.copy(), value)
             self.trace.append((self.nfev, time.perf_counter() - self._clock, value))
-        if self.iterates is not None and not probe:
-            self.iterates.append((y.tolist(), value))
-        if not probe:
-            self._known = self._known[:1] + [(y.tobytes(), value)]
+        if key is not None:
+            if self.iterates is not None:
+                self.iterates.append((y.tolist(), value))
+            self._last = (key, value)
         return value

@@ -54,15 +54,17 @@ def _run_plugin(plugin, options, objective, seed):
 
 
 def _final_point(problem, result, objective):
-    """The plugin's point, or the best feasible evaluated point when that one is better (never worse than start)."""
+    """(y, its evaluation, note): the plugin's point, or the best feasible evaluated point when that one is
+    better (never worse than start); (None, {}, "") when there is neither."""
     best_y, best_value = objective.best()
     if result is None:
-        return best_y, ""
-    y = np.asarray(result.y, dtype=float)
-    final_value = problem.mission_time(y)
+        return (None, {}, "") if best_y is None else (best_y, problem.evaluate(best_y), "")
+    evaluation = problem.evaluate(result.y)
+    final_value = evaluation["mission_time"]
     if best_y is not None and best_value < final_value:
-        return best_y, f"; returned the best evaluated point ({final_value - best_value:.3g} s better than the final one)"
-    return y, ""
+        return best_y, problem.evaluate(best_y), (f"; returned the best evaluated point "
+                                                  f"({final_value - best_value:.3g} s better than the final one)")
+    return result.y, evaluation, ""
 
 
 def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", record_iterates=False):
@@ -76,9 +78,11 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
     result, status, message = _run_plugin(plugin, options, objective, seed)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
 
-    y, note = (None, "") if status == "error" else _final_point(problem, result, objective)
+    y, evaluation, note = (None, {}, "") if status == "error" else _final_point(problem, result, objective)
+    if y is not None and not np.isfinite(evaluation["mission_time"]):
+        status, note = "error", f"; non-finite mission time ({evaluation['mission_time']})"
     return Outcome(status=status, message=message + note, y=None if y is None else y.tolist(),
-                   evaluation={} if y is None else problem.evaluate(y),
+                   evaluation=evaluation,
                    nfev=objective.nfev, ngev=objective.ngev, nit=None if result is None else result.nit,
                    wall_time=wall, cpu_time=cpu, budget=budget,
                    solver_name=solvers.canonical_name(plugin, options), solver_family=plugin.family,

@@ -90,17 +90,9 @@ def failure(status, message, wall_time=math.nan, **extra):
 
 
 def _from_outcome(out):
-    result = {"status": out.status, "message": out.message,
-              "y": None if out.y is None else [float(v) for v in out.y],
-              "evaluation": dict(out.evaluation or {}), "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit,
-              "wall_time": out.wall_time, "cpu_time": out.cpu_time,
-              "trace": [tuple(t) for t in (out.trace or [])],
-              "iterates": [(list(y), t) for y, t in (out.iterates or [])]}
-    mission_time = result["evaluation"].get("mission_time", math.nan)
-    if result["status"] in ("ok", "failed") and not (mission_time is not None and math.isfinite(mission_time)):
-        result["status"] = "error"
-        result["message"] = f"non-finite mission time ({mission_time}); solver message: {out.message}"
-    return result
+    return {"status": out.status, "message": out.message, "y": out.y, "evaluation": out.evaluation,
+            "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit, "wall_time": out.wall_time,
+            "cpu_time": out.cpu_time, "trace": out.trace, "iterates": out.iterates or []}
 
 
 class _WarmupTimeout(Exception):
