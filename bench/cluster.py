@@ -19,8 +19,6 @@ class DaskExecutor:
     """start() connects (or starts a LocalCluster); run(jobs, warmup) yields (job, result) as tasks
     finish, and None about every `tick` seconds; close() disconnects."""
 
-    name = "dask"
-
     def __init__(self, workers, timeout, scheduler=None, tick=0.5):
         self.workers, self.timeout, self.scheduler, self.tick = workers, timeout, scheduler, tick
         self.slots = workers

@@ -5,8 +5,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import problems as problems_lib
+from bench.objective import GRADIENTS
 
-GRADIENTS = ("exact", "fd")
 TOP_KEYS = {"name", "description", "n", "m", "solvers", "repetitions", "gradient", "budget",
             "timeout", "workers", "problems", "iterates", "reference"}
 ITERATE_KEYS = {"solver", "n", "terrain_seed", "seed"}

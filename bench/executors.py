@@ -32,8 +32,6 @@ class LocalExecutor:
     """start() spawns the workers; run(jobs, warmup) yields (job, result) as jobs finish, and None
     about every `tick` seconds; close() stops the workers."""
 
-    name = "local"
-
     def __init__(self, workers, timeout, tick=0.5):
         self.workers, self.timeout, self.tick = workers, timeout, tick
         self.slots = workers

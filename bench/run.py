@@ -71,7 +71,8 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
             report, calibrations = _execute(store, grid, config, todo, ref_jobs, known, pool, stream, start)
             annotate(store, known.t_ref, known.seeded)
             keys = {c.key for c in grid.cells}
-            rows = [r for r in store.read("runs").to_pylist() if r["key"] in keys]
+            summary_columns = ["key", "solver", "status", "improvement", "improvement_pct", "wall_time"]
+            rows = [r for r in store.read("runs", columns=summary_columns).to_pylist() if r["key"] in keys]
             print(summary_table(rows), file=out_stream)
             print(_overhead_line(report), file=out_stream)
             meta.update(finished_at=_now(), wall_time=report.wall_time, job_time=report.job_time,

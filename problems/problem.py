@@ -53,7 +53,7 @@ class Problem:
             _columns = terrain.columns_in_y(terrain.x0 + np.arange(self.m) * self._dx)
         self._columns = _columns
         v = self.vehicle
-        self._physics = (v.v0, v.f_net / (v.m * v.v0), v.g / v.v0, v.v_min)
+        self._physics = (v.v0, v.accel, v.climb, v.v_min)
         self.straight_time = self.mission_time(self.straight_line())
 
     def _on_map(self, name, value):

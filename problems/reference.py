@@ -11,6 +11,7 @@ Otherwise the cost depends on the path's history (v depends on s), a shortest pa
 the s-free graph path only seeds a local polish of the x-monotone Problem polyline at K, 2K, ...
 waypoints, and the result is flagged details["exact"] = False (an upper bound, not a certificate).
 """
+import functools
 import hashlib
 import json
 import time
@@ -66,15 +67,17 @@ def reference_key(problem):
 
 
 def slowness_model(problem):
-    """w(h) = 1/max(v, v_min) with v the speed at s = 0 (all of it at cruise), and dw/dh."""
+    """w(h) = 1/max(v, v_min) with v the speed at s = 0 (all of it at cruise), and dw/dh (unless
+    want_grad=False: the graph build needs w only, at millions of points)."""
     vehicle = problem.vehicle
     h0 = float(problem.terrain.height(*problem.start))
-    climb = vehicle.g / vehicle.v0                       # -dv/dh of the seed model
 
-    def slowness(h):
+    def slowness(h, want_grad=True):
         speed = vehicle.speed(0.0, h - h0)
         w = 1.0 / np.maximum(speed, vehicle.v_min)
-        return w, np.where(speed > vehicle.v_min, climb * w * w, 0.0)
+        if not want_grad:
+            return w
+        return w, np.where(speed > vehicle.v_min, vehicle.climb * w * w, 0.0)
     return slowness
 
 
@@ -99,7 +102,7 @@ def compute_reference(problem):
     """Graph shortest paths (16, 32), polish each at K, then double K until the time settles; no cache."""
     clock = time.perf_counter()
     slowness = slowness_model(problem)
-    w_only = lambda h: slowness(h)[0]           # noqa: E731
+    w_only = functools.partial(slowness, want_grad=False)
     edges = grid_edges(problem.terrain, w_only, max(CONNECTIVITIES))
     graphs = {c: shortest_path(problem.terrain, w_only, problem.start, problem.goal, c, edges)
               for c in CONNECTIVITIES}

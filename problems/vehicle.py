@@ -43,15 +43,21 @@ class SeedVehicle:
         return self.R * (self.f_roll + self.f_drag) / 4.0
 
     @property
-    def drive_torque(self):
-        return self.cruise_torque if self.torque is None else float(self.torque)
-
-    @property
     def f_net(self):
         """F_drive - F_roll - F_drag [N]; exactly 0 at cruise torque."""
         if self.torque is None:
             return 0.0
         return 4.0 * self.torque / self.R - self.f_roll - self.f_drag
+
+    @property
+    def accel(self):
+        """dv/ds on flat ground, F_net / (m v0) [1/s]."""
+        return self.f_net / (self.m * self.v0)
+
+    @property
+    def climb(self):
+        """-dv/dH, g / v0 [1/s]: speed lost per metre climbed above the start."""
+        return self.g / self.v0
 
     def speed(self, s, dh):
         """v(s) = v0 + (F_net s - m g (H(s) - H(0))) / (m v0), before the stall floor."""

@@ -6,8 +6,8 @@ absolute: COBYLA's 1 m or Nelder-Mead's 5 % of |y| would say nothing about the m
 import numpy as np
 from scipy.optimize import Bounds, differential_evolution, direct, dual_annealing
 
-from .minimize import SCIPY_VERSION, minimize_solver
-from .plugin import Plugin, SolverResult
+from .minimize import SCIPY_VERSION, minimize_solver, scipy_result
+from .plugin import Plugin
 
 VERSION = f"1/{SCIPY_VERSION}"
 
@@ -43,13 +43,9 @@ def _local(name, method, settings, *, gradient, options=None, doc):
                   uses_gradient=gradient, handles_bounds=True, options=options or {}, version=VERSION, doc=doc)
 
 
-def _result(res):
-    return SolverResult(res.x, float(res.fun), bool(res.success), str(res.message), int(res.get("nit", 0)))
-
-
 def _dual_annealing(objective, options, seed):
     lo, hi = objective.bounds
-    return _result(dual_annealing(objective.f, Bounds(lo, hi), x0=objective.x0, maxfun=objective.max_evals,
+    return scipy_result(dual_annealing(objective.f, Bounds(lo, hi), x0=objective.x0, maxfun=objective.max_evals,
                                   rng=np.random.default_rng(seed),
                                   no_local_search=options["no_local_search"]))
 
@@ -58,14 +54,14 @@ def _differential_evolution(objective, options, seed):
     lo, hi = objective.bounds
     population = options["popsize"] * objective.n
     generations = max(1, objective.max_evals // population - 1)
-    return _result(differential_evolution(objective.f, Bounds(lo, hi), x0=objective.x0, maxiter=generations,
+    return scipy_result(differential_evolution(objective.f, Bounds(lo, hi), x0=objective.x0, maxiter=generations,
                                           popsize=options["popsize"], polish=options["polish"],
                                           rng=np.random.default_rng(seed)))
 
 
 def _direct(objective, options, seed):
     lo, hi = objective.bounds
-    return _result(direct(objective.f, Bounds(lo, hi), maxfun=objective.max_evals,
+    return scipy_result(direct(objective.f, Bounds(lo, hi), maxfun=objective.max_evals,
                           locally_biased=options["locally_biased"]))
 
 
