@@ -1,7 +1,7 @@
 """Compare two results stores cell by cell (matched by content key): regressions, improvements, gaps."""
 from dataclasses import dataclass, field
 
-from bench.compare_checks import CHECKS, Thresholds, describe_cell, speed_ratios, stochastic_quality
+from bench.compare_checks import Thresholds, describe_cell, run_checks
 from bench.compare_store import StoreError, load_runs
 
 CHECK_NAMES = ("quality", "status", "cost", "speed")
@@ -52,9 +52,7 @@ def compare_runs(base_runs, cur_runs, thresholds=Thresholds(), baseline_dir="", 
     if common.empty:
         raise StoreError(f"{baseline_dir or 'baseline'} and {current_dir or 'current'} have no cell in common")
     base, cur = base_runs.loc[common], cur_runs.loc[common]
-    findings = [finding for check in CHECKS for finding in check(base, cur, thresholds)]
-    ratios = speed_ratios(base, cur)
-    seeds = stochastic_quality(base, cur)
+    findings, ratios, seeds = run_checks(base, cur, thresholds)
     solvers = []
     for name in sorted(base["solver"].unique()):
         mask = base["solver"] == name

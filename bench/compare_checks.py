@@ -132,10 +132,9 @@ def speed_ratios(base, cur):
     return ratio[usable]
 
 
-def check_speed(base, cur, thresholds):
-    """The median calibrated solve-time ratio beyond max_slowdown (or below 1/it): overall, and per solver
-    with at least SOLVER_SPEED_CELLS timed cells (fewer are too noisy to gate; they are still reported)."""
-    ratios = speed_ratios(base, cur)
+def check_speed(base, ratios, thresholds):
+    """The median calibrated solve-time ratio (`speed_ratios`) beyond max_slowdown (or below 1/it): overall,
+    and per solver with at least SOLVER_SPEED_CELLS timed cells (fewer are too noisy to gate; still reported)."""
     solver_of = base.loc[ratios.index, "solver"]
     groups = [(solver, ratios[solver_of == solver]) for solver in sorted(solver_of.unique())]
     groups = [(solver, group) for solver, group in groups if len(group) >= SOLVER_SPEED_CELLS]
@@ -171,10 +170,11 @@ def stochastic_quality(base, cur):
     return results
 
 
-def check_stochastic(base, cur, thresholds):
-    """Stochastic solvers whose mission-time distribution over seeds moved: significant and large enough."""
+def check_stochastic(seeds, thresholds):
+    """Stochastic solvers whose mission-time distribution over seeds (`stochastic_quality`) moved:
+    significant and large enough."""
     findings = []
-    for solver, (p_worse, p_better, shift, shifts) in stochastic_quality(base, cur).items():
+    for solver, (p_worse, p_better, shift, shifts) in seeds.items():
         worse = p_worse < thresholds.alpha and shift > thresholds.min_effect
         better = p_better < thresholds.alpha and shift < -thresholds.min_effect
         if worse or better:
@@ -189,4 +189,11 @@ def check_stochastic(base, cur, thresholds):
     return findings
 
 
-CHECKS = [check_status, check_quality, check_stochastic, check_cost, check_speed]
+def run_checks(base, cur, thresholds):
+    """Every check's findings (status, quality, stochastic, cost, speed), and the speed ratios and seed
+    statistics they were computed from (computed once, also for the summary)."""
+    ratios, seeds = speed_ratios(base, cur), stochastic_quality(base, cur)
+    findings = [*check_status(base, cur, thresholds), *check_quality(base, cur, thresholds),
+                *check_stochastic(seeds, thresholds), *check_cost(base, cur, thresholds),
+                *check_speed(base, ratios, thresholds)]
+    return findings, ratios, seeds
