@@ -34,6 +34,11 @@ def lower_bounds(runs):
     return best_known.combine_first(best_found).rename("f_L")
 
 
+def lower_bound_of(rows, runs):
+    """f_L (from `lower_bounds(runs)`) of each row's (instance, n), as an array aligned with rows."""
+    return lower_bounds(runs).reindex(pd.MultiIndex.from_arrays([rows["instance"], rows["n"]])).to_numpy(float)
+
+
 def nearest_n(available, wanted):
     """The N in `available` closest to `wanted` (ties go to the smaller N)."""
     values = sorted(set(int(n) for n in available))

@@ -1,8 +1,7 @@
 """Anytime curves from the traces table: best-so-far mission time vs evaluations and vs wall time."""
 import numpy as np
-import pandas as pd
 
-from .aggregate import lower_bounds, nearest_n
+from .aggregate import lower_bound_of, nearest_n
 from .artifact import Artifact
 from .fig_vs_n import GAP_FLOOR_PCT
 from .style import legend, plain_log_labels, plt, save
@@ -19,8 +18,7 @@ def best_so_far(x, value, grid):
 
 def excess_pct(traces, runs):
     """Trace rows with their excess over f_L of their (instance, N) in percent, floored for the log axis."""
-    f_l = lower_bounds(runs)
-    ref = f_l.reindex(pd.MultiIndex.from_arrays([traces["instance"], traces["n"]])).to_numpy(float)
+    ref = lower_bound_of(traces, runs)
     pct = (traces["best_mission_time"].to_numpy(float) - ref) / ref * 100
     return traces.assign(excess_pct=np.maximum(pct, GAP_FLOOR_PCT))
 

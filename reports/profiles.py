@@ -7,7 +7,7 @@ single run stands for every seed of its (instance, N); a stochastic solver missi
 import numpy as np
 import pandas as pd
 
-from .aggregate import feasible, lower_bounds
+from .aggregate import feasible, lower_bound_of
 from .artifact import Artifact
 from .style import legend, plt, save
 from .tables import write_table
@@ -18,7 +18,7 @@ SUMMARY_ALPHAS = (1.0, 2.0, 10.0)
 
 def converged(runs, tau):
     """Boolean per row: feasible and passing the Moré–Wild test with tolerance tau."""
-    f_l = lower_bounds(runs).reindex(pd.MultiIndex.from_arrays([runs["instance"], runs["n"]])).to_numpy(float)
+    f_l = lower_bound_of(runs, runs)
     f0, f = runs["straight_time"].to_numpy(float), runs["mission_time"].to_numpy(float)
     f_l = np.fmin(f_l, f0)   # the straight line is a feasible point too: f_L never above f(x0)
     with np.errstate(invalid="ignore"):
@@ -56,11 +56,17 @@ def rho(r, alphas):
     return np.searchsorted(ordered, np.asarray(alphas, float), side="right") / len(ordered)
 
 
-def summary(store, tau):
+def profile_ratios(store, tau):
+    """Per measure: the performance ratios of every problem and label."""
+    return {measure: ratios(cost_table(store.runs, measure, tau, store.labels)) for measure, _ in MEASURES}
+
+
+def summary(store, tau, ratios_by_measure=None):
     """Per label and measure: problems, ρ(1), ρ(2), ρ(10) and the fraction solved at all."""
+    ratios_by_measure = ratios_by_measure or profile_ratios(store, tau)
     rows = []
     for measure, _ in MEASURES:
-        r = ratios(cost_table(store.runs, measure, tau, store.labels))
+        r = ratios_by_measure[measure]
         for label in store.labels:
             values = rho(r[label], SUMMARY_ALPHAS)
             rows.append({"solver": label, "measure": measure, "problems": len(r),
@@ -75,8 +81,9 @@ def figure(store, options, colors, out):
         return Artifact("profiles", "figure", "Performance profiles",
                         note="skipped: the store has no straight_time, so f(x0) of the convergence test is unknown")
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+    by_measure = profile_ratios(store, options.tau)
     for ax, (measure, what) in zip(axes, MEASURES):
-        r = ratios(cost_table(store.runs, measure, options.tau, store.labels))
+        r = by_measure[measure]
         finite = r.to_numpy()[np.isfinite(r.to_numpy())]
         top = max(2.0, finite.max() * 1.5) if len(finite) else 2.0
         for label in store.labels:
@@ -88,7 +95,8 @@ def figure(store, options, colors, out):
         ax.set_ylabel("fraction of problems solved within α [-]")
         ax.set_title(f"Dolan–Moré profile on {what} ({len(r)} problems, τ = {options.tau:g})")
     legend(axes[0])
-    files = save(fig, out, "profiles") + write_table(summary(store, options.tau), out, "profiles", markdown=False)
+    files = save(fig, out, "profiles") + write_table(summary(store, options.tau, by_measure), out, "profiles",
+                                                     markdown=False)
     return Artifact("profiles", "figure", "Performance profiles (Dolan–Moré, Moré–Wild test)",
                     "A problem is one (terrain, N, seed); solved when f(x0) − f(x) ≥ (1 − τ)(f(x0) − f_L), "
                     "f(x0) the straight line, f_L the best-known N-waypoint value. ρ(1) = share of problems where "
