@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 import problems
+from problems import reference_cache
 
 
 def random_terrain(seed, nx=12, ny=9, uniform=True):
@@ -23,3 +24,18 @@ def terrain_file(tmp_path):
     path = tmp_path / "dem.npz"
     np.savez(path, x=terrain.x, y=terrain.y, z=terrain.z)
     return path
+
+
+@pytest.fixture
+def reference_cache_in_tmp(tmp_path, monkeypatch):
+    """The continuous-reference cache (disk and memory) private to the test."""
+    monkeypatch.setenv("ROVERBENCH_CACHE", str(tmp_path))
+    reference_cache.forget()
+    yield tmp_path
+    reference_cache.forget()
+
+
+@pytest.fixture(scope="module")
+def small_default_problem():
+    """N = 3, M = 200 on the default gaussian terrain: cheap for solver tests."""
+    return problems.make("gaussian", n=3, m=200, seed=0)

@@ -2,14 +2,13 @@
 import numpy as np
 import pytest
 
-import problems
 from bench.objective import CountedObjective, ObjectiveError
 from solvers import BudgetExhausted
 
 
 @pytest.fixture(scope="module")
-def problem():
-    return problems.make("gaussian", n=3, m=200, seed=0)
+def problem(small_default_problem):
+    return small_default_problem
 
 
 def started(problem, budget=50, **kwargs):

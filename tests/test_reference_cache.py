@@ -11,11 +11,8 @@ from problems.reference import reference, reference_key, reference_seeded_optimu
 
 
 @pytest.fixture(autouse=True)
-def cache_in_tmp(tmp_path, monkeypatch):
-    monkeypatch.setenv("ROVERBENCH_CACHE", str(tmp_path))
-    reference_cache.forget()
-    yield
-    reference_cache.forget()
+def cache_in_tmp(reference_cache_in_tmp):
+    """Every test here gets its own reference cache."""
 
 
 def small_problem(n=6, **kwargs):

@@ -4,12 +4,9 @@ import json
 import numpy as np
 
 from bench.cli import main
-from problems import reference_cache
 
 
-def test_reference_json_for_a_terrain_file(terrain_file, tmp_path, monkeypatch, capsys):
-    monkeypatch.setenv("ROVERBENCH_CACHE", str(tmp_path))
-    reference_cache.forget()
+def test_reference_json_for_a_terrain_file(terrain_file, reference_cache_in_tmp, capsys):
     assert main(["reference", "--terrain", str(terrain_file), "--n", "4", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["t_ref"] <= out["seeded_mission_time"] <= out["straight_time"]
@@ -19,8 +16,7 @@ def test_reference_json_for_a_terrain_file(terrain_file, tmp_path, monkeypatch, 
     assert len(out["seeded_y"]) == 4
 
 
-def test_reference_text_for_a_named_source(tmp_path, monkeypatch, capsys):
-    monkeypatch.setenv("ROVERBENCH_CACHE", str(tmp_path))
+def test_reference_text_for_a_named_source(reference_cache_in_tmp, capsys):
     args = ["reference", "--problem", "gaussian", "--seed", "1", "--param", "size_x=1000", "--param", "size_y=500"]
     assert main(args) == 0
     lines = dict(line.split(None, 1) for line in capsys.readouterr().out.splitlines())

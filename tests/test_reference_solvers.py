@@ -4,14 +4,12 @@ import pytest
 import problems
 import solvers
 from bench.solve import solve_one
-from problems import reference_cache
 from problems.reference import reference_seeded_optimum
 
 
 @pytest.fixture(autouse=True)
-def cache_in_tmp(tmp_path, monkeypatch):
-    monkeypatch.setenv("ROVERBENCH_CACHE", str(tmp_path))
-    reference_cache.forget()
+def cache_in_tmp(reference_cache_in_tmp):
+    """Every test here gets its own reference cache."""
 
 
 @pytest.fixture(scope="module")

@@ -4,15 +4,14 @@ import math
 import numpy as np
 import pytest
 
-import problems
 import solvers
 from bench.solve import solve_one
 from solvers import Plugin, SolverResult
 
 
 @pytest.fixture(scope="module")
-def problem():
-    return problems.make("gaussian", n=3, m=200, seed=0)
+def problem(small_default_problem):
+    return small_default_problem
 
 
 @pytest.fixture
