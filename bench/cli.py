@@ -11,9 +11,9 @@ def build_parser():
     sub = parser.add_subparsers(dest="command", required=True)
     for name in COMMANDS:
         try:
-            module = importlib.import_module(f"bench.commands.{name}")
+            module = importlib.import_module(f"roverbench.bench.commands.{name}")
         except ModuleNotFoundError as exc:
-            if exc.name != f"bench.commands.{name}":
+            if exc.name != f"roverbench.bench.commands.{name}":
                 raise
             continue
         module.register(sub)

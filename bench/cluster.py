@@ -11,8 +11,8 @@ import time
 
 from distributed import Client, LocalCluster, WorkerPlugin, wait
 
-from bench.executors import limit_threads
-from bench.worker import dask_task, failure
+from roverbench.bench.executors import limit_threads
+from roverbench.bench.worker import dask_task, failure
 
 
 class DaskExecutor:
@@ -75,7 +75,7 @@ class _ImportPlugins(WorkerPlugin):
     idempotent = True
 
     def setup(self, worker):
-        from bench.worker import WorkerState
+        from roverbench.bench.worker import WorkerState
 
         WorkerState().import_all()
 

@@ -1,8 +1,8 @@
 """Compare two results stores cell by cell (matched by content key): regressions, improvements, gaps."""
 from dataclasses import dataclass, field
 
-from bench.compare_checks import Thresholds, describe_cell, run_checks
-from bench.compare_store import StoreError, load_runs
+from roverbench.bench.compare_checks import Thresholds, describe_cell, run_checks
+from roverbench.bench.compare_store import StoreError, load_runs
 
 CHECK_NAMES = ("quality", "status", "cost", "speed")
 

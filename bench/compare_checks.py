@@ -4,7 +4,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from bench.compare_stats import median_shift, stratified_rank_test
+from roverbench.bench.compare_stats import median_shift, stratified_rank_test
 
 # Status severity: moving right is a regression, moving left an improvement.
 STATUS_RANK = {"ok": 0, "failed": 1, "timeout": 2, "error": 2}

@@ -2,9 +2,9 @@
 import json
 from dataclasses import asdict
 
-from bench.commands.common import to_jsonable
-from bench.compare import CHECK_NAMES
-from bench.compare_checks import SOLVER_SPEED_CELLS
+from roverbench.bench.commands.common import to_jsonable
+from roverbench.bench.compare import CHECK_NAMES
+from roverbench.bench.compare_checks import SOLVER_SPEED_CELLS
 
 LIST_LIMIT = 50  # cells listed per section in the text report; --json lists them all
 COUNTED = ("quality", "status", "cost")  # shown as worse/better counts; speed is shown as its median ratio

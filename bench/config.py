@@ -4,8 +4,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import problems as problems_lib
-from bench.objective import GRADIENTS
+from roverbench import problems as problems_lib
+from roverbench.bench.objective import GRADIENTS
 
 TOP_KEYS = {"name", "description", "n", "m", "solvers", "repetitions", "gradient", "budget",
             "timeout", "workers", "problems", "iterates", "reference"}

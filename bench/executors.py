@@ -15,7 +15,7 @@ import time
 from collections import deque
 from multiprocessing.connection import wait
 
-from bench.worker import THREAD_VARS, WorkerState, failure
+from roverbench.bench.worker import THREAD_VARS, WorkerState, failure
 
 STARTUP_LIMIT = 120.0       # s for a worker to import, warm up and calibrate
 WARMUP_LIMIT = 10.0         # s at most per warm-up solve

@@ -4,9 +4,9 @@ import itertools
 import json
 from dataclasses import dataclass
 
-import problems as problems_lib
-import solvers as solvers_lib
-from bench.config import POSE_KEYS, ConfigError
+from roverbench import problems as problems_lib
+from roverbench import solvers as solvers_lib
+from roverbench.bench.config import POSE_KEYS, ConfigError
 
 
 @dataclass(frozen=True)

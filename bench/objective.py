@@ -8,8 +8,8 @@ import time
 
 import numpy as np
 
-from problems.problem import forward_differences
-from solvers import BudgetExhausted
+from roverbench.problems.problem import forward_differences
+from roverbench.solvers import BudgetExhausted
 
 GRADIENTS = ("exact", "fd")
 

@@ -7,8 +7,8 @@ import time
 from dataclasses import dataclass, field
 
 try:
-    from problems import reference as reference_lib
-    from problems import reference_cache
+    from roverbench.problems import reference as reference_lib
+    from roverbench.problems import reference_cache
 except ImportError:         # the reference module is optional: without it the t_ref columns stay NaN
     reference_lib = None
 

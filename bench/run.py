@@ -10,14 +10,14 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-from bench import config as config_lib
-from bench import grid as grid_lib
-from bench import meta as meta_lib
-from bench import references
-from bench.annotate import annotate
-from bench.progress import Progress, summary_table
-from bench.rows import iterate_rows, run_row, trace_rows
-from bench.store import Store
+from roverbench.bench import config as config_lib
+from roverbench.bench import grid as grid_lib
+from roverbench.bench import meta as meta_lib
+from roverbench.bench import references
+from roverbench.bench.annotate import annotate
+from roverbench.bench.progress import Progress, summary_table
+from roverbench.bench.rows import iterate_rows, run_row, trace_rows
+from roverbench.bench.store import Store
 
 EXECUTORS = ("local", "dask")
 FLUSH_SECONDS = 2.0     # a batch of rows is committed at least this often ...
@@ -118,9 +118,9 @@ def _warmup(cells):
 
 def _executor(name, workers, timeout, scheduler):
     if name == "dask":
-        from bench.cluster import DaskExecutor
+        from roverbench.bench.cluster import DaskExecutor
         return DaskExecutor(workers, timeout, scheduler=scheduler)
-    from bench.executors import LocalExecutor
+    from roverbench.bench.executors import LocalExecutor
     return LocalExecutor(workers, timeout)
 
 

@@ -4,8 +4,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-import solvers
-from bench.objective import CountedObjective
+from roverbench import solvers
+from roverbench.bench.objective import CountedObjective
 
 
 @dataclass

@@ -26,7 +26,7 @@ class WorkerState:
             return problem
         base = self._bases.get(cell.recipe)
         if base is None:
-            import problems
+            from roverbench import problems
 
             source, params, m = cell.recipe
             base = self._bases[cell.recipe] = problems.make(source, n=cell.n, m=m, **json.loads(params))
@@ -38,8 +38,8 @@ class WorkerState:
 
     def import_all(self):
         """Import the libraries and discover the plugins (done before the grid is known)."""
-        import bench.solve  # noqa: F401 - imports problems and solvers
-        import solvers
+        import roverbench.bench.solve  # noqa: F401 - imports problems and solvers
+        from roverbench import solvers
 
         solvers.available()
 
@@ -47,8 +47,8 @@ class WorkerState:
         """Compile and import what the cells use (one short solve per solver and gradient mode not yet
         warm, at most `limit` s in the main thread; failures are ignored, the cells themselves will show
         them), then time the calibration kernel once."""
-        from bench import calibration
-        from bench.solve import solve_one
+        from roverbench.bench import calibration
+        from roverbench.bench.solve import solve_one
 
         for cell in cells:
             if (cell.solver, cell.gradient) in self._warm:
@@ -67,8 +67,8 @@ class WorkerState:
         """Run one cell (or reference job); never raises: failures come back as status "error"."""
         started = time.time()
         try:
-            from bench import references
-            from bench.solve import solve_one
+            from roverbench.bench import references
+            from roverbench.bench.solve import solve_one
 
             if isinstance(cell, references.ReferenceJob):
                 return references.compute(cell, self.problem)

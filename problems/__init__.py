@@ -1,9 +1,9 @@
 """roverbench problems: terrains, the seed rover, and the exact, fast mission-time objective."""
-from problems.errors import ProblemError
-from problems.problem import Problem
-from problems.sources import build_terrain, register_source, resolve_params, sources
-from problems.terrain import Terrain, load_npz
-from problems.vehicle import SeedVehicle, make_vehicle
+from roverbench.problems.errors import ProblemError
+from roverbench.problems.problem import Problem
+from roverbench.problems.sources import build_terrain, register_source, resolve_params, sources
+from roverbench.problems.terrain import Terrain, load_npz
+from roverbench.problems.vehicle import SeedVehicle, make_vehicle
 
 __all__ = ["Problem", "ProblemError", "SeedVehicle", "Terrain", "from_file", "load_npz", "make",
            "make_vehicle", "register_source", "resolve_params", "sources"]

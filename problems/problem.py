@@ -4,9 +4,9 @@ import json
 
 import numpy as np
 
-from problems.errors import ProblemError
-from problems.kernel import mission_time_and_gradient, mission_time_value, sample_layout
-from problems.vehicle import make_vehicle
+from roverbench.problems.errors import ProblemError
+from roverbench.problems.kernel import mission_time_and_gradient, mission_time_value, sample_layout
+from roverbench.problems.vehicle import make_vehicle
 
 FD_STEP = np.sqrt(np.finfo(float).eps)   # MATLAB's forward-difference step factor
 

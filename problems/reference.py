@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
-from problems import reference_cache
-from problems.reference_graph import grid_edges, shortest_path
-from problems.reference_path import polish
+from roverbench.problems import reference_cache
+from roverbench.problems.reference_graph import grid_edges, shortest_path
+from roverbench.problems.reference_path import polish
 
 METHOD_VERSION = "1"
 CONNECTIVITIES = (16, 32)

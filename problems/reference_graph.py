@@ -11,7 +11,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from problems.errors import ProblemError
+from roverbench.problems.errors import ProblemError
 
 STENCIL_RADIUS = {8: 1, 16: 2, 32: 3, 48: 4}   # connectivity -> largest |offset| in grid cells
 SAMPLES_PER_CELL = 4                            # edge samples per grid cell of the longer offset

@@ -6,8 +6,8 @@ from functools import lru_cache
 import numpy as np
 from scipy.ndimage import gaussian_filter
 
-from problems.errors import ProblemError
-from problems.terrain import Terrain, load_npz
+from roverbench.problems.errors import ProblemError
+from roverbench.problems.terrain import Terrain, load_npz
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,7 @@ import zipfile
 import numpy as np
 from scipy.interpolate import BSpline, RectBivariateSpline
 
-from problems.errors import ProblemError
+from roverbench.problems.errors import ProblemError
 
 MIN_NODES = 4
 

@@ -1,7 +1,7 @@
 """The `seed` rover model: the paper's Eq. 3-5 linearized at v0 (spec: docs/model.md)."""
 from dataclasses import asdict, dataclass, fields
 
-from problems.errors import ProblemError
+from roverbench.problems.errors import ProblemError
 
 
 @dataclass(frozen=True)

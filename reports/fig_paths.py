@@ -17,7 +17,7 @@ def rebuild_problem(row):
     if "m" not in params and np.isfinite(row["m"]):
         params["m"] = int(row["m"])
     try:
-        import problems  # only the path figures need it; the rest of the report works without it
+        from roverbench import problems  # only the path figures need it; the rest of the report works without it
         return problems.make(row["problem"], n=int(row["n"]), **params), ""
     except Exception as exc:  # any failure only costs this figure its terrain; say why on the page
         return None, f"terrain of {row['instance_label']} could not be rebuilt ({type(exc).__name__}: {exc})"

@@ -6,7 +6,7 @@ no counted evaluations, so it is not in nfev, but when it is not cached yet it i
 """
 import numpy as np
 
-from problems.reference import METHOD_VERSION, polish_waypoints, reference, sample_at_x
+from roverbench.problems.reference import METHOD_VERSION, polish_waypoints, reference, sample_at_x
 
 from .plugin import BudgetExhausted, Plugin, SolverError, SolverResult
 from .registry import resolve

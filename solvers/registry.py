@@ -37,7 +37,7 @@ def _entry_point_plugins():
             continue
         for plugin in plugins:
             if not isinstance(plugin, Plugin):
-                warnings.warn(f"roverbench: skipped solver {origin}: {plugin!r} is not a solvers.Plugin", stacklevel=2)
+                warnings.warn(f"roverbench: skipped solver {origin}: {plugin!r} is not a roverbench.Plugin", stacklevel=2)
                 continue
             yield plugin, origin
 
@@ -48,7 +48,7 @@ def available():
     found = {}
     for plugin, origin in [*_builtin_plugins(), *_entry_point_plugins()]:
         if not isinstance(plugin, Plugin):
-            raise SolverError(f"{origin} provides {plugin!r}, not a solvers.Plugin")
+            raise SolverError(f"{origin} provides {plugin!r}, not a roverbench.Plugin")
         if not _NAME.match(plugin.name) or ":" in plugin.name:
             raise SolverError(f"solver name {plugin.name!r} from {origin} may not contain ':', '[', ']' or spaces")
         if plugin.name in found:

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-import problems
-from problems import reference_cache
+from roverbench import problems
+from roverbench.problems import reference_cache
 
 
 def random_terrain(seed, nx=12, ny=9, uniform=True):

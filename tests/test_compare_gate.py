@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from bench.cli import main
-from bench.compare import compare_dirs
+from roverbench.bench.cli import main
+from roverbench.bench.compare import compare_dirs
 
 DETERMINISTIC = ["scipy:SLSQP", "nlopt:LN_COBYLA"]
 STOCHASTIC = "sa"

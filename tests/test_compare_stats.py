@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from bench.compare_stats import median_shift, stratified_rank_test
+from roverbench.bench.compare_stats import median_shift, stratified_rank_test
 
 
 def test_one_stratum_reduces_to_the_mann_whitney_normal_approximation():

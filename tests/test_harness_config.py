@@ -7,11 +7,11 @@ import pandas as pd
 import pytest
 from test_harness_support import write_config
 
-import problems
-from bench import cli
-from bench import config as config_lib
-from bench import grid as grid_lib
-from bench.store import Store
+from roverbench import problems
+from roverbench.bench import cli
+from roverbench.bench import config as config_lib
+from roverbench.bench import grid as grid_lib
+from roverbench.bench.store import Store
 
 CONFIGS = Path(__file__).resolve().parent.parent / "bench" / "configs"
 GOOD = textwrap.dedent("""\
@@ -111,7 +111,7 @@ def test_iterates_select_cells_by_solver_and_n():
 
 
 def test_progress_line_counts_and_summary(tmp_path):
-    from bench.progress import Progress, summary_table
+    from roverbench.bench.progress import Progress, summary_table
 
     cells = grid_lib.expand(config_lib.parse(GOOD)).cells
     stream = io.StringIO()
@@ -136,7 +136,7 @@ def test_shipped_configs_validate(name, cells):
 
 
 def test_full_config_covers_every_solver_family():
-    import solvers
+    from roverbench import solvers
 
     grid = grid_lib.expand(config_lib.load(CONFIGS / "full.toml"))
     assert {c.solver_family for c in grid.cells} == {p.family for p in solvers.available().values()}

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from test_harness_support import plugins, runs, write_config  # noqa: F401 - plugins is a fixture
 
-from bench.run import run
+from roverbench.bench.run import run
 
 DETERMINISTIC = ["key", "status", "mission_time", "improvement", "nfev", "ngev", "nit", "min_speed",
                  "bound_violation", "solver", "seed", "n"]

@@ -5,7 +5,7 @@ import time
 import pandas as pd
 from test_harness_support import plugins, runs, write_config  # noqa: F401 - plugins is a fixture
 
-from bench.run import run
+from roverbench.bench.run import run
 
 
 def test_faulty_plugins_become_rows_and_leave_other_cells_alone(tmp_path, plugins):

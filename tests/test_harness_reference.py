@@ -5,7 +5,7 @@ import textwrap
 import numpy as np
 from test_harness_support import runs
 
-from bench.run import run
+from roverbench.bench.run import run
 
 CONFIG = textwrap.dedent("""\
     n = [3, 5]

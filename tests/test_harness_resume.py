@@ -8,8 +8,8 @@ from pathlib import Path
 import pandas as pd
 from test_harness_support import plugins, python, runs, write_config  # noqa: F401 - plugins is a fixture
 
-from bench import config as config_lib
-from bench import grid as grid_lib
+from roverbench.bench import config as config_lib
+from roverbench.bench import grid as grid_lib
 
 CELLS = 30
 
@@ -29,7 +29,7 @@ def _children(pid):
 
 
 def _run(config, store, *extra):
-    return [python(), "-m", "bench.cli", "run", str(config), "--out", str(store), *extra]
+    return [python(), "-m", "roverbench.bench.cli", "run", str(config), "--out", str(store), *extra]
 
 
 def test_killed_run_resumes_to_every_cell_exactly_once(tmp_path, plugins):

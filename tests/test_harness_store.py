@@ -5,8 +5,8 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
-from bench.annotate import annotate
-from bench.store import SCHEMAS, Store, StoreError
+from roverbench.bench.annotate import annotate
+from roverbench.bench.store import SCHEMAS, Store, StoreError
 
 
 def _row(key, problem_key="p", mission_time=500.0, status="ok"):

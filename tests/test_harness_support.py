@@ -6,7 +6,7 @@ import textwrap
 import pandas as pd
 import pytest
 
-import solvers
+from roverbench import solvers
 
 PLUGINS = textwrap.dedent('''
     """Throwaway solver plugins for the harness tests."""
@@ -16,7 +16,7 @@ PLUGINS = textwrap.dedent('''
 
     import numpy as np
 
-    from solvers import Plugin, SolverResult
+    from roverbench.solvers import Plugin, SolverResult
 
 
     def _nap(objective, options, seed):

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from bench.objective import CountedObjective, ObjectiveError
-from solvers import BudgetExhausted
+from roverbench.bench.objective import CountedObjective, ObjectiveError
+from roverbench.solvers import BudgetExhausted
 
 
 @pytest.fixture(scope="module")

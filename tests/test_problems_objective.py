@@ -5,7 +5,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import RectBivariateSpline
 
-import problems
+from roverbench import problems
 from tests.conftest import random_terrain
 
 G, V0 = 3.71, 10.0

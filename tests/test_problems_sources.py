@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-import problems
+from roverbench import problems
 
 
 def test_gaussian_defaults_follow_the_spec():

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 from scipy.interpolate import RectBivariateSpline
 
-import problems
-from problems.kernel import _height
+from roverbench import problems
+from roverbench.problems.kernel import _height
 from tests.conftest import random_terrain
 
 GRIDS = [

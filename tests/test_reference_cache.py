@@ -4,10 +4,10 @@ import json
 import numpy as np
 import pytest
 
-import problems
-from problems import reference as reference_module
-from problems import reference_cache
-from problems.reference import reference, reference_key, reference_seeded_optimum
+from roverbench import problems
+from roverbench.problems import reference as reference_module
+from roverbench.problems import reference_cache
+from roverbench.problems.reference import reference, reference_key, reference_seeded_optimum
 
 
 @pytest.fixture(autouse=True)

@@ -2,8 +2,8 @@
 import pytest
 from scipy.optimize import minimize
 
-import problems
-from problems.reference import compute_reference, reference_seeded_optimum, sample_at_x
+from roverbench import problems
+from roverbench.problems.reference import compute_reference, reference_seeded_optimum, sample_at_x
 
 
 @pytest.fixture(scope="module")

@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-import problems
-from problems.reference import slowness_model
-from problems.reference_graph import grid_edges, segment_costs, shortest_path, stencil
-from problems.reference_path import path_time, polish, resample
+from roverbench import problems
+from roverbench.problems.reference import slowness_model
+from roverbench.problems.reference_graph import grid_edges, segment_costs, shortest_path, stencil
+from roverbench.problems.reference_path import path_time, polish, resample
 
 
 def small_problem(seed=4, **kwargs):

@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-import problems
-from problems.reference import compute_reference, sample_at_x, slowness_model
-from problems.reference_path import path_time, resample
+from roverbench import problems
+from roverbench.problems.reference import compute_reference, sample_at_x, slowness_model
+from roverbench.problems.reference_path import path_time, resample
 
 LX, LY, CELL = 2000.0, 1000.0, 25.0
 V0 = problems.SeedVehicle().v0

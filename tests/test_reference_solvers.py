@@ -1,10 +1,10 @@
 """The global family through the harness: multistart and reference-polish, counted and budgeted."""
 import pytest
 
-import problems
-import solvers
-from bench.solve import solve_one
-from problems.reference import reference_seeded_optimum
+from roverbench import problems
+from roverbench import solvers
+from roverbench.bench.solve import solve_one
+from roverbench.problems.reference import reference_seeded_optimum
 
 
 @pytest.fixture(autouse=True)

@@ -6,7 +6,7 @@ import subprocess
 import pytest
 from test_report_store import install_fake_problems, make_store
 
-from reports import build_report
+from roverbench.reports import build_report
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 CHECK = """<script>

@@ -6,9 +6,9 @@ import pandas as pd
 import pytest
 from test_report_store import MULTISTART, install_fake_problems, make_store
 
-from reports import Options, build_report, load_store
-from reports.fig_paths import fig2, improving
-from reports.style import mark_failures, plt, solver_colors
+from roverbench.reports import Options, build_report, load_store
+from roverbench.reports.fig_paths import fig2, improving
+from roverbench.reports.style import mark_failures, plt, solver_colors
 
 FIGURES = ["fig2_paths", "fig3_iterations", "fig4_improvement_vs_n", "fig5_time_vs_n", "fig_gap_vs_n",
            "convergence", "profiles"]
@@ -81,7 +81,7 @@ def test_store_without_traces_iterates_reference_or_meta(tmp_path, monkeypatch):
 
 
 def test_terrain_that_cannot_be_rebuilt_skips_only_the_path_figures(tmp_path, monkeypatch):
-    import problems
+    from roverbench import problems
 
     def broken(source, n, **params):
         raise problems.ProblemError("terrain file moved.npz not found")

@@ -4,8 +4,8 @@ import pandas as pd
 import pytest
 from test_report_store import MULTISTART, make_store
 
-from reports import Options, load_store
-from reports.profiles import converged, cost_table, ratios, rho, summary
+from roverbench.reports import Options, load_store
+from roverbench.reports.profiles import converged, cost_table, ratios, rho, summary
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +56,7 @@ def test_ratios_and_rho_edge_cases():
 
 
 def test_profiles_figure_with_one_solver_and_one_n(tmp_path):
-    from reports.profiles import figure
+    from roverbench.reports.profiles import figure
     # without best_known_n, f_L is sqp's own result, so it solves all 3 terrains and is always the best
     store = load_store(make_store(tmp_path / "s", solvers=["sqp"], ns=[6], reference=False, traces=False,
                                   iterates=False))

@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from reports import ReportError, load_store
+from roverbench.reports import ReportError, load_store
 
 PAPER = ["interior-point", "sqp", "active-set", "quasi-newton", "sa"]
 MULTISTART = "multistart[local=quasi-newton,k=8]"
@@ -127,7 +127,7 @@ class FakeProblem:
 
 def install_fake_problems(monkeypatch, calls=None):
     """Make problems.make return a FakeProblem (recording its arguments in `calls`)."""
-    import problems
+    from roverbench import problems
 
     def make(source, n, **params):
         if calls is not None:

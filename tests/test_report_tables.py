@@ -4,8 +4,8 @@ import pandas as pd
 import pytest
 from test_report_store import MULTISTART, PAPER, make_store
 
-from reports import Options, load_store
-from reports.tables import best_known_check, status_table, table2, to_markdown
+from roverbench.reports import Options, load_store
+from roverbench.reports.tables import best_known_check, status_table, table2, to_markdown
 
 
 def test_table2_medians_and_spread_at_n6(tmp_path):

@@ -1,7 +1,7 @@
 """`roverbench solvers` and `roverbench solve`."""
 import json
 
-from bench.cli import main
+from roverbench.bench.cli import main
 
 
 def run(capsys, *argv):

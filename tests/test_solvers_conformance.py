@@ -3,10 +3,10 @@ handles bounds, deterministic for a fixed seed, never worse than its start, a mo
 import numpy as np
 import pytest
 
-import problems
-import solvers
-from bench.solve import solve_one
-from problems import reference_cache
+from roverbench import problems
+from roverbench import solvers
+from roverbench.bench.solve import solve_one
+from roverbench.problems import reference_cache
 
 BUDGET = 90          # function evaluations: enough for every plugin to move, small enough to be fast
 NLOPT = ["LD_SLSQP", "LD_MMA", "LD_CCSAQ", "LD_LBFGS", "LD_TNEWTON_PRECOND_RESTART", "LN_BOBYQA", "LN_COBYLA",

@@ -3,9 +3,9 @@ import textwrap
 
 import pytest
 
-import problems
-import solvers
-from bench.solve import solve_one
+from roverbench import problems
+from roverbench import solvers
+from roverbench.bench.solve import solve_one
 
 PAPER = ["interior-point", "sqp", "active-set", "quasi-newton", "sa"]
 SCIPY = ["L-BFGS-B", "TNC", "Nelder-Mead", "Powell", "COBYLA", "COBYQA", "dual_annealing",
@@ -57,7 +57,7 @@ def test_nlopt_metadata_follows_the_algorithm(spec, gradient, stochastic):
 PACKAGE = textwrap.dedent('''
     """A throwaway third-party solver: coordinate steps halving on failure."""
     import numpy as np
-    from solvers import Plugin, SolverResult
+    from roverbench.solvers import Plugin, SolverResult
 
 
     def _solve(objective, options, seed):

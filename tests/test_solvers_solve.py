@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-import solvers
-from bench.solve import solve_one
-from solvers import Plugin, SolverResult
+from roverbench import solvers
+from roverbench.bench.solve import solve_one
+from roverbench.solvers import Plugin, SolverResult
 
 
 @pytest.fixture(scope="module")

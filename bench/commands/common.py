@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-import problems
+from roverbench import problems
 
 
 def add_problem_args(parser, n_required=True):

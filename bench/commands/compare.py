@@ -1,7 +1,7 @@
 """`roverbench compare BASELINE CURRENT`: the regression gate (exit 0 clean, 1 regressed, 2 bad input)."""
-from bench.compare import compare_dirs
-from bench.compare_checks import Thresholds
-from bench.compare_format import render_json, render_text
+from roverbench.bench.compare import compare_dirs
+from roverbench.bench.compare_checks import Thresholds
+from roverbench.bench.compare_format import render_json, render_text
 
 DEFAULTS = Thresholds()
 

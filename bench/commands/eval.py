@@ -1,8 +1,8 @@
 """`roverbench eval`: the mission time (and gradient) of one path."""
 import numpy as np
 
-import problems
-from bench.commands.common import add_problem_args, print_result, problem_from_args
+from roverbench import problems
+from roverbench.bench.commands.common import add_problem_args, print_result, problem_from_args
 
 
 def register(sub):

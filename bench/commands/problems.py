@@ -1,5 +1,5 @@
 """`roverbench problems`: the registered terrain sources and their parameters."""
-import problems
+from roverbench import problems
 
 
 def register(sub):

@@ -1,8 +1,8 @@
 """`roverbench reference`: the continuous global reference t_ref of a terrain, its path and error estimate."""
 import time
 
-from bench.commands.common import add_problem_args, print_result, problem_from_args
-from problems.reference import reference, reference_seeded_optimum
+from roverbench.bench.commands.common import add_problem_args, print_result, problem_from_args
+from roverbench.problems.reference import reference, reference_seeded_optimum
 
 
 def register(sub):

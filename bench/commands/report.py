@@ -20,7 +20,7 @@ def register(subparsers):
 
 def handler(args):
     """Build the report and print where it is; bad input raises (the CLI exits 2)."""
-    from reports import Options, build_report
+    from roverbench.reports import Options, build_report
     for flag, value in (("--paths-n", args.paths_n), ("--iterations-n", args.iterations_n)):
         if value < 1:
             raise ValueError(f"{flag} must be >= 1, got {value}")

@@ -16,7 +16,7 @@ def register(subparsers):
 
 
 def handler(args):
-    from bench.run import run
+    from roverbench.bench.run import run
 
     run(args.config, out=args.out, workers=args.workers, executor=args.executor,
         scheduler=args.scheduler, force=args.force)

@@ -1,7 +1,7 @@
 """`roverbench solve`: one solve of one problem by one solver, and its result."""
-from bench.commands.common import add_problem_args, print_result, problem_from_args
-from bench.objective import GRADIENTS
-from bench.solve import solve_one
+from roverbench.bench.commands.common import add_problem_args, print_result, problem_from_args
+from roverbench.bench.objective import GRADIENTS
+from roverbench.bench.solve import solve_one
 
 
 def register(sub):

@@ -1,7 +1,7 @@
 """`roverbench solvers`: every registered solver plugin and its metadata."""
 import json
 
-import solvers
+from roverbench import solvers
 
 
 def register(sub):

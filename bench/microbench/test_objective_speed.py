@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import RectBivariateSpline
 
-import problems
+from roverbench import problems
 
 MEDIANS = {}
 
