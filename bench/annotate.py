@@ -1,22 +1,29 @@
 """After a grid: the reference columns of every runs row (t_ref, gap, best_known_n, gap_best).
 
-best_known_n is the least mission time over the store's "ok" rows of the same problem key (the key
-includes N), feasible to FEASIBLE metres, and the reference-seeded optimum of that problem when known;
-solvers such as reference-polish in the grid count like any other.
+best_known_n (f_L) is the least mission time of every feasible point the store evaluated for the same
+problem key (the key includes N): final points of rows of any status, and every best-so-far value of the
+traces (a run cut by its budget or ended by an error still found what it found), and the
+reference-seeded optimum of that problem when known; solvers such as reference-polish count like any other.
 """
 import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
-FEASIBLE = 1e-9     # m of bound violation still counted as feasible
+from roverbench.bench.status import FEASIBLE_TOL
+
 COLUMNS = ("t_ref", "gap", "best_known_n", "gap_best")
 
 
 def best_known(store):
-    """problem key -> least feasible "ok" mission time in the store."""
-    runs = store.read("runs", columns=["problem_key", "status", "mission_time", "bound_violation"]).to_pandas()
-    ok = runs[(runs.status == "ok") & (runs.bound_violation <= FEASIBLE) & np.isfinite(runs.mission_time)]
-    return ok.groupby("problem_key").mission_time.min().to_dict()
+    """problem key -> least feasible mission time the store evaluated (rows of every status and traces)."""
+    runs = store.read("runs", columns=["key", "problem_key", "mission_time", "bound_violation"]).to_pandas()
+    finals = runs[(runs.bound_violation <= FEASIBLE_TOL) & np.isfinite(runs.mission_time)]
+    best = finals.groupby("problem_key").mission_time.min()
+    traces = store.read("traces", columns=["key", "best_mission_time"]).to_pandas()
+    problem_of = runs.set_index("key").problem_key
+    traced = traces.assign(problem_key=traces.key.map(problem_of)).dropna(subset=["problem_key"])
+    best = best.combine(traced.groupby("problem_key").best_mission_time.min(), min, fill_value=np.inf)
+    return best[np.isfinite(best)].to_dict()
 
 
 def annotate(store, t_refs, seeded=None):

@@ -44,3 +44,20 @@ def measure(repeats=11):
         _kernel(h, ds)
         times.append(time.process_time() - start)
     return min(times)
+
+
+def grad_cost(problem, calls=200, repeats=5):
+    """The declared cost of an exact gradient evaluation, in value evaluations: the least time of value_and_grad
+    over that of mission_time on `problem` (CPU time, fixed calls, compilation excluded)."""
+    y = problem.straight_line()
+    problem.value_and_grad(y)
+
+    def least(call):
+        times = []
+        for _ in range(repeats):
+            start = time.process_time()
+            for _ in range(calls):
+                call(y)
+            times.append(time.process_time() - start)
+        return min(times)
+    return least(problem.value_and_grad) / least(problem.mission_time)

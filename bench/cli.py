@@ -1,13 +1,17 @@
 """`roverbench` command line: one subcommand per module under `bench/commands/`."""
 import argparse
 import importlib
+import os
 import sys
+
+from roverbench import __version__
 
 COMMANDS = ["eval", "problems", "solvers", "solve", "run", "report", "compare", "reference"]
 
 
 def build_parser():
     parser = argparse.ArgumentParser(prog="roverbench", description=__doc__.split(":")[0])
+    parser.add_argument("--version", action="version", version=f"roverbench {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     for name in COMMANDS:
         try:
@@ -31,6 +35,9 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("roverbench: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:     # output piped into `head`: end quietly, as a Unix tool does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":

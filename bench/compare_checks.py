@@ -5,10 +5,10 @@ import numpy as np
 import pandas as pd
 
 from roverbench.bench.compare_stats import median_shift, stratified_rank_test
+from roverbench.bench.status import COMPLETED
 
 # Status severity: moving right is a regression, moving left an improvement.
-STATUS_RANK = {"ok": 0, "failed": 1, "timeout": 2, "error": 2}
-COMPLETED = ("ok", "failed")  # the solve ran to its end, so its counts and wall time mean something
+STATUS_RANK = {"converged": 0, "budget": 1, "infeasible": 2, "timeout": 3, "error": 3}
 SOLVER_SPEED_CELLS = 8  # a solver's own speed is gated from this many timed cells; the overall median always
 INSTANCE = ["problem", "problem_params", "terrain_seed", "n", "m", "gradient", "budget"]
 
@@ -66,13 +66,13 @@ def _cell_finding(check, base_row, regression, baseline, current, change, detail
 
 
 def check_status(base, cur, thresholds):
-    """A cell whose status got more severe (ok -> failed/error/timeout, failed -> error/timeout)."""
+    """A cell whose status got more severe (converged -> budget -> infeasible -> timeout/error) or less."""
     findings = []
     for key in base.index:
         before, after = base.at[key, "status"], cur.at[key, "status"]
         if STATUS_RANK[after] != STATUS_RANK[before]:
             message = cur.at[key, "message"] if "message" in cur.columns else None
-            reason = f": {message}" if isinstance(message, str) and message and after != "ok" else ""
+            reason = f": {message}" if isinstance(message, str) and message and after != "converged" else ""
             detail = f"status {before} -> {after}{reason}"
             findings.append(_cell_finding("status", base.loc[key], STATUS_RANK[after] > STATUS_RANK[before],
                                           before, after, None, detail))

@@ -3,12 +3,13 @@ from pathlib import Path
 
 import pandas as pd
 
+from roverbench.bench.status import STATUSES
+
 # The runs-table columns compare reads: identity of a cell, its outcome, its cost and its timing.
 IDENTITY = ["key", "problem", "problem_params", "terrain_seed", "n", "m", "solver", "stochastic",
             "seed", "gradient", "budget"]
 OUTCOME = ["status", "mission_time", "nfev", "ngev", "wall_time", "cpu_time", "calibration"]
 REQUIRED = IDENTITY + OUTCOME
-STATUSES = ("ok", "failed", "error", "timeout")
 
 
 class StoreError(ValueError):
@@ -32,7 +33,8 @@ def load_runs(directory):
         raise StoreError(f"{root}: runs table lacks column(s) {', '.join(missing)}")
     unknown = sorted(set(runs["status"].fillna("<missing>")) - set(STATUSES))
     if unknown:
-        raise StoreError(f"{root}: unknown status value(s) {', '.join(map(str, unknown))}")
+        old = " (a store from before the harness-judged statuses: regenerate it)" if {"ok", "failed"} & set(unknown) else ""
+        raise StoreError(f"{root}: unknown status value(s) {', '.join(map(str, unknown))}{old}")
     duplicated = runs["key"][runs["key"].duplicated()].unique()
     if len(duplicated):
         raise StoreError(f"{root}: key(s) stored more than once: {', '.join(map(str, duplicated[:5]))}")

@@ -37,7 +37,7 @@ class Config:
     m: int
     repetitions: int
     gradients: tuple
-    budgets: tuple          # None = the plugin's default budget
+    budgets: tuple          # Budget rules, one grid axis
     timeout: float
     workers: int
     reference: bool = True  # compute t_ref (continuous reference) for every problem
@@ -74,7 +74,7 @@ def parse(text, default_name="config"):
         m=_int(raw.get("m", 1000), "m", minimum=2),
         repetitions=_int(raw.get("repetitions", 1), "repetitions", minimum=1),
         gradients=_gradients(raw.get("gradient", "exact")),
-        budgets=_budgets(raw.get("budget", "default")),
+        budgets=_budgets(raw.get("budget", DEFAULT_BUDGET)),
         timeout=_positive(raw.get("timeout", 60.0), "timeout"),
         workers=_int(raw.get("workers", 2), "workers", minimum=1),
         reference=_bool(raw.get("reference", True), "reference"),
@@ -137,19 +137,42 @@ def _gradients(value):
     return values
 
 
+@dataclass(frozen=True)
+class Budget:
+    """A grid's evaluation budget, the same rule for every solver: a total, K per waypoint, or "paper"
+    (each plugin's Table 1 budget: 500 N, SA 3000 N)."""
+    total: int | None = None
+    per_n: int | None = None
+
+    def evals(self, plugin, n):
+        """The function-evaluation budget of plugin on an n-waypoint problem."""
+        if self.total is not None:
+            return self.total
+        return plugin.default_budget(n) if self.per_n is None else self.per_n * n
+
+
+DEFAULT_BUDGET = "3000*N"   # equal for every solver: the most the paper gives any scheme
+
+
+def parse_budget(v):
+    """A Budget from 1000 (total), "1000*N" (per waypoint) or "paper"; ConfigError otherwise."""
+    if v == "paper":
+        return Budget()
+    if isinstance(v, int) and not isinstance(v, bool) and v >= 1:
+        return Budget(total=v)
+    if isinstance(v, str) and v.replace(" ", "").upper().endswith("*N"):
+        k = v.replace(" ", "")[:-2]
+        if k.isdigit() and int(k) >= 1:
+            return Budget(per_n=int(k))
+    raise ConfigError(f"config key 'budget': expected an integer >= 1, \"K*N\" (e.g. \"3000*N\") or \"paper\", "
+                      f"got {v!r}")
+
+
 def _budgets(value):
-    values = _axis(value, "budget")
-    budgets = []
-    for v in values:
-        if v == "default":
-            budgets.append(None)
-        elif isinstance(v, int) and not isinstance(v, bool) and v >= 1:
-            budgets.append(v)
-        else:
-            raise ConfigError(f"config key 'budget': expected \"default\" or an integer >= 1, got {v!r}")
+    budgets = tuple(parse_budget(v) for v in _axis(value, "budget"))
     if len(set(budgets)) != len(budgets):
         raise ConfigError("config key 'budget': repeated value")
-    return tuple(budgets)
+    return budgets
 
 
 def _problems(value, ns):

@@ -29,7 +29,7 @@ class Cell:
     stochastic: bool
     seed: int
     gradient: str
-    budget: int             # function-evaluation budget (the plugin's default unless the config sets one)
+    budget: int             # function-evaluation budget (the config's rule, the same for every solver)
     record_iterates: bool
     cost: float             # relative cost estimate, for scheduling and the ETA
 
@@ -52,7 +52,7 @@ def expand(config):
         terrain_seed = problem.source_params.get("seed")
         seeds = range(config.repetitions) if plugin.stochastic else [0]
         for gradient, budget, seed in itertools.product(config.gradients, config.budgets, seeds):
-            budget = plugin.default_budget(problem.n) if budget is None else budget
+            budget = budget.evals(plugin, problem.n)
             key = content_key(problem_key, plugin, options, seed, budget, gradient)
             if key in seen:
                 raise ConfigError(f"config key '{where}': problem {problem_key} (n={problem.n}) with solver "

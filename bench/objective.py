@@ -1,13 +1,15 @@
 """The counted objective a plugin receives: counts f and g, enforces the budget, keeps the anytime trace.
 
 Values are the true mission time (nothing is penalised); a point outside the bounds is evaluated but
-is not feasible, so it never enters the best point or the trace.
+is not feasible, so it never enters the best point or the trace. The plugin sees the problem only as a
+read-only description (data, nothing callable): every evaluation it benefits from goes through here.
 """
 import math
 import time
 
 import numpy as np
 
+from roverbench.problems.description import describe
 from roverbench.problems.problem import forward_differences
 from roverbench.solvers import BudgetExhausted
 
@@ -19,25 +21,29 @@ class ObjectiveError(ValueError):
 
 
 class CountedObjective:
-    """problem's mission time behind a meter: .f .grad .fg, .nfev .ngev, .trace, .best(), .iterates.
+    """problem's mission time behind a meter: .f .grad .fg, .nfev .ngev, .trace, .best(), .iterates,
+    .exhausted (the budget refused a request at least once), .description, .reference.
 
     Counting rules: every value counts one evaluation, except the start point's (counted once, by start())
     and the value inside a gradient at the point of the last counted value (not counted again). With
     gradient="fd" a gradient is n forward differences through the counted value, so each counts.
     """
 
-    def __init__(self, problem, max_evals, *, gradient="exact", record_iterates=False):
+    def __init__(self, problem, max_evals, *, gradient="exact", record_iterates=False, reference=None):
         if gradient not in GRADIENTS:
             raise ObjectiveError(f"gradient must be one of {', '.join(GRADIENTS)}, got {gradient!r}")
         if isinstance(max_evals, bool) or not isinstance(max_evals, (int, np.integer)) or max_evals < 1:
             raise ObjectiveError(f"budget must be a positive integer, got {max_evals!r}")
-        self.problem = problem
+        self._problem = problem
+        self.description = describe(problem)
+        self.reference = reference
         self.n = problem.n
         self.bounds = tuple(np.array(b, dtype=float) for b in problem.bounds)
         self.x0 = np.array(problem.straight_line(), dtype=float)
         self.max_evals = int(max_evals)
         self.gradient = gradient
         self.nfev = self.ngev = 0
+        self.exhausted = False
         self.trace = []
         self.iterates = [] if record_iterates else None
         self._best = (None, np.inf)
@@ -72,12 +78,12 @@ class CountedObjective:
             return value, self._forward_differences(y, value)
         if value is None:
             self._check_budget(self.nfev, "function")
-            value, gradient = self.problem.value_and_grad(y)
+            value, gradient = self._problem.value_and_grad(y)
+            self.ngev += 1
             self._count_value(y, value, key)
-        else:
-            gradient = self.problem.value_and_grad(y)[1]
+            return value, gradient
         self.ngev += 1
-        return value, gradient
+        return value, self._problem.value_and_grad(y)[1]
 
     def best(self):
         """(y, mission time) of the best feasible point evaluated so far; (None, inf) before any."""
@@ -94,6 +100,7 @@ class CountedObjective:
 
     def _check_budget(self, count, what):
         if count >= self.max_evals:
+            self.exhausted = True
             raise BudgetExhausted(f"{what} evaluation budget of {self.max_evals} exhausted")
 
     def _count_value(self, y, value, key=None):
@@ -101,7 +108,7 @@ class CountedObjective:
         forward-difference probe (key None), the iterates and the last value."""
         if value is None:
             self._check_budget(self.nfev, "function")
-            value = self.problem.mission_time(y)
+            value = self._problem.mission_time(y)
         value = float(value)
         if not math.isfinite(value):
             raise ObjectiveError(f"the objective returned {value} at y = {y.tolist()}")
@@ -109,7 +116,7 @@ class CountedObjective:
         lo, hi = self.bounds
         if value < self._best[1] and np.all(y >= lo) and np.all(y <= hi):
             self._best = (y.copy(), value)
-            self.trace.append((self.nfev, time.perf_counter() - self._clock, value))
+            self.trace.append((self.nfev, self.ngev, time.perf_counter() - self._clock, value))
         if key is not None:
             if self.iterates is not None:
                 self.iterates.append((y.tolist(), value))

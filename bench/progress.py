@@ -4,6 +4,8 @@ import statistics
 import sys
 import time
 
+from roverbench.bench.status import FAILED
+
 
 class Progress:
     """Redrawn in place on a terminal, one line every `every` seconds otherwise."""
@@ -25,7 +27,7 @@ class Progress:
             self.references_done += 1
             return
         self.done += 1
-        self.failures += status != "ok"
+        self.failures += status in FAILED
 
     def draw(self, force=False):
         now = time.monotonic()
@@ -53,15 +55,16 @@ class Progress:
 
 
 def summary_table(rows):
-    """Per solver: cells, failures (status != ok), median improvement [s and %], median wall time [s]."""
+    """Per solver: cells, failures (error, timeout, infeasible), median improvement [s and %] over the cells
+    with a feasible point, median wall time [s]."""
     by_solver = {}
     for row in rows:
         by_solver.setdefault(row["solver"], []).append(row)
     header = f"{'solver':<28} {'cells':>6} {'failures':>8} {'improvement [s]':>16} {'[%]':>7} {'wall [s]':>9}"
-    lines = [header, "-" * len(header)]
+    lines = ["medians per solver over its cells (failures: error, timeout or infeasible)", header, "-" * len(header)]
     for solver in sorted(by_solver):
         group = by_solver[solver]
-        ok = [r for r in group if r["status"] == "ok"]
+        ok = [r for r in group if r["status"] not in FAILED]
         lines.append(f"{solver:<28} {len(group):>6} {len(group) - len(ok):>8} "
                      f"{_median(r['improvement'] for r in ok):>16.3f} {_median(r['improvement_pct'] for r in ok):>7.3f} "
                      f"{_median(r['wall_time'] for r in group):>9.4f}")

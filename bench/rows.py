@@ -13,7 +13,7 @@ def run_row(cell, result, config_hash):
         "solver": cell.solver_name, "solver_family": cell.solver_family, "solver_params": cell.solver_params,
         "solver_version": cell.solver_version, "stochastic": cell.stochastic, "seed": cell.seed,
         "gradient": cell.gradient, "budget": cell.budget, "status": result["status"],
-        "message": str(result.get("message") or ""),
+        "message": str(result.get("message") or ""), "plugin_success": result.get("plugin_success"),
         "mission_time": mission_time, "straight_time": cell.straight_time,
         "improvement": _float(ev.get("improvement")), "improvement_pct": _float(ev.get("improvement_pct")),
         "wall_time": _float(result.get("wall_time")), "cpu_time": _float(result.get("cpu_time")),
@@ -21,15 +21,20 @@ def run_row(cell, result, config_hash):
         "min_speed": _float(ev.get("min_speed")), "stalled": ev.get("stalled"),
         "bound_violation": _float(ev.get("bound_violation")), "feasible": ev.get("feasible"), "y": result.get("y"),
         "t_ref": math.nan, "gap": math.nan, "best_known_n": math.nan, "gap_best": math.nan,
+        "uses_reference": bool(result.get("uses_reference", False)),
+        "reference_time": _float(result.get("reference_time", 0.0)),
         "calibration": _float(result.get("calibration")),
         "started_at": datetime.fromtimestamp(result.get("started_at") or 0.0, tz=timezone.utc),
     }
 
 
 def trace_rows(cell, result):
-    """Anytime trace: (evaluations, wall time, best feasible mission time) at each improvement."""
-    return [{"key": cell.key, "solver": cell.solver_name, "nfev": int(nfev), "wall_time": float(wall),
-             "best_mission_time": float(best)} for nfev, wall, best in result.get("trace") or []]
+    """Anytime trace: (evaluations, gradients, wall time, best feasible mission time) at each improvement,
+    with the cell's problem, N, solver and seed, so a trace loads without a join."""
+    ids = {"key": cell.key, "problem_key": cell.problem_key, "n": cell.n, "solver": cell.solver_name,
+           "seed": cell.seed}
+    return [{**ids, "nfev": int(nfev), "ngev": int(ngev), "wall_time": float(wall), "best_mission_time": float(best)}
+            for nfev, ngev, wall, best in result.get("trace") or []]
 
 
 def iterate_rows(cell, result):

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
+from roverbench.bench import calibration
 from roverbench.bench import config as config_lib
 from roverbench.bench import grid as grid_lib
 from roverbench.bench import meta as meta_lib
@@ -67,6 +68,7 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
             todo = _cells_to_run(store, grid, force)
             known, ref_jobs = references.plan(grid) if config.reference else (references.Known(), [])
             meta = _start_meta(store, config, config_path, executor, scheduler, workers, len(grid.cells), len(todo))
+            meta["grad_cost"] = calibration.grad_cost(next(iter(grid.problems.values())))
             store.write_meta(meta)
             report, calibrations = _execute(store, grid, config, todo, ref_jobs, known, pool, stream, start)
             annotate(store, known.t_ref, known.seeded)

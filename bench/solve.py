@@ -1,4 +1,7 @@
-"""One solve of one problem by one solver: the timed region, the counted objective, failures as results."""
+"""One solve of one problem by one solver: the timed region, the counted objective, failures as results.
+
+The status comes from bench/status.py's rule (what the harness observed); the plugin's own success flag
+and message are kept in `plugin_success` and `message` and decide nothing."""
 import time
 from dataclasses import dataclass, field, replace
 
@@ -6,14 +9,16 @@ import numpy as np
 
 from roverbench import solvers
 from roverbench.bench.objective import CountedObjective
+from roverbench.bench.status import judge
 
 
 @dataclass
 class Outcome:
     """What one solve produced. On status "error" with no evaluated point, y is None and evaluation {}."""
 
-    status: str                 # "ok" | "failed" (no success reported, a point exists) | "error"
+    status: str                 # one of bench.status.STATUSES
     message: str
+    plugin_success: bool | None  # the plugin's own flag (None when it returned no result)
     y: list | None
     evaluation: dict
     nfev: int
@@ -27,30 +32,43 @@ class Outcome:
     solver_options: dict
     solver_version: str
     stochastic: bool
+    uses_reference: bool = False
+    reference_time: float = 0.0  # s of computing the reference a uses_reference plugin received
     trace: list = field(default_factory=list)
     iterates: list | None = None
 
 
 def _run_plugin(plugin, options, objective, seed):
-    """plugin.solve with every way it can end turned into (result or None, status, message)."""
+    """plugin.solve with every way it can end turned into (result or None, errored, message)."""
     try:
         result = plugin.solve(objective, dict(options), seed)
     except solvers.BudgetExhausted as exc:
-        return None, "failed", f"stopped by the harness: {exc}; best feasible point returned"
+        return None, False, f"stopped by the harness: {exc}; best feasible point returned"
     except Exception as exc:  # a plugin failure is a result, never a crash of the caller
-        return None, "error", f"{type(exc).__name__}: {exc}"
+        return None, True, f"{type(exc).__name__}: {exc}"
     if not isinstance(result, solvers.SolverResult):
-        return None, "error", f"plugin returned {type(result).__name__}, not a SolverResult"
+        return None, True, f"plugin returned {type(result).__name__}, not a SolverResult"
     try:
         y = np.asarray(result.y, dtype=float)
         value = float(result.mission_time)
         nit = None if result.nit is None else int(result.nit)
     except (TypeError, ValueError, OverflowError) as exc:
-        return None, "error", f"plugin returned a malformed result ({type(exc).__name__}: {exc})"
+        return None, True, f"plugin returned a malformed result ({type(exc).__name__}: {exc})"
     if y.shape != (objective.n,) or not np.all(np.isfinite(y)) or not np.isfinite(value):
-        return None, "error", f"plugin returned a non-finite result (mission time {result.mission_time})"
-    result = replace(result, y=y, mission_time=value, nit=nit)
-    return result, "ok" if result.success else "failed", str(result.message)
+        return None, True, f"plugin returned a non-finite result (mission time {result.mission_time})"
+    return replace(result, y=y, mission_time=value, nit=nit), False, str(result.message)
+
+
+def _reference_for(plugin, problem):
+    """The continuous reference for a plugin that declares uses_reference (computed or cached), else None."""
+    if not plugin.uses_reference:
+        return None
+    from roverbench.problems.reference import reference
+
+    ref = reference(problem)
+    path = np.array(ref.path_xy, dtype=float)
+    path.setflags(write=False)
+    return solvers.ReferencePath(path, float(ref.t_ref), float(ref.details.get("total_seconds", np.nan)))
 
 
 def _final_point(problem, result, objective):
@@ -71,20 +89,25 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
     """Solve problem with the named solver (e.g. "sa[t0=0.01]") and return its Outcome."""
     plugin, options = solvers.resolve(solver_name)
     budget = plugin.default_budget(problem.n) if budget is None else budget
-    objective = CountedObjective(problem, budget, gradient=gradient, record_iterates=record_iterates)
+    reference = _reference_for(plugin, problem)
+    objective = CountedObjective(problem, budget, gradient=gradient, record_iterates=record_iterates,
+                                 reference=reference)
 
     wall, cpu = time.perf_counter(), time.process_time()
     objective.start()
-    result, status, message = _run_plugin(plugin, options, objective, seed)
+    result, errored, message = _run_plugin(plugin, options, objective, seed)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
 
-    y, evaluation, note = (None, {}, "") if status == "error" else _final_point(problem, result, objective)
+    y, evaluation, note = (None, {}, "") if errored else _final_point(problem, result, objective)
     if y is not None and not np.isfinite(evaluation["mission_time"]):
-        status, note = "error", f"; non-finite mission time ({evaluation['mission_time']})"
-    return Outcome(status=status, message=message + note, y=None if y is None else y.tolist(),
-                   evaluation=evaluation,
+        note = f"; non-finite mission time ({evaluation['mission_time']})"
+    return Outcome(status=judge(objective, evaluation, errored=errored), message=message + note,
+                   plugin_success=None if result is None else bool(result.success),
+                   y=None if y is None else y.tolist(), evaluation=evaluation,
                    nfev=objective.nfev, ngev=objective.ngev, nit=None if result is None else result.nit,
                    wall_time=wall, cpu_time=cpu, budget=budget,
                    solver_name=solvers.canonical_name(plugin, options), solver_family=plugin.family,
                    solver_options=options, solver_version=plugin.version, stochastic=plugin.stochastic,
+                   uses_reference=plugin.uses_reference,
+                   reference_time=0.0 if reference is None else reference.seconds,
                    trace=objective.trace, iterates=objective.iterates)

@@ -85,14 +85,16 @@ class WorkerState:
 
 def failure(status, message, wall_time=math.nan, **extra):
     """A result for a cell that produced no point (error, timeout, crashed worker)."""
-    return {"status": status, "message": message, "y": None, "evaluation": {}, "nfev": None, "ngev": None,
-            "nit": None, "wall_time": wall_time, "cpu_time": math.nan, "trace": [], "iterates": [], **extra}
+    return {"status": status, "message": message, "plugin_success": None, "y": None, "evaluation": {},
+            "nfev": None, "ngev": None, "nit": None, "wall_time": wall_time, "cpu_time": math.nan, "trace": [],
+            "iterates": [], **extra}
 
 
 def _from_outcome(out):
-    return {"status": out.status, "message": out.message, "y": out.y, "evaluation": out.evaluation,
-            "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit, "wall_time": out.wall_time,
-            "cpu_time": out.cpu_time, "trace": out.trace, "iterates": out.iterates or []}
+    return {"status": out.status, "message": out.message, "plugin_success": out.plugin_success, "y": out.y,
+            "evaluation": out.evaluation, "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit,
+            "wall_time": out.wall_time, "cpu_time": out.cpu_time, "uses_reference": out.uses_reference,
+            "reference_time": out.reference_time, "trace": out.trace, "iterates": out.iterates or []}
 
 
 class _WarmupTimeout(Exception):

@@ -1,12 +1,12 @@
 """The `global` family: `multistart` (any local plugin from k deterministic starts) and `reference-polish`.
 
-Both read the problem behind the counted objective (objective.problem) to get the continuous reference
-(problems.reference, cached per terrain). Building it (the grid graph, Dijkstra, the free polish) costs
-no counted evaluations, so it is not in nfev, but when it is not cached yet it is in the wall time.
+Both declare uses_reference (multistart when its reference start is on): the harness hands them the
+continuous reference (objective.reference, problems.reference, cached per terrain) and charges its compute
+cost to their rows (reference_time); the report shows such solvers in their own category.
 """
 import numpy as np
 
-from roverbench.problems.reference import METHOD_VERSION, polish_waypoints, reference, sample_at_x
+from roverbench.problems.reference import METHOD_VERSION, polish_waypoints, sample_at_x
 
 from .plugin import BudgetExhausted, Plugin, SolverError, SolverResult
 from .registry import resolve
@@ -17,10 +17,9 @@ BUMP_AMPLITUDES = (0.3, 0.6)          # fractions of the half map height of the 
 
 def _reference_start(objective):
     """The reference path sampled at the waypoints' x (inside the bounds)."""
-    problem = getattr(objective, "problem", None)
-    if problem is None:
-        raise SolverError("this solver needs the problem behind the objective (objective.problem)")
-    return np.clip(sample_at_x(reference(problem).path_xy, problem.x_nodes), *objective.bounds)
+    if getattr(objective, "reference", None) is None:
+        raise SolverError("this solver needs the harness's reference (declare uses_reference)")
+    return np.clip(sample_at_x(objective.reference.path_xy, objective.description.x_nodes), *objective.bounds)
 
 
 def detour_starts(objective, count):
@@ -46,10 +45,15 @@ class _Share:
 
     def __init__(self, objective, x0, max_evals):
         self.n, self.bounds, self.x0, self.max_evals = objective.n, objective.bounds, x0, max(1, max_evals)
-        self.problem = getattr(objective, "problem", None)
+        self.description, self.reference = objective.description, getattr(objective, "reference", None)
         self.best = (None, np.inf)
         self._objective = objective
         self._first = objective.nfev
+
+    @property
+    def nfev(self):
+        """Evaluations counted so far, as this start's local solver sees them."""
+        return self.used
 
     @property
     def used(self):
@@ -117,6 +121,7 @@ def _check_multistart(options):
         raise SolverError("multistart needs k >= 2 with the reference start (k >= 1 without)")
     return {"uses_gradient": local.uses_gradient, "handles_bounds": local.handles_bounds,
             "stochastic": local.stochastic, "evals_per_n": local.evals_per_n * options["k"],
+            "uses_reference": bool(options["reference"]),
             "version": f"{VERSION}+{local.name}/{local.version}"}
 
 
@@ -133,6 +138,6 @@ PLUGINS = [
            specialize=_check_multistart,
            doc="local plugin from k deterministic starts (straight line, reference path, detours), budget shared"),
     Plugin("reference-polish", "global", _reference_polish, uses_gradient=True, handles_bounds=True,
-           version=VERSION,
-           doc="L-BFGS-B from the continuous reference path (its graph build: wall time, not nfev)"),
+           uses_reference=True, version=VERSION,
+           doc="L-BFGS-B from the continuous reference path (the reference's cost: reference_time)"),
 ]

@@ -16,15 +16,26 @@ class BudgetExhausted(Exception):
 class Objective(Protocol):
     """The counted objective a plugin receives (built by bench/objective.py)."""
 
-    problem: object                     # the problems.Problem behind it (for problem-aware plugins)
+    description: object                 # problems.description.ProblemDescription: data, nothing callable
+    reference: object                   # ReferencePath for plugins declaring uses_reference, else None
     n: int
     x0: np.ndarray                      # start point: the straight line
     bounds: tuple                       # (lo, hi) arrays of shape (n,)
     max_evals: int                      # function-evaluation budget
+    nfev: int                           # evaluations counted so far
 
     def f(self, y) -> float: ...
     def grad(self, y) -> np.ndarray: ...
     def fg(self, y) -> tuple: ...
+
+
+@dataclass(frozen=True)
+class ReferencePath:
+    """The continuous reference a plugin declaring uses_reference receives (read-only)."""
+
+    path_xy: np.ndarray                 # (k, 2) polyline from start to goal [m]
+    t_ref: float                        # its mission time [s]
+    seconds: float                      # what computing it cost (charged to the plugin's rows)
 
 
 @dataclass(frozen=True)
@@ -53,6 +64,7 @@ class Plugin:
     handles_bounds: bool
     handles_constraints: bool = False
     stochastic: bool = False
+    uses_reference: bool = False        # gets the harness's continuous reference; its rows carry its cost
     options: Mapping = field(default_factory=dict)
     version: str = "1"
     evals_per_n: int = 500

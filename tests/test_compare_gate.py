@@ -35,7 +35,7 @@ def make_runs(rng_seed=0):
                     "problem": "gaussian", "problem_params": json.dumps({"seed": terrain_seed}),
                     "terrain_seed": terrain_seed, "n": n, "m": 1000, "solver": solver,
                     "solver_family": solver.split(":")[0], "solver_params": "{}", "stochastic": stochastic,
-                    "seed": seed, "gradient": "exact", "budget": 500 * n, "status": "ok", "message": "",
+                    "seed": seed, "gradient": "exact", "budget": 500 * n, "status": "converged", "message": "",
                     "mission_time": mission, "straight_time": straight, "improvement": straight - mission,
                     "improvement_pct": 100 * (straight - mission) / straight,
                     "wall_time": wall, "cpu_time": 0.98 * wall,
@@ -140,7 +140,7 @@ def test_status_ok_to_error_is_named(stores, capsys):
     [finding] = json.loads(out.out)["regressions"]
     assert code == 1
     assert (finding["check"], finding["keys"], finding["baseline"], finding["current"]) == (
-        "status", [key], "ok", "error")
+        "status", [key], "converged", "error")
     assert "boom" in finding["detail"]
 
 

@@ -39,6 +39,8 @@ BAD = [
     ("bad gradient", 'gradient = "central"\n' + GOOD, "gradient"),
     ("bad timeout", "timeout = -1\n" + GOOD, "timeout"),
     ("bad budget", 'budget = "lots"\n' + GOOD, "budget"),
+    ("zero budget per waypoint", 'budget = "0*N"\n' + GOOD, "budget"),
+    ("the old budget word", 'budget = "default"\n' + GOOD, "budget"),
     ("repeated solver", GOOD.replace('"sa"]', '"sqp"]'), "solvers[1]"),
     ("iterates of a solver not in the grid", GOOD + '[iterates]\nsolver = "quasi-newton"\n', "iterates.solver"),
     ("not TOML", GOOD + "n = \n", "TOML"),
@@ -61,7 +63,7 @@ def _snapshot(root):
 def test_rejected_run_exits_2_and_leaves_the_store_untouched(tmp_path, capsys):
     store = tmp_path / "store"
     s = Store(store).open()
-    s.write([{"key": "k1", "status": "ok", "solver": "sqp", "mission_time": 500.0}])
+    s.write([{"key": "k1", "status": "converged", "solver": "sqp", "mission_time": 500.0}])
     s.write_meta({"config_name": "earlier"})
     s.close()
     before = _snapshot(store)
@@ -94,6 +96,14 @@ def test_good_config_expands_to_the_declared_cells():
     assert not any(c.record_iterates for c in grid.cells)
 
 
+@pytest.mark.parametrize("budget, sqp_n4, sa_n4", [('"3000*N"', 12000, 12000), ('"700 * n"', 2800, 2800),
+                                                    ("999", 999, 999), ('"paper"', 2000, 12000)])
+def test_the_budget_is_one_rule_for_every_solver(budget, sqp_n4, sa_n4):
+    cells = grid_lib.expand(config_lib.parse(f"budget = {budget}\n" + GOOD)).cells
+    assert {c.budget for c in cells if c.n == 4 and c.solver == "sqp"} == {sqp_n4}
+    assert {c.budget for c in cells if c.n == 4 and c.solver == "sa"} == {sa_n4}
+
+
 def test_content_key_is_stable_and_sensitive():
     base = {c.key for c in grid_lib.expand(config_lib.parse(GOOD)).cells}
     assert base == {c.key for c in grid_lib.expand(config_lib.parse("# a comment\n" + GOOD)).cells}
@@ -116,15 +126,15 @@ def test_progress_line_counts_and_summary(tmp_path):
     cells = grid_lib.expand(config_lib.parse(GOOD)).cells
     stream = io.StringIO()
     progress = Progress(cells, skipped=2, stream=stream, every=0)
-    progress.update(cells[0], "ok")
+    progress.update(cells[0], "converged")
     progress.update(cells[1], "timeout")
     progress.draw()
     assert "[2/16 cells" in stream.getvalue() and "failures 1" in stream.getvalue() and "2 stored" in stream.getvalue()
-    table = summary_table([{"solver": "sqp", "status": "ok", "improvement": 2.0, "improvement_pct": 1.0,
+    table = summary_table([{"solver": "sqp", "status": "converged", "improvement": 2.0, "improvement_pct": 1.0,
                             "wall_time": 0.5},
                            {"solver": "sqp", "status": "error", "improvement": float("nan"),
                             "improvement_pct": float("nan"), "wall_time": 0.1}])
-    assert table.splitlines()[2].split() == ["sqp", "2", "1", "2.000", "1.000", "0.3000"]
+    assert table.splitlines()[0].startswith("medians") and table.splitlines()[3].split() == ["sqp", "2", "1", "2.000", "1.000", "0.3000"]
 
 
 @pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 32), ("full", 774)])
@@ -174,5 +184,5 @@ def test_a_posed_grid_runs_and_its_workers_rebuild_the_same_problems(tmp_path):
     assert cli.main(["run", str(config), "--out", str(tmp_path / "store"), "--workers", "1"]) == 0
     row = pd.read_parquet(tmp_path / "store" / "runs").iloc[0]
     expected = problems.make("gaussian", n=3, seed=0, start_y=500.0, vehicle={"torque": 50.0})
-    assert row.status == "ok" and row.straight_time == expected.straight_time
+    assert row.status == "converged" and row.straight_time == expected.straight_time
     assert row.mission_time == pytest.approx(expected.mission_time(row.y), rel=1e-12)

@@ -20,7 +20,7 @@ def test_local_and_dask_agree(tmp_path):
     assert report.slots == 2
     local = runs(tmp_path / "local").sort_values("key").reset_index(drop=True)
     dask = runs(tmp_path / "dask").sort_values("key").reset_index(drop=True)
-    assert len(local) == 10 and (local.status == "ok").all()          # 2 N x (3 + 2 sa seeds)
+    assert len(local) == 10 and local.status.isin(["converged", "budget"]).all()          # 2 N x (3 + 2 sa seeds)
     assert local[DETERMINISTIC].equals(dask[DETERMINISTIC])
     assert all(np.array_equal(a, b) for a, b in zip(local.y, dask.y))
     assert (dask.calibration > 0).all()
@@ -33,5 +33,5 @@ def test_dask_timeouts_are_best_effort_but_recorded(tmp_path, plugins):
     run(config, out=tmp_path / "store", executor="dask", workers=2, stream=io.StringIO(), out_stream=io.StringIO())
     rows = runs(tmp_path / "store")
     assert rows.groupby("solver").status.agg(lambda s: sorted(set(s))).to_dict() == {
-        "t-hang": ["timeout"], "sqp": ["ok"]}
+        "t-hang": ["timeout"], "sqp": ["converged"]}
     assert (rows[rows.solver == "t-hang"].wall_time >= 2.0).all()

@@ -22,11 +22,11 @@ def test_faulty_plugins_become_rows_and_leave_other_cells_alone(tmp_path, plugin
     assert report.cells == 12 and len(rows) == 12 and rows.key.is_unique
     status = rows.groupby("solver").status.agg(lambda s: sorted(set(s))).to_dict()
     assert status == {"t-hang": ["timeout"], "t-boom": ["error"], "t-nan": ["error"],
-                      "sqp": ["ok"], "t-nap": ["ok"]}
+                      "sqp": ["converged"], "t-nap": ["converged"]}
     assert rows[rows.solver == "t-hang"].wall_time.min() >= timeout
     assert rows[rows.solver == "t-hang"].message.str.contains("timeout").all()
     assert rows[rows.solver == "t-boom"].message.str.contains("planted failure").all()
-    assert rows[rows.solver != "sqp"].query("status != 'ok'").mission_time.isna().all()
+    assert rows[rows.solver != "sqp"].query("status in ['error', 'timeout']").mission_time.isna().all()
     # the timeouts were enforced: 2 hanging cells cost about 2 x timeout, not forever
     assert elapsed < 60
 
@@ -45,5 +45,5 @@ def test_a_plugin_that_kills_its_process_is_an_error_row_even_in_warm_up(tmp_pat
     rows = runs(tmp_path / "store").set_index("solver")
     assert report.cells == 2 and len(rows) == 2
     assert rows.status["t-crash"] == "error" and "died" in rows.message["t-crash"]
-    assert rows.status["sqp"] == "ok"
+    assert rows.status["sqp"] == "converged"
     assert "without warm-up" in capsys.readouterr().err

@@ -57,7 +57,7 @@ def test_killed_run_resumes_to_every_cell_exactly_once(tmp_path, plugins):
     assert done.returncode == 0, done.stderr
     rows = runs(store)
     assert len(rows) == CELLS and set(rows.key) == expected
-    assert (rows.status == "ok").all()
+    assert rows.status.isin(["converged", "budget"]).all()
     traces = pd.read_parquet(store / "traces")
     assert len(traces) == CELLS and set(traces.key) == expected      # one trace point (the start) per cell
 

@@ -9,7 +9,7 @@ from roverbench.bench.annotate import annotate
 from roverbench.bench.store import SCHEMAS, Store, StoreError
 
 
-def _row(key, problem_key="p", mission_time=500.0, status="ok"):
+def _row(key, problem_key="p", mission_time=500.0, status="converged"):
     return {"key": key, "problem_key": problem_key, "status": status, "solver": "sqp",
             "mission_time": mission_time, "bound_violation": 0.0, "y": [1.0, 2.0]}
 
@@ -79,16 +79,27 @@ def test_a_second_run_on_the_same_store_is_refused(tmp_path):
     Store(tmp_path).open().close()
 
 
-def test_best_known_is_the_least_ok_feasible_time_per_problem_key(tmp_path):
+def test_best_known_is_the_least_feasible_time_of_any_status_per_problem_key(tmp_path):
     store = Store(tmp_path).open()
-    store.write([_row("a", "p", 510.0), _row("b", "p", 500.0), _row("c", "p", 490.0, status="failed")])
+    store.write([_row("a", "p", 510.0), _row("b", "p", 500.0), _row("c", "p", 490.0, status="budget")])
     store.write([_row("d", "q", 600.0), {**_row("e", "q", 590.0), "bound_violation": 1.0}])
     annotate(store, {"p": 400.0})
     runs = pd.read_parquet(tmp_path / "runs").set_index("key")
-    assert runs.best_known_n.to_dict() == {"a": 500.0, "b": 500.0, "c": 500.0, "d": 600.0, "e": 600.0}
-    assert runs.gap_best["a"] == pytest.approx(10.0 / 500.0)
+    assert runs.best_known_n.to_dict() == {"a": 490.0, "b": 490.0, "c": 490.0, "d": 600.0, "e": 600.0}
+    assert runs.gap_best["a"] == pytest.approx(20.0 / 490.0)
     assert runs.gap["a"] == pytest.approx(110.0 / 400.0) and math.isnan(runs.gap["d"])
-    annotate(store, {}, seeded={"q": 595.0, "p": 505.0})     # a reference-seeded optimum beats q's cells only
+    annotate(store, {}, seeded={"q": 595.0, "p": 495.0})     # a reference-seeded optimum beats q's cells only
     runs = pd.read_parquet(tmp_path / "runs").set_index("key")
-    assert runs.best_known_n.to_dict() == {"a": 500.0, "b": 500.0, "c": 500.0, "d": 595.0, "e": 595.0}
+    assert runs.best_known_n.to_dict() == {"a": 490.0, "b": 490.0, "c": 490.0, "d": 595.0, "e": 595.0}
     assert runs.gap["a"] == pytest.approx(110.0 / 400.0)     # t_ref kept when not given again
+
+
+def test_best_known_counts_every_point_the_traces_saw(tmp_path):
+    """A run that errored after finding 480 s still found it: f_L is the least over traces too."""
+    store = Store(tmp_path).open()
+    store.write([_row("a", "p", 500.0), _row("b", "p", math.nan, status="error")],
+                traces=[{**_trace("b", nfev=7), "best_mission_time": 480.0}, _trace("a")])
+    annotate(store, {})
+    runs = pd.read_parquet(tmp_path / "runs").set_index("key")
+    assert runs.best_known_n.to_dict() == {"a": 480.0, "b": 480.0}
+    assert runs.gap_best["a"] == pytest.approx(20.0 / 480.0)

@@ -22,7 +22,7 @@ def test_start_counts_the_straight_line_once_and_reuses_it(problem):
     assert objective.nfev == 1
     assert objective.f(objective.x0) == problem.straight_time
     assert objective.nfev == 1
-    assert objective.trace[0][0] == 1 and objective.trace[0][2] == problem.straight_time
+    assert objective.trace[0][0] == 1 and objective.trace[0][-1] == problem.straight_time
 
 
 def test_every_other_value_counts_even_when_repeated(problem):
@@ -79,7 +79,7 @@ def test_trace_records_improvements_only_in_order(problem):
     rng = np.random.default_rng(1)
     for _ in range(100):
         objective.f(np.clip(objective.x0 + rng.normal(0, 200, problem.n), *objective.bounds))
-    evals, times, best = map(np.array, zip(*objective.trace))
+    evals, _, times, best = map(np.array, zip(*objective.trace))
     assert np.all(np.diff(evals) > 0) and np.all(np.diff(times) >= 0) and np.all(np.diff(best) < 0)
     assert best[-1] == objective.best()[1]
 
@@ -104,3 +104,32 @@ def test_non_finite_points_and_values_are_errors(problem, monkeypatch):
 def test_bad_settings_are_value_errors(problem, kwargs, message):
     with pytest.raises(ValueError, match=message):
         CountedObjective(problem, **{"max_evals": 10, **kwargs})
+
+
+def test_trace_carries_the_gradients_spent_to_reach_each_point(problem):
+    objective = started(problem)
+    objective.fg(objective.x0 - 50.0)                 # a new, better-or-not point: one value and one gradient
+    objective.f(objective.x0 - 100.0)
+    assert [(nfev, ngev) for nfev, ngev, _, _ in objective.trace][0] == (1, 0)
+    assert objective.nfev == 3 and objective.ngev == 1
+    assert all(ngev <= 1 for _, ngev, _, _ in objective.trace)
+
+
+def test_plugins_see_data_not_the_problem(problem):
+    objective = started(problem)
+    description = objective.description
+    assert not hasattr(objective, "problem") and objective.reference is None
+    assert not any(callable(getattr(description, name)) for name in vars(description))
+    assert np.array_equal(description.terrain_z, problem.terrain.z) and description.key == problem.key
+    with pytest.raises(ValueError, match="read-only"):
+        description.terrain_z[0, 0] = 0.0
+    assert description.vehicle["v0"] == problem.vehicle.v0
+
+
+def test_exhausted_records_that_the_budget_refused_a_request(problem):
+    objective = started(problem, budget=2)
+    objective.f(objective.x0 + 1.0)
+    assert not objective.exhausted
+    with pytest.raises(BudgetExhausted):
+        objective.f(objective.x0 + 2.0)
+    assert objective.exhausted

@@ -28,7 +28,7 @@ def test_local_solver_from_the_straight_line_misses_the_best_basin(trap):
 def test_global_solvers_reach_the_reference_seeded_optimum(trap, name):
     outcome = solve_one(trap, name)
     _, best = reference_seeded_optimum(trap)
-    assert outcome.status == "ok", outcome.message
+    assert outcome.status == "converged", outcome.message
     assert outcome.evaluation["mission_time"] == pytest.approx(best, rel=1e-6)
     assert 0 < outcome.nfev <= outcome.budget
     assert outcome.solver_family == "global"
@@ -48,7 +48,7 @@ def test_multistart_shares_count_forward_differences_as_evaluations(trap):
 
 def test_multistart_out_of_budget_before_any_point_returns_the_harness_best(trap):
     outcome = solve_one(trap, "multistart[local=quasi-newton,k=4,reference=false]", gradient="fd", budget=3)
-    assert outcome.status == "failed" and outcome.y is not None
+    assert outcome.status == "budget" and outcome.y is not None
     assert outcome.evaluation["mission_time"] == pytest.approx(trap.straight_time)
 
 
@@ -67,3 +67,11 @@ def test_multistart_default_budget_is_k_local_budgets():
 def test_bad_multistart_options_are_value_errors(name, message):
     with pytest.raises(ValueError, match=message):
         solvers.resolve(name)
+
+
+def test_solvers_that_use_the_reference_declare_it_and_carry_its_cost(trap):
+    polish = solve_one(trap, "reference-polish")
+    assert polish.uses_reference and polish.reference_time > 0
+    plain = solve_one(trap, "multistart[k=3,reference=false]")
+    assert not plain.uses_reference and plain.reference_time == 0.0
+    assert solvers.resolve("multistart")[0].uses_reference

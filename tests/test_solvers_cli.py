@@ -24,7 +24,7 @@ def test_solve_prints_the_result_as_json(capsys):
     code, out, _ = run(capsys, "solve", "--problem", "gaussian", "--seed", "1", "--solver", "nlopt:LD_MMA",
                        "--n", "6", "--json")
     result = json.loads(out)
-    assert code == 0 and result["status"] == "ok" and result["solver"] == "nlopt:LD_MMA"
+    assert code == 0 and result["status"] == "converged" and result["solver"] == "nlopt:LD_MMA"
     assert abs(result["mission_time"] - 513.8868) < 1e-3 and abs(result["straight_time"] - 567.6906) < 1e-3
     assert len(result["y"]) == 6 and 0 < result["nfev"] <= 3000 and result["wall_time"] > 0
 
@@ -34,10 +34,33 @@ def test_solve_on_a_terrain_file_with_fd_gradients(capsys, terrain_file):
                        "--gradient", "fd")
     assert code == 0
     lines = dict(line.split(None, 1) for line in out.strip().splitlines())
-    assert lines["status"].strip() == "ok" and float(lines["improvement"]) >= 0
+    assert lines["status"].strip() == "converged" and float(lines["improvement"]) >= 0
     assert int(lines["nfev"]) >= 4 * int(lines["ngev"]) // 2
 
 
 def test_bad_solver_names_exit_2(capsys):
     code, _, err = run(capsys, "solve", "--problem", "gaussian", "--solver", "sa[t0=hot]", "--n", "3")
     assert code == 2 and "must be a float" in err
+
+
+def test_output_into_a_closed_pipe_ends_quietly():
+    """`roverbench solvers | head -1` once head has gone: no BrokenPipeError traceback, exit 0."""
+    import os
+    import subprocess
+    import sys
+
+    read, write = os.pipe()
+    os.close(read)                      # the reader is gone before the first write: every write is EPIPE
+    done = subprocess.run([sys.executable, "-m", "roverbench.bench.cli", "solvers"], stdout=write,
+                          stderr=subprocess.PIPE, text=True)
+    os.close(write)
+    assert done.returncode == 0 and done.stderr == ""
+
+
+def test_version(capsys):
+    import pytest
+
+    from roverbench import __version__
+    with pytest.raises(SystemExit) as exit_:
+        main(["--version"])
+    assert exit_.value.code == 0 and capsys.readouterr().out.strip() == f"roverbench {__version__}"

@@ -98,7 +98,7 @@ def test_an_entry_point_plugin_is_found_and_run(third_party):
     assert solvers.available()["third-party-cd"].family == "thirdparty"
     problem = problems.make("gaussian", n=3, m=200)
     outcome = solve_one(problem, "third-party-cd[rounds=2]")
-    assert outcome.status == "ok"
+    assert outcome.status == "converged"
     assert outcome.nfev == 1 + 2 * 3 * 2                    # x0 once, then 2 rounds x 3 coordinates x 2 signs
     assert outcome.evaluation["mission_time"] < problem.straight_time
     assert outcome.solver_name == "third-party-cd[rounds=2]"

@@ -21,12 +21,13 @@ def run(args):
     problem = problem_from_args(args, n=args.n)
     out = solve_one(problem, args.solver, seed=args.solver_seed, budget=args.budget, gradient=args.gradient)
     evaluation = out.evaluation
-    result = {"solver": out.solver_name, "status": out.status, "message": out.message,
+    result = {"solver": out.solver_name, "status": out.status, "plugin_success": out.plugin_success,
+              "message": out.message,
               "mission_time": evaluation.get("mission_time"), "straight_time": problem.straight_time,
               "improvement": evaluation.get("improvement"), "improvement_pct": evaluation.get("improvement_pct"),
               "bound_violation": evaluation.get("bound_violation"), "feasible": evaluation.get("feasible"),
               "stalled": evaluation.get("stalled"),
               "y": out.y, "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit, "budget": out.budget,
-              "wall_time": out.wall_time, "cpu_time": out.cpu_time}
+              "wall_time": out.wall_time, "cpu_time": out.cpu_time, "reference_time": out.reference_time}
     print_result(result, args.json)
     return 0 if out.status != "error" else 1

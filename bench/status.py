@@ -1,0 +1,33 @@
+"""The one status rule: what the harness observed decides a cell's status, never the plugin's own flag.
+
+converged   the plugin stopped by its own test before the budget ran out
+budget      the budget ran out: the harness refused an evaluation, or the plugin stopped at the budget
+            (fewer than slack(n, budget) = max(n + 1, 1 % of the budget) evaluations left: not even one
+            forward-difference gradient, or a population step that no longer fits)
+infeasible  the final point violates the bounds (or constraints) beyond FEASIBLE_TOL
+error       the plugin raised, returned a malformed or non-finite result, or no point exists
+timeout     the cell exceeded its wall-clock limit (set by the executor)
+"""
+import math
+
+STATUSES = ("converged", "budget", "infeasible", "error", "timeout")
+COMPLETED = ("converged", "budget", "infeasible")   # the solve ran to an end: its counts and times mean something
+FAILED = ("infeasible", "error", "timeout")          # no usable answer
+FEASIBLE_TOL = 1e-9     # m of bound violation still counted as feasible
+
+
+def slack(n, max_evals):
+    """Evaluations left below which a plugin that stops has stopped at the budget, not by its own test."""
+    return max(n + 1, math.ceil(0.01 * max_evals))
+
+
+def judge(objective, evaluation, *, errored=False):
+    """The status of a solve from the counted objective's observations and the final point's evaluation."""
+    if errored or not evaluation or not math.isfinite(evaluation.get("mission_time", math.nan)):
+        return "error"
+    if evaluation.get("bound_violation", 0.0) > FEASIBLE_TOL or evaluation.get("max_violation", 0.0) > FEASIBLE_TOL:
+        return "infeasible"
+    left = objective.max_evals - max(objective.nfev, objective.ngev)
+    if objective.exhausted or left < slack(objective.n, objective.max_evals):
+        return "budget"
+    return "converged"
