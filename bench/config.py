@@ -10,7 +10,7 @@ from roverbench.bench.objective import GRADIENTS
 TOP_KEYS = {"name", "description", "n", "m", "solvers", "repetitions", "gradient", "budget",
             "timeout", "workers", "problems", "iterates", "reference"}
 ITERATE_KEYS = {"solver", "n", "terrain_seed", "seed"}
-POSE_KEYS = ("vehicle", "start_y", "goal_y")   # [[problems]] keys passed to problems.make beside the source's
+POSE_KEYS = ("vehicle", "start_y", "goal_y", "zones")   # [[problems]] keys passed to problems.make beside the source's
 
 
 class ConfigError(ValueError):
@@ -197,6 +197,9 @@ def _problems(value, ns):
             if key == "vehicle":
                 params[key] = _vehicle_axis(v, f"{where}.vehicle")
                 continue
+            if key == "zones":
+                params[key] = _zones_axis(v, f"{where}.zones")
+                continue
             if key in POSE_KEYS:
                 params[key] = _axis(v, f"{where}.{key}")
                 continue
@@ -225,6 +228,17 @@ def _vehicle_axis(value, key):
         except ValueError as exc:
             raise ConfigError(f"config key '{key}': {exc}") from None
     return tuple(tables)
+
+
+def _zones_axis(value, key):
+    """One zone set (a list of {circle = [...]} / {polygon = [...]} tables) or a list of sets (swept)."""
+    sets = value if isinstance(value, list) and value and all(isinstance(v, list) for v in value) else [value]
+    for zones in sets:
+        try:
+            problems_lib.parse_zones(zones)
+        except ValueError as exc:
+            raise ConfigError(f"config key '{key}': {exc}") from None
+    return tuple(sets)
 
 
 def _param_axis(value, default, key):

@@ -11,6 +11,7 @@ import numpy as np
 
 from roverbench.problems.description import describe
 from roverbench.problems.problem import forward_differences
+from roverbench.problems.zones import FEASIBLE_VIOLATION
 from roverbench.solvers import BudgetExhausted
 
 GRADIENTS = ("exact", "fd")
@@ -18,6 +19,29 @@ GRADIENTS = ("exact", "fd")
 
 class ObjectiveError(ValueError):
     """A plugin asked for a non-finite point, or the objective came out non-finite."""
+
+
+class CountedConstraints:
+    """The problem's keep-out constraints behind a meter: .m, .c(y) (c <= 0 feasible), .jac(y) of shape
+    (m, n), counted as .ncev and .ncgev; with gradient="fd" a Jacobian is n forward differences of c,
+    each counted in ncev. Not limited by the budget (which counts objective values)."""
+
+    def __init__(self, problem, gradient, point):
+        self.m, self.ncev, self.ncgev = problem.n_constraints, 0, 0
+        self._problem, self._gradient, self._point = problem, gradient, point
+
+    def c(self, y):
+        """Constraint values at y (counted)."""
+        self.ncev += 1
+        return self._problem.constraints(self._point(y))
+
+    def jac(self, y):
+        """Jacobian at y: exact, or forward differences through the counted c (counted)."""
+        y = self._point(y)
+        self.ncgev += 1
+        if self._gradient == "fd":
+            return forward_differences(self.c, y, self.c(y), *self._problem.bounds).T
+        return self._problem.constraints_jac(y)
 
 
 class CountedObjective:
@@ -37,6 +61,7 @@ class CountedObjective:
         self._problem = problem
         self.description = describe(problem)
         self.reference = reference
+        self.constraints = CountedConstraints(problem, gradient, self._point) if problem.n_constraints else None
         self.n = problem.n
         self.bounds = tuple(np.array(b, dtype=float) for b in problem.bounds)
         self.x0 = np.array(problem.straight_line(), dtype=float)
@@ -114,7 +139,8 @@ class CountedObjective:
             raise ObjectiveError(f"the objective returned {value} at y = {y.tolist()}")
         self.nfev += 1
         lo, hi = self.bounds
-        if value < self._best[1] and np.all(y >= lo) and np.all(y <= hi):
+        if value < self._best[1] and np.all(y >= lo) and np.all(y <= hi) and (
+                self.constraints is None or self._problem.max_violation(y) <= FEASIBLE_VIOLATION):
             self._best = (y.copy(), value)
             self.trace.append((self.nfev, self.ngev, time.perf_counter() - self._clock, value))
         if key is not None:

@@ -40,6 +40,8 @@ def plan(grid):
         return known, []
     groups = {}
     for key, problem in grid.problems.items():
+        if problem.zones:       # the graph reference ignores keep-out zones: its path could cross them
+            continue
         groups.setdefault(reference_lib.reference_key(problem), {})[key] = problem
     jobs = []
     for ref_key, members in groups.items():

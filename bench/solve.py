@@ -32,6 +32,9 @@ class Outcome:
     solver_options: dict
     solver_version: str
     stochastic: bool
+    ncev: int = 0                # constraint evaluations (keep-out zones), counted like nfev
+    ncgev: int = 0               # constraint Jacobian evaluations
+    constraint_mode: str = ""    # "native" | "penalty" when the problem has constraints
     uses_reference: bool = False
     reference_time: float = 0.0  # s of computing the reference a uses_reference plugin received
     trace: list = field(default_factory=list)
@@ -85,6 +88,15 @@ def _final_point(problem, result, objective):
     return result.y, evaluation, ""
 
 
+def _constraint_counts(plugin, objective):
+    """ncev, ncgev and how the plugin treats the constraints (empty mode when there are none)."""
+    counted = objective.constraints
+    if counted is None:
+        return {}
+    return {"ncev": counted.ncev, "ncgev": counted.ncgev,
+            "constraint_mode": "native" if plugin.handles_constraints else "penalty"}
+
+
 def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", record_iterates=False):
     """Solve problem with the named solver (e.g. "sa[t0=0.01]") and return its Outcome."""
     plugin, options = solvers.resolve(solver_name)
@@ -108,6 +120,6 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
                    wall_time=wall, cpu_time=cpu, budget=budget,
                    solver_name=solvers.canonical_name(plugin, options), solver_family=plugin.family,
                    solver_options=options, solver_version=plugin.version, stochastic=plugin.stochastic,
-                   uses_reference=plugin.uses_reference,
+                   uses_reference=plugin.uses_reference, **_constraint_counts(plugin, objective),
                    reference_time=0.0 if reference is None else reference.seconds,
                    trace=objective.trace, iterates=objective.iterates)

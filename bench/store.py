@@ -24,8 +24,9 @@ SCHEMAS = {
         ("seed", _I), ("gradient", _STR), ("budget", _I), ("status", _STR), ("message", _STR),
         ("plugin_success", _B),
         ("mission_time", _F), ("straight_time", _F), ("improvement", _F), ("improvement_pct", _F),
-        ("wall_time", _F), ("cpu_time", _F), ("nfev", _I), ("ngev", _I), ("nit", _I), ("min_speed", _F),
-        ("stalled", _B), ("bound_violation", _F), ("feasible", _B), ("y", pa.list_(_F)), ("t_ref", _F),
+        ("wall_time", _F), ("cpu_time", _F), ("nfev", _I), ("ngev", _I), ("nit", _I), ("ncev", _I), ("ncgev", _I),
+        ("constraint_mode", _STR), ("min_speed", _F), ("stalled", _B), ("bound_violation", _F),
+        ("max_violation", _F), ("feasible", _B), ("y", pa.list_(_F)), ("t_ref", _F),
         ("gap", _F), ("best_known_n", _F), ("gap_best", _F), ("uses_reference", _B), ("reference_time", _F),
         ("calibration", _F),
         ("started_at", pa.timestamp("us", tz="UTC"))]),
@@ -76,14 +77,18 @@ class Store:
         """Committed part files of a table, oldest first."""
         return sorted(p for p in (self.root / table).glob("part-*.parquet"))
 
-    def read(self, table, columns=None):
-        """One table as a pyarrow Table (empty with the schema when there are no parts)."""
-        parts = self.parts(table)
+    def read(self, table_name, columns=None):
+        """One table as a pyarrow Table (empty with the schema when there are no parts); columns a part
+        predates read as nulls."""
+        parts = self.parts(table_name)
         if not parts:
-            schema = SCHEMAS[table]
+            schema = SCHEMAS[table_name]
             return schema.empty_table() if columns is None else pa.schema(
                 [schema.field(c) for c in columns]).empty_table()
-        return pa.concat_tables([pq.read_table(p, columns=columns) for p in parts], promote_options="default")
+        tables = [pq.read_table(p, columns=None if columns is None else
+                                [c for c in columns if c in pq.read_schema(p).names]) for p in parts]
+        table = pa.concat_tables(tables, promote_options="default")
+        return _conform(table, SCHEMAS[table_name], columns)
 
     def keys(self, table="runs"):
         """The set of cell keys present in a table."""
@@ -122,7 +127,7 @@ class Store:
     def rewrite_runs(self, update):
         """Replace each runs part by update(pyarrow Table), unless it returns None (atomic per part)."""
         for part in self.parts("runs"):
-            new = update(pq.read_table(part))
+            new = update(_conform(pq.read_table(part), SCHEMAS["runs"]))
             if new is not None:
                 _write_atomic(part, new.cast(SCHEMAS["runs"]))
 
@@ -167,6 +172,16 @@ class Store:
             _write_atomic(part, table.filter(pa.array(mask)))
         else:
             part.unlink()
+
+
+def _conform(table, schema, columns=None):
+    """The table with the schema's columns (or `columns` of it) in order; a column written before it existed
+    in the schema (an older part) comes back as nulls."""
+    for name in columns or schema.names:
+        if name not in table.column_names:
+            field = schema.field(name)
+            table = table.append_column(field, pa.nulls(len(table), field.type))
+    return table.select(columns or schema.names)
 
 
 def _write_atomic(path, table):

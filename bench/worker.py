@@ -94,6 +94,7 @@ def _from_outcome(out):
     return {"status": out.status, "message": out.message, "plugin_success": out.plugin_success, "y": out.y,
             "evaluation": out.evaluation, "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit,
             "wall_time": out.wall_time, "cpu_time": out.cpu_time, "uses_reference": out.uses_reference,
+            "ncev": out.ncev, "ncgev": out.ncgev, "constraint_mode": out.constraint_mode,
             "reference_time": out.reference_time, "trace": out.trace, "iterates": out.iterates or []}
 
 

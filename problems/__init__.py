@@ -4,15 +4,17 @@ from roverbench.problems.problem import Problem
 from roverbench.problems.sources import build_terrain, register_source, resolve_params, sources
 from roverbench.problems.terrain import Terrain, load_npz
 from roverbench.problems.vehicle import SeedVehicle, make_vehicle
+from roverbench.problems.zones import parse_zones
 
 __all__ = ["Problem", "ProblemError", "SeedVehicle", "Terrain", "from_file", "load_npz", "make",
-           "make_vehicle", "register_source", "resolve_params", "sources"]
+           "make_vehicle", "parse_zones", "register_source", "resolve_params", "sources"]
 
 
-def make(source, n, *, m=1000, vehicle=None, start_y=None, goal_y=None, **params):
-    """Pose the problem with n waypoints on a terrain from a registered source (its params as keywords)."""
+def make(source, n, *, m=1000, vehicle=None, start_y=None, goal_y=None, zones=None, **params):
+    """Pose the problem with n waypoints on a terrain from a registered source (its params as keywords),
+    optionally with keep-out zones ([{"circle": [cx, cy, r]}, {"polygon": [[x, y], ...]}])."""
     terrain, full = build_terrain(source, **params)
-    return Problem(terrain, n, vehicle=vehicle, m=m, start_y=start_y, goal_y=goal_y,
+    return Problem(terrain, n, vehicle=vehicle, m=m, start_y=start_y, goal_y=goal_y, zones=zones,
                    source=source, source_params=full)
 
 

@@ -27,6 +27,7 @@ class ProblemDescription:
     terrain_z: np.ndarray
     vehicle: MappingProxyType   # the vehicle's constants
     straight_time: float        # mission time of the straight line [s]
+    zones: tuple                # keep-out zones as {"circle": [cx, cy, r]} / {"polygon": [...]} dicts
     key: str                    # the problem's content key
 
 
@@ -38,4 +39,5 @@ def describe(problem):
         bounds=tuple(_frozen(b) for b in problem.bounds), start=tuple(problem.start), goal=tuple(problem.goal),
         terrain_x=_frozen(terrain.x), terrain_y=_frozen(terrain.y), terrain_z=_frozen(terrain.z),
         vehicle=MappingProxyType(dict(problem.vehicle.params())), straight_time=float(problem.straight_time),
+        zones=tuple(MappingProxyType(z) for z in problem.zone_specs),
         key=problem.key)

@@ -7,14 +7,16 @@ import numpy as np
 from roverbench.problems.errors import ProblemError
 from roverbench.problems.kernel import mission_time_and_gradient, mission_time_value, sample_layout
 from roverbench.problems.vehicle import make_vehicle
+from roverbench.problems.zones import FEASIBLE_VIOLATION, ZoneConstraints, parse_zones
 
 FD_STEP = np.sqrt(np.finfo(float).eps)   # MATLAB's forward-difference step factor
 
 
 def forward_differences(value, y, f0, lo, hi):
     """The paper's forward differences of value() at y (n calls): MATLAB's step sqrt(eps) max(|y_i|, 1)
-    with the sign of y_i, taken backwards where it would leave [lo, hi] and the backward step would not."""
-    grad = np.empty(y.size)
+    with the sign of y_i, taken backwards where it would leave [lo, hi] and the backward step would not.
+    A vector value (shape (m,)) gives rows of shape (m,): the transposed Jacobian."""
+    grad = np.empty((y.size, *np.shape(f0)))
     for i in range(y.size):
         step = FD_STEP * max(abs(y[i]), 1.0) * (1.0 if y[i] >= 0 else -1.0)
         if not lo[i] <= y[i] + step <= hi[i] and lo[i] <= y[i] - step <= hi[i]:
@@ -32,9 +34,9 @@ def _count(name, value, minimum):
 
 
 class Problem:
-    """Terrain, vehicle, start (x0, start_y), goal (x1, goal_y), n waypoints, m samples, bounds."""
+    """Terrain, vehicle, start (x0, start_y), goal (x1, goal_y), n waypoints, m samples, bounds, keep-out zones."""
 
-    def __init__(self, terrain, n, *, vehicle=None, m=1000, start_y=None, goal_y=None,
+    def __init__(self, terrain, n, *, vehicle=None, m=1000, start_y=None, goal_y=None, zones=None,
                  source="custom", source_params=None, _columns=None):
         self.terrain = terrain
         self.vehicle = make_vehicle(vehicle)
@@ -47,6 +49,12 @@ class Problem:
         length = terrain.x1 - terrain.x0
         self.x_nodes = terrain.x0 + np.arange(1, self.n + 1) * length / (self.n + 1)
         self.bounds = (np.full(self.n, terrain.y0), np.full(self.n, terrain.y1))
+        self.zones = parse_zones(zones)
+        for end, point in (("start", self.start), ("goal", self.goal)):
+            inside = next((i for i, zone in enumerate(self.zones) if zone.contains(point)), None)
+            if inside is not None:
+                raise ProblemError(f"{end} ({point[0]:g}, {point[1]:g}) is inside keep-out zone {inside}")
+        self._zones = ZoneConstraints(self.zones, self.start, self.goal, self.x_nodes) if self.zones else None
         self._dx = length / (self.m - 1)
         self._seg, self._alpha = sample_layout(self.n, self.m)
         if _columns is None:
@@ -68,14 +76,33 @@ class Problem:
     def with_n(self, n):
         """The same terrain, vehicle and endpoints with n waypoints (the samples' spline pieces are shared)."""
         return Problem(self.terrain, n, vehicle=self.vehicle, m=self.m, start_y=self.start[1],
-                       goal_y=self.goal[1], source=self.source, source_params=self.source_params,
-                       _columns=self._columns)
+                       goal_y=self.goal[1], zones=self.zone_specs, source=self.source,
+                       source_params=self.source_params, _columns=self._columns)
+
+    def with_zones(self, zones):
+        """The same problem with these keep-out zones (None or [] for none)."""
+        return Problem(self.terrain, self.n, vehicle=self.vehicle, m=self.m, start_y=self.start[1],
+                       goal_y=self.goal[1], zones=zones, source=self.source,
+                       source_params=self.source_params, _columns=self._columns)
+
+    @property
+    def zone_specs(self):
+        """The zones as JSON-able dicts ([] when there are none)."""
+        return [zone.spec() for zone in self.zones]
+
+    @property
+    def n_constraints(self):
+        """Number of constraint functions: one per (segment, zone)."""
+        return 0 if self._zones is None else self._zones.m
 
     @property
     def spec(self):
         """JSON-able description: enough to rebuild the problem with `problems.make`."""
-        return {"source": self.source, "params": self.source_params, "n": self.n, "m": self.m,
+        spec = {"source": self.source, "params": self.source_params, "n": self.n, "m": self.m,
                 "vehicle": self.vehicle.params(), "start_y": self.start[1], "goal_y": self.goal[1]}
+        if self.zones:          # only then: problems without zones keep their keys
+            spec["zones"] = self.zone_specs
+        return spec
 
     @property
     def key(self):
@@ -138,6 +165,20 @@ class Problem:
         x = self.terrain.x0 + np.arange(self.m) * self._dx
         return np.column_stack((x, (1 - self._alpha) * nodes[self._seg] + self._alpha * nodes[self._seg + 1]))
 
+    def constraints(self, y):
+        """Keep-out constraints c(y) (c <= 0 feasible), one per (segment, zone); empty without zones."""
+        y = self.check_y(y)
+        return np.empty(0) if self._zones is None else self._zones.values(y)
+
+    def constraints_jac(self, y):
+        """Exact Jacobian dc/dy of shape (n_constraints, n)."""
+        y = self.check_y(y)
+        return np.empty((0, self.n)) if self._zones is None else self._zones.values_and_jacobian(y)[1]
+
+    def max_violation(self, y):
+        """Deepest intrusion of the polyline into any keep-out zone [m] (exact polyline distance; 0 if none)."""
+        return 0.0 if self._zones is None else self._zones.max_violation(self.check_y(y))
+
     def bound_violation(self, y):
         """Largest distance of a waypoint outside [y0, y1] (0 when feasible)."""
         lo, hi = self.bounds
@@ -147,9 +188,10 @@ class Problem:
     def evaluate(self, y):
         """Everything a result reports about the path through y."""
         value, v_low = self._run(mission_time_value, y)
-        violation = self.bound_violation(y)
+        violation, intrusion = self.bound_violation(y), self.max_violation(y)
         return {"mission_time": value, "straight_time": self.straight_time,
                 "improvement": self.straight_time - value,
                 "improvement_pct": 100.0 * (self.straight_time - value) / self.straight_time,
                 "min_speed": v_low, "stalled": bool(v_low < self.vehicle.v_min),
-                "bound_violation": violation, "feasible": violation == 0.0}
+                "bound_violation": violation, "max_violation": intrusion,
+                "feasible": violation == 0.0 and intrusion <= FEASIBLE_VIOLATION}

@@ -103,3 +103,16 @@ def test_best_known_counts_every_point_the_traces_saw(tmp_path):
     runs = pd.read_parquet(tmp_path / "runs").set_index("key")
     assert runs.best_known_n.to_dict() == {"a": 480.0, "b": 480.0}
     assert runs.gap_best["a"] == pytest.approx(20.0 / 480.0)
+
+
+def test_parts_written_before_a_column_existed_read_as_nulls_and_rewrite(tmp_path):
+    """A store from an older roverbench (no max_violation, no plugin_success) still resumes and annotates."""
+    store = Store(tmp_path).open()
+    store.write([_row("a", "p", 500.0)])
+    part = next((tmp_path / "runs").glob("part-*"))
+    pq.write_table(pq.read_table(part).drop(["max_violation", "plugin_success"]), part)
+    table = store.read("runs", columns=["key", "max_violation"])
+    assert table.column("max_violation").to_pylist() == [None]
+    annotate(store, {"p": 400.0})
+    runs = pd.read_parquet(tmp_path / "runs")
+    assert list(runs.columns) == SCHEMAS["runs"].names and runs.best_known_n.tolist() == [500.0]

@@ -17,6 +17,8 @@ def add_problem_args(parser, n_required=True):
                         help="terrain source parameter, repeatable")
     parser.add_argument("--start-y", type=float, help="start y [m] (default: the middle of the map)")
     parser.add_argument("--goal-y", type=float, help="goal y [m] (default: the middle of the map)")
+    parser.add_argument("--zones", metavar="FILE.json",
+                        help='keep-out zones: a JSON list of {"circle": [cx, cy, r]} / {"polygon": [[x, y], ...]}')
     parser.add_argument("--n", type=int, required=n_required, help="number of waypoints N")
 
 
@@ -38,12 +40,25 @@ def problem_from_args(args, n):
         params[key] = parse_value(value)
     if args.seed is not None:
         params["seed"] = args.seed
-    ends = {"start_y": args.start_y, "goal_y": args.goal_y}
+    ends = {"start_y": args.start_y, "goal_y": args.goal_y, "zones": read_zones(args.zones)}
     if args.terrain:
         if params:
             raise problems.ProblemError("--seed/--param apply to --problem sources, not to --terrain files")
         return problems.from_file(args.terrain, n=n, **ends)
     return problems.make(args.problem, n=n, **params, **ends)
+
+
+def read_zones(path):
+    """The zone list of a --zones JSON file (None without one); a file that is not such JSON is named."""
+    if path is None:
+        return None
+    try:
+        with open(path) as handle:
+            return json.load(handle)
+    except OSError as exc:
+        raise problems.ProblemError(f"--zones {path}: cannot be read ({exc.strerror})") from None
+    except json.JSONDecodeError as exc:
+        raise problems.ProblemError(f"--zones {path}: not JSON ({exc.msg} at line {exc.lineno})") from None
 
 
 def to_jsonable(value):

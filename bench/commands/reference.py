@@ -15,6 +15,9 @@ def register(sub):
 
 def run(args):
     problem = problem_from_args(args, n=args.n or 1)
+    if problem.zones:
+        raise ValueError("the continuous reference does not handle keep-out zones yet (its graph would cross "
+                         "them); run it without --zones")
     clock = time.perf_counter()
     ref = reference(problem, cache=not args.no_cache)
     result = {"t_ref": ref.t_ref, "error_estimate": ref.error_estimate,
