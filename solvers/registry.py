@@ -7,6 +7,7 @@ import pkgutil
 import re
 import warnings
 
+from .penalty import with_penalty
 from .plugin import Plugin, SolverError
 
 ENTRY_POINT_GROUP = "roverbench.solvers"
@@ -107,6 +108,8 @@ def resolve(spec):
     options.update({key: _coerce(plugin, key, value) for key, value in given.items()})
     if plugin.specialize is not None:
         plugin = dataclasses.replace(plugin, **plugin.specialize(options))
+    if not plugin.handles_constraints:      # keep-out constraints reach it as quadratic penalties
+        plugin = dataclasses.replace(plugin, solve=with_penalty(plugin.solve))
     return plugin, options
 
 

@@ -39,3 +39,15 @@ def reference_cache_in_tmp(tmp_path, monkeypatch):
 def small_default_problem():
     """N = 3, M = 200 on the default gaussian terrain: cheap for solver tests."""
     return problems.make("gaussian", n=3, m=200, seed=0)
+
+
+def one_circle_case(ya=1250.0, yc=1240.0, r=200.0):
+    """Flat ground, N = 1 at x = 2500 (a sample point: m = 1001), one circle centred 10 m below the straight
+    line. The optimum detours over it, both segments tangent: 2500 (y - yc) = r sqrt(2500^2 + (y - ya)^2),
+    the larger root of that quadratic; time = polyline length / v0. Returns (problem, y*, t*)."""
+    import math
+
+    p = problems.make("gaussian", n=1, m=1001, zones=[{"circle": [2500.0, yc, r]}], relief=0.0)
+    a = 2500.0 ** 2
+    y_star = np.roots([a - r * r, -2 * (a * yc - r * r * ya), a * yc * yc - r * r * a - r * r * ya * ya]).real.max()
+    return p, y_star, 2 * math.hypot(2500.0, y_star - ya) / p.vehicle.v0

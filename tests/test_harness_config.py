@@ -186,3 +186,16 @@ def test_a_posed_grid_runs_and_its_workers_rebuild_the_same_problems(tmp_path):
     expected = problems.make("gaussian", n=3, seed=0, start_y=500.0, vehicle={"torque": 50.0})
     assert row.status == "converged" and row.straight_time == expected.straight_time
     assert row.mission_time == pytest.approx(expected.mission_time(row.y), rel=1e-12)
+
+
+def test_zones_in_a_problems_table_pose_and_sweep_zone_sets():
+    one = '[{circle = [2500.0, 1250.0, 200.0]}]'
+    two = '[[{circle = [2500.0, 1250.0, 200.0]}], [{polygon = [[1000.0, 1000.0], [1500.0, 1000.0], [1200.0, 1600.0]]}]]'
+    plain = {c.key for c in grid_lib.expand(config_lib.parse(GOOD)).cells}
+    single = grid_lib.expand(config_lib.parse(GOOD + f"zones = {one}\n"))
+    swept = grid_lib.expand(config_lib.parse(GOOD + f"zones = {two}\n"))
+    assert len(swept.cells) == 2 * len(single.cells) and not plain & {c.key for c in single.cells}
+    assert all(p.n_constraints == (p.n + 1) for p in single.problems.values())
+    assert '"zones"' in single.cells[0].problem_params
+    with pytest.raises(config_lib.ConfigError, match="zones.*not convex"):
+        config_lib.parse(GOOD + "zones = [{polygon = [[0, 0], [1, 0], [0, 1], [1, 1]]}]\n")

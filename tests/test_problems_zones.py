@@ -1,9 +1,8 @@
 """Keep-out zones: exact constraint values and Jacobians, the exact polyline violation, bad input, keys."""
 import json
-import math
-
 import numpy as np
 import pytest
+from conftest import one_circle_case
 from scipy.optimize import minimize
 
 import roverbench
@@ -54,16 +53,11 @@ def test_constraint_jacobian_matches_central_differences():
 
 
 def test_one_circle_on_flat_ground_has_the_derived_optimum():
-    """N = 1 at x = 2500 (a sample point: m = 1001), circle centre 10 m below the line: the detour goes over
-    it, touching the circle from both segments: 2500 (y - yc) = r sqrt(2500^2 + (y - ya)^2)."""
-    ya, yc, r = 1250.0, 1240.0, 200.0
-    p = roverbench.make("gaussian", n=1, m=1001, zones=[{"circle": [2500.0, yc, r]}], **FLAT)
-    a = 2500.0 ** 2
-    roots = np.roots([a - r * r, -2 * (a * yc - r * r * ya), a * yc * yc - r * r * a - r * r * ya * ya])
-    y_star = roots.real.max()
-    t_star = 2 * math.hypot(2500.0, y_star - ya) / p.vehicle.v0
+    """The fixed-x polyline around one circle (conftest.one_circle_case derives it) is what SLSQP finds
+    with the exact constraint Jacobian."""
+    p, y_star, t_star = one_circle_case()
     assert p.max_violation([y_star]) == pytest.approx(0.0, abs=1e-9)
-    res = minimize(p.mission_time, [ya + 300.0], method="SLSQP", jac=lambda y: p.value_and_grad(y)[1],
+    res = minimize(p.mission_time, [1550.0], method="SLSQP", jac=lambda y: p.value_and_grad(y)[1],
                    constraints={"type": "ineq", "fun": lambda y: -p.constraints(y), "jac": lambda y: -p.constraints_jac(y)},
                    options={"ftol": 1e-12})
     assert res.x[0] == pytest.approx(y_star, abs=1e-4)

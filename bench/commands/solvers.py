@@ -14,6 +14,8 @@ def describe(plugin):
     """The plugin's metadata as a JSON-able dict."""
     return {"name": plugin.name, "family": plugin.family, "uses_gradient": plugin.uses_gradient,
             "handles_bounds": plugin.handles_bounds, "handles_constraints": plugin.handles_constraints,
+            "constraint_mode": "native" if plugin.handles_constraints else "penalty",
+            "uses_reference": plugin.uses_reference,
             "stochastic": plugin.stochastic, "budget": f"{plugin.evals_per_n}*N", "version": plugin.version,
             "selector": plugin.selector, "options": dict(plugin.options), "doc": plugin.doc}
 
@@ -23,13 +25,13 @@ def run(args):
     if args.json:
         print(json.dumps(rows))
         return 0
-    flags = [("uses_gradient", "grad"), ("handles_bounds", "bounds"), ("handles_constraints", "constr"),
-             ("stochastic", "stoch")]
+    flags = [("uses_gradient", "grad"), ("handles_bounds", "bounds"), ("stochastic", "stoch"), ("uses_reference", "ref")]
     width = max(len(r["name"]) for r in rows)
-    print(f"{'name':<{width}}  {'family':<10}  {'budget':<7}  {'grad bounds constr stoch':<24}  version / doc")
+    print(f"{'name':<{width}}  {'family':<10}  {'budget':<7}  {'grad bounds stoch ref':<21}  {'zones':<7}  version / doc")
     for r in rows:
         marks = " ".join(f"{'yes' if r[key] else '-':<{len(label)}}" for key, label in flags)
-        print(f"{r['name']:<{width}}  {r['family']:<10}  {r['budget']:<7}  {marks:<24}  {r['version']}  {r['doc']}")
+        print(f"{r['name']:<{width}}  {r['family']:<10}  {r['budget']:<7}  {marks:<21}  {r['constraint_mode']:<7}  "
+              f"{r['version']}  {r['doc']}")
         options = ", ".join(f"{k}={v}" for k, v in r["options"].items())
         if options:
             print(f"{'':<{width}}  options{' (' + r['selector'] + ' via name:VALUE)' if r['selector'] else ''}: {options}")
