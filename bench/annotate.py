@@ -9,7 +9,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
-from roverbench.bench.status import FEASIBLE_TOL, FEASIBLE_VIOLATION
+from roverbench.bench.status import FEASIBLE_TOL
 
 COLUMNS = ("t_ref", "gap", "best_known_n", "gap_best")
 
@@ -17,9 +17,9 @@ COLUMNS = ("t_ref", "gap", "best_known_n", "gap_best")
 def best_known(store):
     """problem key -> least feasible mission time the store evaluated (rows of every status and traces)."""
     runs = store.read("runs", columns=["key", "problem_key", "mission_time", "bound_violation",
-                                       "max_violation"]).to_pandas()
-    inside = runs.max_violation.isna() | (runs.max_violation <= FEASIBLE_VIOLATION)
-    finals = runs[(runs.bound_violation <= FEASIBLE_TOL) & inside & np.isfinite(runs.mission_time)]
+                                       "feasible"]).to_pandas()
+    feasible = runs.feasible.astype("boolean").fillna(runs.bound_violation <= FEASIBLE_TOL)   # rows predating it
+    finals = runs[feasible.to_numpy(bool) & np.isfinite(runs.mission_time)]
     best = finals.groupby("problem_key").mission_time.min()
     traces = store.read("traces", columns=["key", "best_mission_time"]).to_pandas()
     problem_of = runs.set_index("key").problem_key

@@ -11,7 +11,6 @@ import numpy as np
 
 from roverbench.problems.description import describe
 from roverbench.problems.problem import forward_differences
-from roverbench.problems.zones import FEASIBLE_VIOLATION
 from roverbench.solvers import BudgetExhausted
 
 GRADIENTS = ("exact", "fd")
@@ -140,7 +139,7 @@ class CountedObjective:
         self.nfev += 1
         lo, hi = self.bounds
         if value < self._best[1] and np.all(y >= lo) and np.all(y <= hi) and (
-                self.constraints is None or self._problem.max_violation(y) <= FEASIBLE_VIOLATION):
+                self.constraints is None or self._problem.feasible(y)):
             self._best = (y.copy(), value)
             self.trace.append((self.nfev, self.ngev, time.perf_counter() - self._clock, value))
         if key is not None:

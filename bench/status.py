@@ -4,14 +4,12 @@ converged   the plugin stopped by its own test before the budget ran out
 budget      the budget ran out: the harness refused an evaluation, or the plugin stopped at the budget
             (fewer than slack(n, budget) = max(n + 1, 1 % of the budget) evaluations left: not even one
             forward-difference gradient, or a population step that no longer fits)
-infeasible  the final point is off the bounds by more than FEASIBLE_TOL, or inside a keep-out zone by more
-            than problems.zones.FEASIBLE_VIOLATION (1e-3 m, the spec's tolerance)
+infeasible  the final point is not feasible as the problem judges it (evaluation["feasible"]: off the
+            bounds, or inside a keep-out zone by more than problems.zones.FEASIBLE_VIOLATION = 1e-3 m)
 error       the plugin raised, returned a malformed or non-finite result, or no point exists
 timeout     the cell exceeded its wall-clock limit (set by the executor)
 """
 import math
-
-from roverbench.problems.zones import FEASIBLE_VIOLATION
 
 STATUSES = ("converged", "budget", "infeasible", "error", "timeout")
 COMPLETED = ("converged", "budget", "infeasible")   # the solve ran to an end: its counts and times mean something
@@ -28,7 +26,7 @@ def judge(objective, evaluation, *, errored=False):
     """The status of a solve from the counted objective's observations and the final point's evaluation."""
     if errored or not evaluation or not math.isfinite(evaluation.get("mission_time", math.nan)):
         return "error"
-    if evaluation.get("bound_violation", 0.0) > FEASIBLE_TOL or evaluation.get("max_violation", 0.0) > FEASIBLE_VIOLATION:
+    if not evaluation.get("feasible", True):
         return "infeasible"
     left = objective.max_evals - max(objective.nfev, objective.ngev)
     if objective.exhausted or left < slack(objective.n, objective.max_evals):

@@ -179,6 +179,10 @@ class Problem:
         """Deepest intrusion of the polyline into any keep-out zone [m] (exact polyline distance; 0 if none)."""
         return 0.0 if self._zones is None else self._zones.max_violation(self.check_y(y))
 
+    def feasible(self, y):
+        """Within the bounds and out of every keep-out zone (to FEASIBLE_VIOLATION)."""
+        return self.bound_violation(y) == 0.0 and self.max_violation(y) <= FEASIBLE_VIOLATION
+
     def bound_violation(self, y):
         """Largest distance of a waypoint outside [y0, y1] (0 when feasible)."""
         lo, hi = self.bounds
