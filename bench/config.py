@@ -230,10 +230,21 @@ def _vehicle_axis(value, key):
     return tuple(tables)
 
 
+PLACE_KEYS = {"count", "radius", "seed", "on"}
+
+
 def _zones_axis(value, key):
-    """One zone set (a list of {circle = [...]} / {polygon = [...]} tables) or a list of sets (swept)."""
-    sets = value if isinstance(value, list) and value and all(isinstance(v, list) for v in value) else [value]
+    """One zone set or a list of sets (swept). A set is a list of {circle = [...]} / {polygon = [...]} tables,
+    or {place = {count, radius, seed, on = "straight" | "optimum"}}: seeded circles placed per problem."""
+    def is_set(v):
+        return isinstance(v, list) or (isinstance(v, dict) and "place" in v)
+    sets = value if isinstance(value, list) and value and all(is_set(v) for v in value) else [value]
     for zones in sets:
+        if isinstance(zones, dict) and "place" in zones:
+            place = zones["place"]
+            if set(zones) != {"place"} or not isinstance(place, dict) or not set(place) <= PLACE_KEYS:
+                raise ConfigError(f"config key '{key}': place takes a table of {', '.join(sorted(PLACE_KEYS))}")
+            continue
         try:
             problems_lib.parse_zones(zones)
         except ValueError as exc:

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from roverbench import problems as problems_lib
 from roverbench import solvers as solvers_lib
 from roverbench.bench.config import POSE_KEYS, ConfigError
+from roverbench.problems.zone_placement import place_circles
 
 
 @dataclass(frozen=True)
@@ -79,6 +80,15 @@ def content_key(problem_key, plugin, options, seed, budget, gradient):
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
+def _make(source, n, m, params):
+    """problems.make, with zones = {place = {...}} placed on the built problem (seeded, concrete)."""
+    zones = params.get("zones")
+    if not (isinstance(zones, dict) and "place" in zones):
+        return problems_lib.make(source, n=n, m=m, **params)
+    base = problems_lib.make(source, n=n, m=m, **{k: v for k, v in params.items() if k != "zones"})
+    return base.with_zones(place_circles(base, **zones["place"]))
+
+
 def _problems(config):
     """Every (where, Problem, its key, make() keywords rebuilding it) of the grid; one terrain per param set."""
     built = []
@@ -88,7 +98,9 @@ def _problems(config):
             params = dict(zip(names, combo))
             label = f"{axis.where}" + (f" ({', '.join(f'{k}={v}' for k, v in params.items())})" if params else "")
             try:
-                base = problems_lib.make(axis.source, n=axis.n[0], m=config.m, **params)
+                base = _make(axis.source, axis.n[0], config.m, params)
+                if base.zones:
+                    params = {**params, "zones": base.zone_specs}      # placed zones, as concrete circles
                 for n in axis.n:
                     problem = base if n == base.n else base.with_n(n)
                     recipe = {**problem.source_params, **{k: params[k] for k in POSE_KEYS if k in params}}

@@ -199,3 +199,19 @@ def test_zones_in_a_problems_table_pose_and_sweep_zone_sets():
     assert '"zones"' in single.cells[0].problem_params
     with pytest.raises(config_lib.ConfigError, match="zones.*not convex"):
         config_lib.parse(GOOD + "zones = [{polygon = [[0, 0], [1, 0], [0, 1], [1, 1]]}]\n")
+
+
+def test_placed_zones_are_seeded_concrete_circles_on_the_chosen_path():
+    text = GOOD + 'zones = [{place = {count = 3, radius = 120.0, seed = 5, on = "straight"}}, []]\n'
+    grid = grid_lib.expand(config_lib.parse(text))
+    again = grid_lib.expand(config_lib.parse(text))
+    assert [c.key for c in grid.cells] == [c.key for c in again.cells]
+    zoned = [p for p in grid.problems.values() if p.zones]
+    assert zoned and all(p.n_constraints == 3 * (p.n + 1) for p in zoned)
+    for p in zoned:
+        line = p.straight_line()
+        assert p.max_violation(line) == pytest.approx(120.0)       # centres on the straight line
+        xs = sorted(z["circle"][0] for z in p.zone_specs)
+        assert min(b - a for a, b in zip(xs, xs[1:])) >= 240.0     # a diameter apart
+    with pytest.raises(config_lib.ConfigError, match="place takes"):
+        config_lib.parse(GOOD + "zones = {place = {count = 3, size = 1}}\n")

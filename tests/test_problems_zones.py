@@ -112,3 +112,18 @@ def test_cli_zones_file(tmp_path, capsys):
     inside.write_text(json.dumps([{"circle": [0.0, 1250.0, 10.0]}]))
     assert main(["eval", "--problem", "gaussian", "--y", "1,2,3", "--zones", str(inside)]) == 2
     assert "start" in capsys.readouterr().err
+
+
+def test_placed_circles_sit_on_the_unconstrained_optimum(reference_cache_in_tmp):
+    from roverbench.problems.reference import reference
+    from roverbench.problems.zone_placement import place_circles
+
+    p = roverbench.make("gaussian", n=6, seed=2, size_x=2000.0, size_y=1000.0, smoothing=200.0)
+    zones = place_circles(p, 3, 60.0, seed=1, on="optimum")
+    path = np.asarray(reference(p).path_xy)
+    for zone in zones:
+        cx, cy, r = zone["circle"]
+        assert np.interp(cx, path[:, 0], path[:, 1]) == pytest.approx(cy)
+    assert place_circles(p, 3, 60.0, seed=1, on="optimum") == zones
+    with pytest.raises(roverbench.ProblemError, match="'on'"):
+        place_circles(p, 3, 60.0, seed=1, on="middle")
