@@ -1,4 +1,4 @@
-"""Terrain sources: a registry of named builders (seeded random maps, files, a real DEM)."""
+"""Terrain sources: a registry of named builders (seeded random maps, crater fields, files, a real DEM)."""
 import inspect
 from dataclasses import dataclass
 from functools import lru_cache
@@ -6,6 +6,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.ndimage import gaussian_filter
 
+from roverbench.problems.craters import crater_field, sample_diameters
 from roverbench.problems.errors import ProblemError
 from roverbench.problems.terrain import Terrain, load_npz
 
@@ -82,22 +83,57 @@ def _positive(name, value):
     return _number(name, value, 0.0, strict=True)
 
 
-def gaussian(seed=0, size_x=5000.0, size_y=2500.0, cell=25.0, smoothing=400.0, mean=150.0, relief=5.0):
-    """Seeded white noise smoothed by a Gaussian kernel, scaled to a mean and a standard deviation [m]."""
-    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
-        raise ProblemError(f"terrain parameter seed must be a non-negative integer, got {seed!r}")
+def _non_negative_integer(name, value):
+    """An integer parameter >= 0, or a ProblemError naming it."""
+    if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 0:
+        raise ProblemError(f"terrain parameter {name} must be a non-negative integer, got {value!r}")
+    return int(value)
+
+
+def _grid(size_x, size_y, cell):
+    """The axes of a size_x by size_y map [m] with nodes every cell metres (at least 4 per axis)."""
     size_x, size_y, cell = _positive("size_x", size_x), _positive("size_y", size_y), _positive("cell", cell)
-    smoothing, relief = _number("smoothing", smoothing, 0.0), _number("relief", relief, 0.0)
-    mean = _number("mean", mean)
     nx, ny = round(size_x / cell) + 1, round(size_y / cell) + 1
     if min(nx, ny) < 4:
         raise ProblemError(f"terrain cell {cell} m is too coarse for a {size_x} x {size_y} m map (need 4 nodes per axis)")
-    x, y = np.linspace(0.0, size_x, nx), np.linspace(0.0, size_y, ny)
-    noise = np.random.default_rng(seed).standard_normal((nx, ny))
+    return np.linspace(0.0, size_x, nx), np.linspace(0.0, size_y, ny)
+
+
+def gaussian(seed=0, size_x=5000.0, size_y=2500.0, cell=25.0, smoothing=400.0, mean=150.0, relief=5.0):
+    """Seeded white noise smoothed by a Gaussian kernel, scaled to a mean and a standard deviation [m]."""
+    seed = _non_negative_integer("seed", seed)
+    x, y = _grid(size_x, size_y, cell)
+    smoothing, relief = _number("smoothing", smoothing, 0.0), _number("relief", relief, 0.0)
+    mean = _number("mean", mean)
+    noise = np.random.default_rng(seed).standard_normal((x.size, y.size))
     field = gaussian_filter(noise, sigma=(smoothing / (x[1] - x[0]), smoothing / (y[1] - y[0])))
     spread = field.std()
     shape = (field - field.mean()) / spread if relief > 0 and spread > 0 else np.zeros_like(field)
     return Terrain(x, y, mean + relief * shape)
+
+
+def craters(seed=0, size_x=5000.0, size_y=2500.0, cell=25.0, count=200, d_min=100.0, d_max=500.0,
+            sfd_exponent=2.0, depth_ratio=0.2, rim_ratio=0.04, vscale=0.2, mean=150.0, relief=0.0,
+            smoothing=400.0):
+    """Seeded Mars-like crater field: power-law diameters, bowl and rim, heights x vscale, on a base [m].
+
+    seed: numpy.random.default_rng seed of the diameters and centres (and of the background's noise);
+    size_x, size_y, cell: the map and its grid [m], as in gaussian; count: number of craters, centres
+    uniform over the map (craters may overlap its edges); d_min, d_max: diameter range [m], cumulative
+    N(>D) proportional to D^-sfd_exponent; depth_ratio, rim_ratio: bowl depth and rim-crest height per
+    diameter (simple craters: 0.2 and 0.04); vscale: multiplies every crater height; mean, relief,
+    smoothing: the pre-crater surface, the gaussian source with these parameters (relief 0: flat at mean).
+    """
+    count, d_min = _non_negative_integer("count", count), _positive("d_min", d_min)
+    d_max = _number("d_max", d_max, d_min)
+    exponent, vscale = _positive("sfd_exponent", sfd_exponent), _positive("vscale", vscale)
+    depth_ratio, rim_ratio = _number("depth_ratio", depth_ratio, 0.0), _number("rim_ratio", rim_ratio, 0.0)
+    base = gaussian(seed, size_x, size_y, cell, smoothing, mean, relief)
+    rng = np.random.default_rng(seed)
+    diameters = sample_diameters(rng, count, d_min, d_max, exponent)
+    centres = rng.uniform((base.x0, base.y0), (base.x1, base.y1), size=(count, 2))
+    field = crater_field(base.x, base.y, centres, diameters, depth_ratio, rim_ratio)
+    return Terrain(base.x, base.y, base.z + vscale * field)
 
 
 def file(path=None):
@@ -138,3 +174,4 @@ def jacksboro(x_offset=8000.0, y_offset=8000.0, size_x=10000.0, size_y=5000.0, v
 register_source("gaussian", gaussian)
 register_source("file", file)
 register_source("jacksboro", jacksboro)
+register_source("craters", craters)
