@@ -47,8 +47,10 @@ def measure(repeats=11):
 
 
 def grad_cost(problem, calls=200, repeats=5):
-    """The declared cost of an exact gradient evaluation, in value evaluations: the least time of value_and_grad
-    over that of mission_time on `problem` (CPU time, fixed calls, compilation excluded)."""
+    """The declared cost of an exact gradient evaluation, in value evaluations: what a gradient adds to its
+    value, least time of value_and_grad over that of mission_time on `problem`, minus 1 (the harness counts
+    an fg call as one value and one gradient, so the call is charged its measured ratio); CPU time, fixed
+    calls, compilation excluded."""
     y = problem.straight_line()
     problem.value_and_grad(y)
 
@@ -60,4 +62,4 @@ def grad_cost(problem, calls=200, repeats=5):
                 call(y)
             times.append(time.process_time() - start)
         return min(times)
-    return least(problem.value_and_grad) / least(problem.mission_time)
+    return max(0.0, least(problem.value_and_grad) / least(problem.mission_time) - 1.0)

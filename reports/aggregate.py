@@ -22,9 +22,9 @@ def band(runs, value):
 
 
 def feasible(runs):
-    """Rows whose point has a finite mission time and stays on the map."""
+    """Rows whose point has a finite mission time, stays on the map and was not found infeasible by the harness."""
     inside = runs["bound_violation"].isna() | (runs["bound_violation"] <= FEASIBLE_TOL)
-    return runs[np.isfinite(runs["mission_time"]) & inside]
+    return runs[np.isfinite(runs["mission_time"]) & inside & (runs["status"] != "infeasible")]
 
 
 def lower_bounds(runs):
@@ -37,6 +37,21 @@ def lower_bounds(runs):
 def lower_bound_of(rows, runs):
     """f_L (from `lower_bounds(runs)`) of each row's (instance, n), as an array aligned with rows."""
     return lower_bounds(runs).reindex(pd.MultiIndex.from_arrays([rows["instance"], rows["n"]])).to_numpy(float)
+
+
+def more_wild_target(runs, tau):
+    """Per row, the time the Moré–Wild test asks for: f ≤ f_L + τ(f(x0) − f_L), i.e. f(x0) − f ≥ (1 − τ)(f(x0) − f_L);
+    f(x0) the straight-line time, f_L capped at f(x0) (the straight line is a feasible point too)."""
+    f0 = runs["straight_time"].to_numpy(float)
+    f_l = np.fmin(lower_bound_of(runs, runs), f0)
+    return f_l + tau * (f0 - f_l)
+
+
+def converged(runs, tau):
+    """Boolean per row: the run's final point is feasible and passes the Moré–Wild test with tolerance tau."""
+    with np.errstate(invalid="ignore"):
+        passed = runs["mission_time"].to_numpy(float) <= more_wild_target(runs, tau)
+    return pd.Series(passed & runs.index.isin(feasible(runs).index), index=runs.index)
 
 
 def nearest_n(available, wanted):

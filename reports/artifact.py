@@ -11,6 +11,7 @@ class Options:
     terrain_seed: int | None = None      # instance of fig2/fig3 (default: the first one in the store)
     tau: float = 1e-3                    # Moré–Wild tolerance of the performance profiles
     reach_rtol: float = 1e-3             # "reached the best-known optimum" = within this relative excess
+    grad_cost: float | None = None       # value evaluations charged per gradient (None: meta.json's grad_cost)
 
 
 @dataclass

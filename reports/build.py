@@ -2,7 +2,7 @@
 from dataclasses import asdict
 from pathlib import Path
 
-from . import convergence, profiles
+from . import convergence, ecdf, profiles
 from .artifact import Options
 from .fig_paths import fig2, fig3
 from .fig_vs_n import fig4, fig5, fig_gap
@@ -12,7 +12,8 @@ from .style import solver_colors
 from .tables import best_known_check, status_table, table2
 
 TABLES = (table2, best_known_check, status_table)
-FIGURES = (fig2, fig3, fig4, fig5, fig_gap, convergence.figure, profiles.figure)
+FIGURES = (fig2, fig3, fig4, fig5, fig_gap, convergence.figure, profiles.figure, profiles.data_figure,
+           ecdf.figure)
 EXTENSIONS = ("png", "svg", "csv", "md")
 
 

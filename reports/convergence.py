@@ -1,9 +1,10 @@
-"""Anytime curves from the traces table: best-so-far mission time vs evaluations and vs wall time."""
+"""Anytime curves from the traces table: best-so-far mission time vs charged evaluations and vs wall time."""
 import numpy as np
 
 from .aggregate import lower_bound_of, nearest_n
 from .artifact import Artifact
 from .fig_vs_n import GAP_FLOOR_PCT
+from .first_hit import grad_cost, records
 from .style import legend, plain_log_labels, plt, save
 
 GRID_POINTS = 300
@@ -34,16 +35,16 @@ def median_curves(traces, x, grid):
 
 def figure(store, options, colors, out):
     """Median anytime curves per solver at N = options.paths_n (the nearest N with traces)."""
-    traces = store.traces
-    if traces.empty:
+    if store.traces.empty:
         return Artifact("convergence", "figure", "Convergence", note="skipped: the store has no traces")
-    n = nearest_n(traces["n"], options.paths_n)
-    at = excess_pct(traces[traces["n"] == n].dropna(subset=["best_mission_time"]), store.runs)
+    n = nearest_n(store.traces["n"], options.paths_n)
+    recs = records(store, grad_cost(store, options))
+    at = excess_pct(recs[recs["n"] == n].dropna(subset=["best_mission_time"]), store.runs)
     at = at[np.isfinite(at["excess_pct"])]
     if at.empty:
         return Artifact("convergence", "figure", "Convergence", note=f"skipped: no usable trace rows at N = {n}")
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
-    for ax, x, xlabel in ((axes[0], "nfev", "objective evaluations [count]"), (axes[1], "wall_time", "wall time [s]")):
+    for ax, x, xlabel in ((axes[0], "evals", "evaluations nfev + g·ngev [count]"), (axes[1], "wall", "wall time [s]")):
         xs = at[x].to_numpy(float)
         positive = xs[xs > 0]
         if not len(positive):
@@ -63,5 +64,7 @@ def figure(store, options, colors, out):
     note = "" if n == options.paths_n else f"no traces at N = {options.paths_n}; drew N = {n}"
     return Artifact("convergence", "figure", f"Convergence at N = {n}",
                     "f_L is the best-known N-waypoint value of each terrain (best_known_n, else the best any solver "
-                    f"found). A finished run keeps its final value; values below {GAP_FLOOR_PCT:g} % sit on that floor.",
+                    f"found). A finished run keeps its final value; values below {GAP_FLOOR_PCT:g} % sit on that "
+                    f"floor. A gradient counts g = {grad_cost(store, options):g} evaluations (see the profiles); the "
+                    "wall time of a solver that used the reference includes its reference_time.",
                     save(fig, out, "convergence"), note)

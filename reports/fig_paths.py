@@ -5,6 +5,7 @@ import numpy as np
 
 from .aggregate import nearest_n
 from .artifact import Artifact
+from .store import FAILED_STATUSES
 from .style import legend, plt, save
 
 MAX_ITERATES = 8   # intermediate paths drawn in fig3 (evenly spaced, first and last included)
@@ -89,9 +90,9 @@ def fig2(store, options, colors, out):
             missing += [f"{label} ({r['status']})" for r in rows[:1]]
             continue
         xs, ys = polyline(problem, drawn["y"])
-        style = "-o" if drawn["status"] == "ok" else ":x"
-        ax.plot(xs, ys, style, color=colors[label], lw=width, ms=width + 2,
-                label=f"{label}: {drawn['mission_time']:.2f} s" + ("" if drawn["status"] == "ok" else f" [{drawn['status']}]"))
+        failed = drawn["status"] in FAILED_STATUSES
+        ax.plot(xs, ys, ":x" if failed else "-o", color=colors[label], lw=width, ms=width + 2,
+                label=f"{label}: {drawn['mission_time']:.2f} s" + (f" [{drawn['status']}]" if failed else ""))
     if missing:
         notes.append("no path for: " + ", ".join(missing))
         ax.text(0.01, 0.01, "no path: " + ", ".join(missing), transform=ax.transAxes, fontsize=8, color="firebrick")
@@ -99,7 +100,7 @@ def fig2(store, options, colors, out):
     return Artifact("fig2_paths", "figure", f"Optimal paths at N = {n} (paper Fig. 2)",
                     "Filled contours: the terrain (square: start, star: goal). Dots: the design waypoints; line widths "
                     "decrease so that coinciding paths stay visible; stochastic solvers: the lowest seed; dotted "
-                    "lines with x: cells whose status is not ok.",
+                    "lines with x: infeasible, error or timeout cells.",
                     save(fig, out, "fig2_paths"), "; ".join(notes))
 
 

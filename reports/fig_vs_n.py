@@ -10,7 +10,7 @@ GAP_FLOOR_PCT = 1e-4   # gaps below 1e-6 (relative) are drawn on this floor of t
 
 
 def solver_lines(ax, runs, labels, colors, value):
-    """One median+IQR line per solver for `value`, failures marked; returns how many non-ok cells were marked."""
+    """One median+IQR line per solver for `value`, failures marked; returns how many failed cells were marked."""
     shift, marked = offsets(labels), 0
     shade = min(0.15, max(0.04, 0.3 / len(labels)))   # stacked bands of coinciding solvers stay see-through
     for label in labels:

@@ -1,7 +1,8 @@
 """Read a results store (runs, traces, iterates parquet dirs + meta.json) into normalized pandas frames.
 
-Optional columns the harness may not have written (reference columns, counts, ...) are added as NaN,
-so every figure can rely on them; gaps are recomputed from their reference values where those exist.
+Optional columns the harness may not have written (reference columns, counts, ...) are added as NaN (flags as
+False), so every figure can rely on them; gaps are recomputed from their reference values where those exist;
+an older store's statuses are read as the new ones.
 """
 import json
 from dataclasses import dataclass, field
@@ -11,13 +12,16 @@ import numpy as np
 import pandas as pd
 
 PAPER_SCHEMES = ("interior-point", "sqp", "active-set", "quasi-newton", "sa")
-STATUSES = ("ok", "failed", "error", "timeout")
+STATUSES = ("converged", "budget", "infeasible", "error", "timeout")
+LEGACY_STATUSES = {"ok": "converged", "failed": "budget"}   # what older stores wrote, read as the new statuses
+FAILED_STATUSES = ("infeasible", "error", "timeout")         # no usable answer: marked × on the figures
 REQUIRED = ("solver", "n", "status", "mission_time")
 NUMERIC = ("terrain_seed", "m", "seed", "budget", "straight_time", "improvement", "improvement_pct",
            "wall_time", "cpu_time", "nfev", "ngev", "nit", "min_speed", "bound_violation",
-           "t_ref", "gap", "best_known_n", "gap_best", "calibration")
-TEXT_DEFAULTS = {"problem": "problem", "problem_params": "{}", "solver_family": "", "gradient": "exact",
-                 "message": "", "solver_params": "{}"}
+           "t_ref", "gap", "best_known_n", "gap_best", "calibration", "reference_time")
+FLAGS = ("stochastic", "plugin_success", "uses_reference")   # booleans, False when the store lacks them
+TEXT_DEFAULTS = {"problem": "problem", "problem_key": "", "problem_params": "{}", "solver_family": "",
+                 "gradient": "exact", "message": "", "solver_params": "{}"}
 
 
 class ReportError(ValueError):
@@ -33,11 +37,17 @@ class Store:
     iterates: pd.DataFrame
     meta: dict
     notes: list = field(default_factory=list)
+    grad_cost: float | None = None       # meta.json's measured cost of a gradient in value evaluations, if any
 
     @property
     def labels(self):
         """Solver labels in report order: the paper's five schemes first, then the rest sorted."""
         return list(self.runs["label"].cat.categories)
+
+    @property
+    def reference_labels(self):
+        """Labels of the solvers that used the harness's continuous reference (shown as their own category)."""
+        return set(self.runs.loc[self.runs["uses_reference"], "label"])
 
 
 def read_table(directory):
@@ -90,7 +100,8 @@ def normalize_runs(runs):
     runs["n"] = pd.to_numeric(runs["n"], errors="raise").astype(int)
     runs["status"] = runs["status"].astype(str)
     runs["seed"] = runs["seed"].fillna(0).astype(int)
-    runs["stochastic"] = runs["stochastic"].fillna(False).astype(bool) if "stochastic" in runs else False
+    for col in FLAGS:
+        runs[col] = runs[col].fillna(False).astype(bool) if col in runs else False
     if "key" not in runs:
         runs["key"] = [f"row{i}" for i in range(len(runs))]
     if "y" not in runs:
@@ -115,6 +126,27 @@ def derive_values(runs):
         runs[gap] = recomputed.where(runs[ref].notna() & mt.notna(), runs[gap])
 
 
+def migrate_statuses(runs, notes):
+    """Read an older store's statuses as the new ones (ok → converged, failed → budget), with a note."""
+    legacy = runs["status"].isin(list(LEGACY_STATUSES))
+    if legacy.any():
+        counts = runs.loc[legacy, "status"].value_counts().sort_index()
+        notes.append("older statuses read as the new ones: " + ", ".join(
+            f"{k} → {LEGACY_STATUSES[k]} ({v} cell(s))" for k, v in counts.items()))
+        runs["status"] = runs["status"].replace(LEGACY_STATUSES)
+    return runs
+
+
+def declared_grad_cost(meta, notes):
+    """meta.json's grad_cost (time of value+gradient / time of value); None with a note when absent or unusable."""
+    value = meta.get("grad_cost")
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value) and value >= 0:
+        return float(value)
+    why = "has no grad_cost" if value is None else f"has an unusable grad_cost {value!r}"
+    notes.append(f"meta.json {why}: a gradient evaluation is charged 1.0 value evaluation (unless --grad-cost)")
+    return None
+
+
 def dedupe(runs, notes):
     """Keep one row per cell key (the latest started_at) and note how many repeats were dropped."""
     if not runs["key"].duplicated().any():
@@ -132,8 +164,9 @@ def attach_cells(table, runs, name, notes):
         return pd.DataFrame()
     if "key" not in table:
         raise ReportError(f"{name} table lacks column: key")
-    cells = runs[["key", "label", "solver", "instance", "instance_label", "n", "seed", "straight_time"]]
-    joined = table.drop(columns=[c for c in ("solver",) if c in table]).merge(cells, on="key", how="inner")
+    cells = runs[["key", "label", "solver", "problem_key", "instance", "instance_label", "n", "seed", "straight_time"]]
+    own = [c for c in cells.columns if c != "key" and c in table]    # runs is the authority on what a key is
+    joined = table.drop(columns=own).merge(cells, on="key", how="inner")
     if len(joined) < len(table):
         notes.append(f"{len(table) - len(joined)} {name} row(s) belong to no cell in runs and are ignored")
     return joined
@@ -148,7 +181,7 @@ def load_store(path):
     if raw is None or raw.empty:
         raise ReportError(f"the runs table in {path} has no rows")
     notes = []
-    runs = dedupe(normalize_runs(raw), notes)
+    runs = dedupe(migrate_statuses(normalize_runs(raw), notes), notes)
     meta_file = path / "meta.json"
     try:
         meta = json.loads(meta_file.read_text()) if meta_file.is_file() else {}
@@ -157,6 +190,9 @@ def load_store(path):
     if not meta:
         notes.append("no meta.json in the store")
     traces = attach_cells(read_table(path / "traces") if (path / "traces").is_dir() else None, runs, "traces", notes)
+    if not traces.empty and "ngev" not in traces:
+        traces["ngev"] = 0
+        notes.append("the traces have no ngev (an older store): gradient evaluations before a first hit count as 0")
     iterates = attach_cells(read_table(path / "iterates") if (path / "iterates").is_dir() else None,
                             runs, "iterates", notes)
-    return Store(path, runs, traces, iterates, meta, notes)
+    return Store(path, runs, traces, iterates, meta, notes, declared_grad_cost(meta, notes))

@@ -8,7 +8,7 @@ import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.ticker import FuncFormatter  # noqa: E402
 
-from .store import PAPER_SCHEMES  # noqa: E402
+from .store import FAILED_STATUSES, PAPER_SCHEMES  # noqa: E402
 
 PALETTE = [*plt.get_cmap("tab10").colors, *plt.get_cmap("Dark2").colors, *plt.get_cmap("tab20b").colors]
 FAIL_MARKER = dict(marker="x", s=36, linewidths=1.6, zorder=5)
@@ -54,8 +54,9 @@ def draw_band(ax, stats, color, label, shade=0.15):
 
 
 def mark_failures(ax, cells, value, color, offset=0.0):
-    """Mark non-ok cells: an x at their value, or on the bottom edge when they have none; returns the count."""
-    bad = cells[cells["status"] != "ok"]
+    """Mark infeasible, error and timeout cells: an x at their value, or on the bottom edge when they have none;
+    returns the count."""
+    bad = cells[cells["status"].isin(FAILED_STATUSES)]
     if bad.empty:
         return 0
     x = bad["n"].to_numpy(float) + offset
@@ -71,7 +72,16 @@ def mark_failures(ax, cells, value, color, offset=0.0):
 
 def failure_legend_handle():
     """Legend entry explaining the failure marker."""
-    return Line2D([], [], color="0.3", marker="x", ls="none", label="non-ok cell (on the axis: no value)")
+    return Line2D([], [], color="0.3", marker="x", ls="none",
+                  label="infeasible / error / timeout cell (on the axis: no value)")
+
+
+def reference_handle(store):
+    """Legend entry (a list, empty without such solvers) explaining the dashed lines of reference users."""
+    if not store.reference_labels:
+        return []
+    return [Line2D([], [], color="0.3", ls="--", label="dashed: uses the reference (cost: reference_time\n"
+                   "in its wall time, not in its evaluations)")]
 
 
 def legend(ax, extra=()):

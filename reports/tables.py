@@ -4,19 +4,20 @@ import html
 import numpy as np
 import pandas as pd
 
-from .aggregate import lower_bounds, nearest_n, per_instance, status_counts
+from .aggregate import converged, lower_bounds, nearest_n, per_instance, status_counts
 from .artifact import Artifact
 from .store import PAPER_SCHEMES
 
 PAPER_NAMES = {"interior-point": "Constrained, Interior Pt", "sqp": "Constrained, SQP",
                "active-set": "Constrained, Active-Set", "quasi-newton": "Unconstrained, Quasi-Newton",
-               "sa": "Simulated Annealing"}
-TABLE2_VALUES = (("mission_time", "Mission time [s]", 1.0, "{:.2f}"),
-                 ("improvement", "Improvement over straight path [s]", 1.0, "{:.2f}"),
-                 ("wall_time", "Computation time [s]", 1.0, "{:.3g}"),
-                 ("nfev", "Objective evaluations", 1.0, "{:.0f}"),
-                 ("gap", "Gap to t_ref [%]", 100.0, "{:.3f}"),
-                 ("gap_best", "Gap to best-known N optimum [%]", 100.0, "{:.3f}"))
+               "sa": "Simulated Annealing (simulannealbnd)"}
+OURS = {"sa": "sa (ours)"}   # our own implementation, not the paper's MATLAB code
+TABLE2_VALUES = (("mission_time", "Mission time [s]", 1.0, "{:.2f}", "max"),
+                 ("improvement", "Improvement over straight path [s]", 1.0, "{:.2f}", "min"),
+                 ("wall_time", "Computation time [s]", 1.0, "{:.3g}", "max"),
+                 ("nfev", "Objective evaluations", 1.0, "{:.0f}", "max"),
+                 ("gap", "Gap to t_ref [%]", 100.0, "{:.3f}", "max"),
+                 ("gap_best", "Gap to best-known N optimum [%]", 100.0, "{:.3f}", "max"))
 
 
 def to_markdown(frame):
@@ -56,36 +57,44 @@ def spread(values, fmt, scale):
     return f"{fmt.format(v.median())} [{fmt.format(v.quantile(0.25))}, {fmt.format(v.quantile(0.75))}]"
 
 
-def table2_frames(runs, labels, n):
-    """Raw (medians and quartiles over terrains of the per-terrain seed medians) and shown Table 2 at N = n."""
+def table2_frames(runs, labels, n, tau):
+    """Raw and shown Table 2 at N = n: medians and quartiles over terrains of the per-terrain seed medians, the
+    worst run, and the success rate (runs passing the Moré–Wild test at tau against f_L)."""
+    success = converged(runs, tau)
     at = runs[runs["n"] == n]
     raw, shown = [], []
     for label in labels:
         cells = at[at["label"] == label]
         if cells.empty:
             continue
-        rec = {"solver": label, "n": n, "cells": len(cells), "ok": int((cells["status"] == "ok").sum())}
-        row = {"Method": label, "Paper (MATLAB)": PAPER_NAMES.get(label, ""), "Cells ok": f"{rec['ok']}/{len(cells)}"}
-        for value, title, scale, fmt in TABLE2_VALUES:
+        hits = int(success[cells.index].sum())
+        rec = {"solver": label, "n": n, "cells": len(cells), "success": hits, "success_rate": hits / len(cells)}
+        row = {"Method": OURS.get(label, label), "Paper (MATLAB)": PAPER_NAMES.get(label, ""),
+               "Success": f"{hits}/{len(cells)}"}
+        for value, title, scale, fmt, worst in TABLE2_VALUES:
             per = per_instance(cells, value)[value]
             rec.update({f"{value}_median": per.median(), f"{value}_q25": per.quantile(0.25),
-                        f"{value}_q75": per.quantile(0.75)})
-            row[title] = spread(per, fmt, scale)
+                        f"{value}_q75": per.quantile(0.75), f"{value}_worst": cells[value].agg(worst)})
+            row[title] = spread(per, fmt, scale) + ("" if per.empty else
+                                                    f" (worst {fmt.format(rec[f'{value}_worst'] * scale)})")
         raw.append(rec)
         shown.append(row)
     return pd.DataFrame(raw), pd.DataFrame(shown)
 
 
 def table2(store, options, out):
-    """The paper's Table 2 layout at N = options.paths_n, with the spread and the gap columns."""
+    """The paper's Table 2 layout at N = options.paths_n, with the spread, the worst run and the success rate."""
     n = nearest_n(store.runs["n"], options.paths_n)
-    raw, shown = table2_frames(store.runs, store.labels, n)
+    raw, shown = table2_frames(store.runs, store.labels, n, options.tau)
     note = "" if n == options.paths_n else f"N = {options.paths_n} is not in the store; the table is at N = {n}"
     if store.runs["t_ref"].isna().all():
         note = "; ".join(filter(None, [note, "no t_ref in the store: the gap column is empty"]))
     return Artifact("table2", "table", f"Table 2: solvers at N = {n}",
                     "Medians over terrains (each terrain: median over solver seeds), [interquartile range] when "
-                    "there are several terrains. Failed cells count in 'Cells ok' and in the status table.",
+                    "there are several terrains, (worst) over every run. Success: the runs whose final point is "
+                    "feasible and passes the Moré–Wild test f(x0) − f ≥ (1 − τ)(f(x0) − f_L), "
+                    f"τ = {options.tau:g}, f_L the best-known N-waypoint value; a status says how a run ended, not whether it succeeded. "
+                    "sa (ours) is this project's simulated annealing, not the paper's MATLAB simulannealbnd.",
                     write_table(raw, out, "table2", shown), note, to_html(shown))
 
 
@@ -93,9 +102,11 @@ def status_table(store, options, out):
     """Cells per solver and status."""
     counts = status_counts(store.runs)
     return Artifact("status_counts", "table", "Cell status per solver",
-                    "ok: converged; failed: the solver reported no success but returned a point; error: it raised "
-                    "or returned no usable point; timeout: killed by the harness. 'no value': cells without a "
-                    "mission time.", write_table(counts, out, "status_counts"), html=to_html(counts))
+                    "converged: the plugin stopped by its own test before the budget; budget: the evaluation "
+                    "budget ran out; infeasible: the final point violates the bounds or constraints; error: it "
+                    "raised or returned no usable point; timeout: killed by the harness. None of these says the "
+                    "optimum was reached (see Success in Table 2). 'no value': cells without a mission time.",
+                    write_table(counts, out, "status_counts"), html=to_html(counts))
 
 
 def check_rows(at, schemes, f_l, rtol):

@@ -26,6 +26,8 @@ def test_bad_input_exits_2_with_the_problem_named(tmp_path, capsys):
     assert "--tau must be in (0, 1), got 1.5" in capsys.readouterr().err
     assert main(["report", str(store), "--paths-n", "0"]) == 2
     assert "--paths-n must be >= 1, got 0" in capsys.readouterr().err
+    assert main(["report", str(store), "--grad-cost", "-1"]) == 2
+    assert "--grad-cost must be >= 0, got -1.0" in capsys.readouterr().err
     (store / "meta.json").write_text("{not json")
     assert main(["report", str(store)]) == 2
     assert "meta.json is not valid JSON" in capsys.readouterr().err

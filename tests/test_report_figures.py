@@ -11,7 +11,7 @@ from roverbench.reports.fig_paths import fig2, improving
 from roverbench.reports.style import mark_failures, plt, solver_colors
 
 FIGURES = ["fig2_paths", "fig3_iterations", "fig4_improvement_vs_n", "fig5_time_vs_n", "fig_gap_vs_n",
-           "convergence", "profiles"]
+           "convergence", "profiles", "data_profiles", "runtime_ecdf"]
 TABLES = ["table2", "best_known_check", "status_counts"]
 
 
@@ -51,13 +51,15 @@ def test_one_solver_one_n(tmp_path, monkeypatch):
 
 def test_failed_cells_are_marked_not_dropped(tmp_path, monkeypatch):
     install_fake_problems(monkeypatch)
-    failed = {("sqp", 0, 6, 0): "error", ("sa", 0, 6, 1): "timeout", ("active-set", 0, 6, 0): "failed"}
+    failed = {("sqp", 0, 6, 0): "error", ("sa", 0, 6, 1): "timeout", ("active-set", 0, 6, 0): "infeasible",
+              ("interior-point", 0, 6, 0): "budget"}
     arts = by_name(build_report(make_store(tmp_path / "s", failed=failed), tmp_path / "out"))
     assert arts["fig2_paths"].note == "no path for: sqp (error)"
     store = load_store(tmp_path / "s")
     fig, ax = plt.subplots()
     cells = store.runs[store.runs["n"] == 6]
-    # three non-ok cells: the 'failed' one at its value, the error and timeout ones on the bottom edge
+    # three failed cells (running out of budget is no failure): the infeasible one at its value, the error and
+    # timeout ones on the bottom edge
     assert mark_failures(ax, cells, "mission_time", "C0") == 3
     at_value, on_edge = ax.collections
     assert len(at_value.get_offsets()) == 1 and len(on_edge.get_offsets()) == 2

@@ -39,9 +39,9 @@ def cell_rows(solvers, ns, terrain_seeds, failed):
         for n in ns:
             for solver in solvers:
                 for seed in ([0, 1] if solver == "sa" else [0]):
-                    status = failed.get((solver, ts, n, seed), "ok")
+                    status = failed.get((solver, ts, n, seed), "converged")
                     t = best_known(ts, n) * (1 + miss(solver, ts, seed))
-                    if status == "failed":
+                    if status in ("budget", "infeasible"):
                         t *= 1.01
                     t = np.nan if status in ("error", "timeout") else t
                     y = None if np.isnan(t) else list(1250 + 300 * np.sin(np.pi * np.arange(1, n + 1) / (n + 1)))
@@ -52,11 +52,13 @@ def cell_rows(solvers, ns, terrain_seeds, failed):
                         terrain_seed=ts, n=n, m=1000, solver=solver,
                         solver_family="global" if solver == MULTISTART else "paper",
                         solver_params="{}", stochastic=solver == "sa", seed=seed, gradient="exact",
-                        budget=500 * n, status=status, message="" if status == "ok" else status,
+                        budget=500 * n, status=status, message="" if status == "converged" else status,
+                        plugin_success=status == "converged", uses_reference=False, reference_time=0.0,
                         mission_time=t, straight_time=st, improvement=st - t, improvement_pct=(st - t) / st * 100,
                         wall_time=WALL[solver] * n / 6 + 0.1 * seed, cpu_time=WALL[solver] * n / 6,
                         nfev=EVALS[solver] * n, ngev=EVALS[solver] * n // 2, nit=10, min_speed=9.0,
-                        stalled=False, bound_violation=0.0, y=y, t_ref=st - 30.0 - ts,
+                        stalled=False, bound_violation=0.5 if status == "infeasible" else 0.0, y=y,
+                        t_ref=st - 30.0 - ts,
                         gap=(t - (st - 30.0 - ts)) / (st - 30.0 - ts), best_known_n=best_known(ts, n),
                         gap_best=(t - best_known(ts, n)) / best_known(ts, n), calibration=0.01,
                         started_at="2026-12-13T10:00:00"))
@@ -64,11 +66,12 @@ def cell_rows(solvers, ns, terrain_seeds, failed):
 
 
 def trace_rows(runs):
-    """Four improving records per cell from the straight line down to its final time."""
+    """Four improving records per cell from the straight line down to its final time (the harness's columns)."""
     rows = []
     for r in runs[runs["mission_time"].notna()].itertuples():
         for frac in (0.0, 0.25, 0.5, 1.0):
-            rows.append(dict(key=r.key, solver=r.solver, nfev=max(1, int(frac * r.nfev)), wall_time=frac * r.wall_time,
+            rows.append(dict(key=r.key, solver=r.solver, problem_key=f"gaussian|{r.terrain_seed}", n=r.n, seed=r.seed,
+                             nfev=max(1, int(frac * r.nfev)), ngev=int(frac * r.ngev), wall_time=frac * r.wall_time,
                              best_mission_time=r.straight_time + frac * (r.mission_time - r.straight_time)))
     return pd.DataFrame(rows)
 
@@ -103,7 +106,8 @@ def make_store(path, solvers=(*PAPER, MULTISTART), ns=(3, 6, 10), terrain_seeds=
         (path / "meta.json").write_text(json.dumps({
             "config_name": "synthetic", "config_hash": "abc123", "config_text": "[grid]\nn = [3, 6, 10]\n",
             "started_at": "2026-12-13T10:00:00", "finished_at": "2026-12-13T10:01:00", "git_commit": "deadbeef",
-            "packages": {"numpy": np.__version__}, "cpu": "test cpu", "workers": 2, "executor": "local"}))
+            "packages": {"numpy": np.__version__}, "cpu": "test cpu", "workers": 2, "executor": "local",
+            "grad_cost": 1.5}))
     return path
 
 
@@ -152,7 +156,8 @@ def test_missing_reference_columns_become_nan_and_gaps_are_recomputed(tmp_path):
     assert store.runs[REFERENCE_COLUMNS].isna().all().all()
     assert store.traces.empty and store.iterates.empty
     assert set(store.notes) == {"no traces table in the store", "no iterates table in the store",
-                                "no meta.json in the store"}
+                                "no meta.json in the store", "meta.json has no grad_cost: a gradient evaluation is "
+                                "charged 1.0 value evaluation (unless --grad-cost)"}
     runs = make_store(tmp_path / "t")
     raw = pd.read_parquet(runs / "runs")
     raw["gap"] = 99.0   # a wrong stored gap is recomputed from t_ref
@@ -164,11 +169,24 @@ def test_missing_reference_columns_become_nan_and_gaps_are_recomputed(tmp_path):
 
 def test_minimal_columns_are_enough(tmp_path):
     (tmp_path / "runs").mkdir()
-    pd.DataFrame({"solver": ["sqp", "sqp"], "n": [6, 6], "status": ["ok", "error"],
+    pd.DataFrame({"solver": ["sqp", "sqp"], "n": [6, 6], "status": ["converged", "error"],
                   "mission_time": [519.24, np.nan]}).to_parquet(tmp_path / "runs" / "a.parquet")
     store = load_store(tmp_path)
     assert store.labels == ["sqp"] and store.runs["improvement"].isna().all()
     assert list(store.runs["key"]) == ["row0", "row1"]
+    assert store.runs["reference_time"].isna().all()
+    assert not store.runs[["uses_reference", "plugin_success"]].any().any()
+
+
+def test_older_statuses_are_read_as_the_new_ones(tmp_path):
+    path = make_store(tmp_path / "s", solvers=["sqp", "sa"], ns=[6], terrain_seeds=[0], traces=False, iterates=False)
+    raw = pd.read_parquet(path / "runs")
+    raw["status"] = ["ok", "failed", "timeout"]
+    raw.to_parquet(path / "runs" / "part-0.parquet", index=False)
+    store = load_store(path)
+    assert store.runs["status"].tolist() == ["converged", "budget", "timeout"]
+    assert ("older statuses read as the new ones: failed → budget (1 cell(s)), ok → converged (1 cell(s))"
+            in store.notes)
 
 
 def test_gradient_modes_get_distinct_labels(tmp_path):

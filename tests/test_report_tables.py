@@ -24,8 +24,18 @@ def test_table2_medians_and_spread_at_n6(tmp_path):
     # SA: per terrain the median of its two seeds; on terrain 2 seed 1 is 0.4 % above 556.5 s, so 556.5 * 1.002
     assert raw.loc["sa", "mission_time_q75"] == pytest.approx((548.25 + 556.5 * 1.002) / 2)
     assert raw.loc["sa", "cells"] == 6 and raw.loc[MULTISTART, "gap_best_median"] == 0.0
+    # success = the Moré–Wild test at tau = 1e-3: sqp misses terrain 1 (2 % trap); SA passes terrain 0 (1e-5 miss,
+    # allowed 1e-3 * (540 - 518.5) s) with both seeds and terrain 2 with seed 0 only
+    assert raw.loc["sqp", ["success", "success_rate"]].tolist() == [2, pytest.approx(2 / 3)]
+    assert raw.loc["sa", "success"] == 3 and raw.loc[MULTISTART, "success_rate"] == 1.0
+    # the worst run: sqp's terrain 2 (556.5 s); SA's seed 1 on terrain 2, 0.4 % above it
+    assert raw.loc["sqp", "mission_time_worst"] == 556.5
+    assert raw.loc["sa", "mission_time_worst"] == pytest.approx(556.5 * 1.004)
+    # improvement over the straight line 540, 560, 580 s: 21.5, 11.75 (trapped), 23.5 s; the worst is the least
+    assert raw.loc["sqp", "improvement_worst"] == pytest.approx(560.0 - 548.25)
     md = (tmp_path / "table2.md").read_text()
-    assert "| sqp | Constrained, SQP | 3/3 | 548.25 [533.38, 552.38] |" in md
+    assert "| sqp | Constrained, SQP | 2/3 | 548.25 [533.38, 552.38] (worst 556.50) |" in md
+    assert "| sa (ours) | Simulated Annealing (simulannealbnd) | 3/6 |" in md and "| ok" not in md
 
 
 def test_table2_falls_back_to_nearest_n_and_notes_missing_reference(tmp_path):
@@ -66,13 +76,15 @@ def test_best_known_check_without_paper_schemes_or_reference(tmp_path):
 
 
 def test_status_counts_show_every_failure(tmp_path):
-    failed = {("sqp", 2, 10, 0): "error", ("sa", 0, 3, 1): "timeout", ("active-set", 0, 6, 0): "failed"}
+    failed = {("sqp", 2, 10, 0): "error", ("sa", 0, 3, 1): "timeout", ("active-set", 0, 6, 0): "infeasible",
+              ("sa", 1, 6, 0): "budget"}
     store = load_store(make_store(tmp_path / "s", failed=failed, traces=False, iterates=False))
     status_table(store, Options(), tmp_path)
     counts = pd.read_csv(tmp_path / "status_counts.csv").set_index("solver")
-    assert counts.loc["sqp", ["ok", "error", "no value", "total"]].tolist() == [8, 1, 1, 9]
-    assert counts.loc["sa", ["ok", "timeout", "no value", "total"]].tolist() == [17, 1, 1, 18]
-    assert counts.loc["active-set", ["ok", "failed", "no value"]].tolist() == [8, 1, 0]
+    assert list(counts.columns[:5]) == ["converged", "budget", "infeasible", "error", "timeout"]
+    assert counts.loc["sqp", ["converged", "error", "no value", "total"]].tolist() == [8, 1, 1, 9]
+    assert counts.loc["sa", ["converged", "budget", "timeout", "no value", "total"]].tolist() == [16, 1, 1, 1, 18]
+    assert counts.loc["active-set", ["converged", "infeasible", "no value"]].tolist() == [8, 1, 0]
     assert counts["total"].sum() == 63
 
 

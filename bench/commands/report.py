@@ -15,6 +15,9 @@ def register(subparsers):
     p.add_argument("--tau", type=float, default=1e-3, help="Moré–Wild tolerance of the performance profiles")
     p.add_argument("--reach-rtol", type=float, default=1e-3,
                    help="relative excess within which a scheme counts as having reached the best-known optimum")
+    p.add_argument("--grad-cost", type=float, metavar="G",
+                   help="value evaluations charged per exact gradient evaluation on top of its value "
+                        "(default: meta.json's grad_cost, measured by the run; else 1)")
     p.set_defaults(func=handler)
 
 
@@ -28,8 +31,11 @@ def handler(args):
         raise ValueError(f"--tau must be in (0, 1), got {args.tau}")
     if args.reach_rtol < 0:
         raise ValueError(f"--reach-rtol must be >= 0, got {args.reach_rtol}")
+    if args.grad_cost is not None and not args.grad_cost >= 0:
+        raise ValueError(f"--grad-cost must be >= 0, got {args.grad_cost}")
     options = Options(paths_n=args.paths_n, iterations_n=args.iterations_n, iterations_solver=args.iterations_solver,
-                      terrain_seed=args.terrain_seed, tau=args.tau, reach_rtol=args.reach_rtol)
+                      terrain_seed=args.terrain_seed, tau=args.tau, reach_rtol=args.reach_rtol,
+                      grad_cost=args.grad_cost)
     artifacts = build_report(args.store, args.out, options)
     out = args.out or args.store / "report"
     for a in artifacts:
