@@ -1,5 +1,6 @@
 """roverbench problems: terrains, the seed rover, and the exact, fast mission-time objective."""
 from roverbench.problems.errors import ProblemError
+from roverbench.problems.geotiff import SUFFIXES as GEOTIFF_SUFFIXES
 from roverbench.problems.problem import Problem
 from roverbench.problems.sources import build_terrain, register_source, resolve_params, sources
 from roverbench.problems.terrain import Terrain, load_npz
@@ -18,6 +19,14 @@ def make(source, n, *, m=1000, vehicle=None, start_y=None, goal_y=None, zones=No
                    source=source, source_params=full)
 
 
-def from_file(path, n, **kwargs):
-    """Pose the problem on a terrain `.npz` file (arrays x, y, z)."""
+def from_file(path, n, *, crop=None, vscale=None, assume_metres=None, **kwargs):
+    """Pose the problem on a terrain file: `.npz` (arrays x, y, z) or GeoTIFF `.tif` (read with rasterio;
+    crop=(x0, y0, x1, y1) metres from its south-west node, vscale, assume_metres for a file without CRS)."""
+    if str(path).lower().endswith(GEOTIFF_SUFFIXES):
+        extra = {"crop": ",".join(map(str, crop)) if isinstance(crop, (tuple, list)) else crop,
+                 "vscale": vscale, "assume_metres": assume_metres}
+        return make("geotiff", n, path=str(path), **{k: v for k, v in extra.items() if v is not None}, **kwargs)
+    given = [name for name, v in (("crop", crop), ("vscale", vscale), ("assume_metres", assume_metres)) if v]
+    if given:
+        raise ProblemError(f"{', '.join(given)} apply to GeoTIFF files, not to {path}")
     return make("file", n, path=str(path), **kwargs)

@@ -8,6 +8,7 @@ from scipy.ndimage import gaussian_filter
 
 from roverbench.problems.craters import crater_field, sample_diameters
 from roverbench.problems.errors import ProblemError
+from roverbench.problems.geotiff import METRES_PER_DEGREE, load_geotiff, parse_crop
 from roverbench.problems.terrain import Terrain, load_npz
 
 
@@ -59,7 +60,7 @@ def build_terrain(name, **params):
     for key, value in full.items():
         if not isinstance(value, (bool, int, float, str, np.integer, np.floating)):
             raise ProblemError(f"terrain parameter {key} must be a number or a string, got {value!r}")
-    if name == "file":
+    if name in ("file", "geotiff"):        # a file can change between calls: never cached
         return source.build(**full), full
     return _cached_build(name, tuple(sorted(full.items()))), full
 
@@ -141,6 +142,16 @@ def file(path=None):
     return load_npz(path)
 
 
+def geotiff(path=None, crop="", vscale=1.0, assume_metres=False):
+    """A GeoTIFF DEM (band 1) with rasterio: crop "x0,y0,x1,y1" m from its south-west node, heights x vscale.
+
+    A projected CRS is taken in metres, a geographic one converted at the centre latitude; a file without a
+    CRS is refused unless assume_metres. Nodata inside the window is an error.
+    """
+    parse_crop(crop)
+    return load_geotiff(path, crop=crop, vscale=_positive("vscale", vscale), assume_metres=bool(assume_metres))
+
+
 JACKSBORO_LAT = 36.5896   # mid-latitude of the DEM [deg], for the longitude spacing
 
 
@@ -159,7 +170,7 @@ def jacksboro(x_offset=8000.0, y_offset=8000.0, size_x=10000.0, size_y=5000.0, v
         elevation = dem["elevation"].astype(float)        # rows north to south, columns west to east
         step_deg = float(dem["dy"])
     z_full = elevation[::-1, :].T                          # z[i, j]: i east, j north
-    dy = step_deg * 111_320.0
+    dy = step_deg * METRES_PER_DEGREE
     dx = dy * np.cos(np.radians(JACKSBORO_LAT))
     x_all, y_all = np.arange(z_full.shape[0]) * dx, np.arange(z_full.shape[1]) * dy
     ix = (x_all >= x_offset - 1e-9) & (x_all <= x_offset + size_x + 1e-9)
@@ -174,4 +185,5 @@ def jacksboro(x_offset=8000.0, y_offset=8000.0, size_x=10000.0, size_y=5000.0, v
 register_source("gaussian", gaussian)
 register_source("file", file)
 register_source("jacksboro", jacksboro)
+register_source("geotiff", geotiff)
 register_source("craters", craters)

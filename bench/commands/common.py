@@ -8,13 +8,20 @@ from roverbench import problems
 
 
 def add_problem_args(parser, n_required=True):
-    """--terrain FILE.npz | --problem NAME [--seed S] [--param KEY=VALUE ...], --start-y, --goal-y, --n."""
+    """--terrain FILE.npz | --problem NAME [--seed S] [--param KEY=VALUE ...], --vehicle KEY=VALUE ..., --start-y,
+    --goal-y, --zones, --n."""
     where = parser.add_mutually_exclusive_group(required=True)
-    where.add_argument("--terrain", metavar="FILE.npz", help="terrain file with arrays x, y, z")
+    where.add_argument("--terrain", metavar="FILE", help="terrain file: .npz with arrays x, y, z, or a GeoTIFF "
+                       "DEM .tif (--param crop=x0,y0,x1,y1, --param vscale=V)")
+    parser.add_argument("--assume-metres", action="store_true",
+                        help="a GeoTIFF without a CRS has cells in metres (else it is refused)")
     where.add_argument("--problem", metavar="NAME", help="registered terrain source (see `roverbench problems`)")
     parser.add_argument("--seed", type=int, help="terrain seed (sources that take one)")
     parser.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                         help="terrain source parameter, repeatable")
+    parser.add_argument("--vehicle", action="append", default=[], metavar="KEY=VALUE",
+                        help="vehicle model (model=seed|exact|slope-limited) or parameter, repeatable "
+                             "(see `roverbench problems`)")
     parser.add_argument("--start-y", type=float, help="start y [m] (default: the middle of the map)")
     parser.add_argument("--goal-y", type=float, help="goal y [m] (default: the middle of the map)")
     parser.add_argument("--zones", metavar="FILE.json",
@@ -30,22 +37,31 @@ def parse_value(text):
         return text
 
 
-def problem_from_args(args, n):
-    """Build the Problem the arguments name."""
-    params = {}
-    for item in args.param:
+def key_values(items, flag):
+    """{KEY: value} of repeated `flag KEY=VALUE` arguments (values as parse_value reads them)."""
+    pairs = {}
+    for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
-            raise problems.ProblemError(f"--param expects KEY=VALUE, got {item!r}")
-        params[key] = parse_value(value)
+            raise problems.ProblemError(f"{flag} expects KEY=VALUE, got {item!r}")
+        pairs[key] = parse_value(value)
+    return pairs
+
+
+def problem_from_args(args, n):
+    """Build the Problem the arguments name."""
+    params = key_values(args.param, "--param")
     if args.seed is not None:
         params["seed"] = args.seed
-    ends = {"start_y": args.start_y, "goal_y": args.goal_y, "zones": read_zones(args.zones)}
+    pose = {"start_y": args.start_y, "goal_y": args.goal_y, "zones": read_zones(args.zones),
+            "vehicle": key_values(args.vehicle, "--vehicle") or None}
     if args.terrain:
-        if params:
-            raise problems.ProblemError("--seed/--param apply to --problem sources, not to --terrain files")
-        return problems.from_file(args.terrain, n=n, **ends)
-    return problems.make(args.problem, n=n, **params, **ends)
+        if args.seed is not None:
+            raise problems.ProblemError("--seed applies to --problem sources, not to --terrain files")
+        if args.assume_metres:
+            params["assume_metres"] = True
+        return problems.from_file(args.terrain, n=n, **params, **pose)
+    return problems.make(args.problem, n=n, **params, **pose)
 
 
 def read_zones(path):
