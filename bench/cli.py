@@ -6,7 +6,7 @@ import sys
 
 from roverbench import __version__
 
-COMMANDS = ["eval", "problems", "solvers", "solve", "run", "report", "compare", "reference"]
+COMMANDS = ["eval", "problems", "solvers", "solve", "run", "report", "compare", "reference", "check_plugin"]
 
 
 def build_parser():

@@ -86,6 +86,23 @@ class CountedObjective:
         key = y.tobytes()
         return self._start[1] if key == self._start[0] else self._count_value(y, None, key)
 
+    def f_batch(self, ys):
+        """Mission times of the rows of ys, as many as the budget allows (counted, in order): an array of
+        length k <= len(ys); k < len(ys) says the budget ran out (and .exhausted is set). For ask/tell
+        population methods; BudgetExhausted only when not even one row fits."""
+        ys = np.asarray(ys, dtype=float)
+        if ys.ndim != 2 or ys.shape[1] != self.n:
+            raise ObjectiveError(f"f_batch needs an array of shape (k, {self.n}), got shape {ys.shape}")
+        values = []
+        for y in ys:
+            try:
+                values.append(self.f(y))
+            except BudgetExhausted:
+                if not values:
+                    raise
+                break
+        return np.array(values)
+
     def grad(self, y):
         """Gradient at y: exact adjoint or forward differences, per the gradient mode (counted)."""
         return self.fg(y)[1]

@@ -19,6 +19,7 @@ class Outcome:
     status: str                 # one of bench.status.STATUSES
     message: str
     plugin_success: bool | None  # the plugin's own flag (None when it returned no result)
+    exhausted: bool              # the harness refused an evaluation the plugin asked for (the budget cut it)
     y: list | None
     evaluation: dict
     nfev: int
@@ -114,7 +115,7 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
     if y is not None and not np.isfinite(evaluation["mission_time"]):
         note = f"; non-finite mission time ({evaluation['mission_time']})"
     return Outcome(status=judge(objective, evaluation, errored=errored), message=message + note,
-                   plugin_success=None if result is None else bool(result.success),
+                   plugin_success=None if result is None else bool(result.success), exhausted=objective.exhausted,
                    y=None if y is None else y.tolist(), evaluation=evaluation,
                    nfev=objective.nfev, ngev=objective.ngev, nit=None if result is None else result.nit,
                    wall_time=wall, cpu_time=cpu, budget=budget,

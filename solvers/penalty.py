@@ -7,6 +7,8 @@ problems.zones.FEASIBLE_VIOLATION. A quadratic penalty leaves a violation of abo
 the constraint's multiplier, ~0.01-0.1 s/m here), so w ~ 1e2 reaches 1e-3 m. Every round's f and c go
 through the counted objective; a round gets an equal share of what is left of the budget.
 """
+import functools
+
 import numpy as np
 
 from roverbench.problems.zones import FEASIBLE_VIOLATION
@@ -62,8 +64,10 @@ class _RoundSpent(BudgetExhausted):
     """A round used up its share of the budget (a BudgetExhausted, so plugins that catch it end cleanly)."""
 
 
+@functools.cache
 def with_penalty(solve):
-    """solve(objective, options, seed), unchanged without constraints, else through the penalty rounds."""
+    """solve(objective, options, seed), unchanged without constraints, else through the penalty rounds
+    (one wrapper per solve function, so resolving a name twice gives equal plugins)."""
 
     def penalized(objective, options, seed):
         if getattr(objective, "constraints", None) is None:

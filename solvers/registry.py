@@ -1,5 +1,6 @@
 """Discovery of solver plugins and the variant-name syntax "name[:SELECTOR][[key=value,...]]"."""
 import dataclasses
+import difflib
 import functools
 import importlib
 import importlib.metadata
@@ -20,7 +21,7 @@ def _builtin_plugins():
     for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda m: m.name):
         module = importlib.import_module(f"{__package__}.{info.name}")
         for plugin in getattr(module, "PLUGINS", ()):
-            yield plugin, module.__name__
+            yield plugin, f"built in ({module.__name__})"
 
 
 def _entry_point_plugins():
@@ -29,7 +30,8 @@ def _entry_point_plugins():
     A broken entry point is skipped with a warning, so one bad package cannot disable every solver.
     """
     for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
-        origin = f"entry point {ep.name} ({ep.value})"
+        dist = f"{ep.dist.name} {ep.dist.version}" if ep.dist is not None else "an unknown distribution"
+        origin = f"{dist} (entry point {ep.name} = {ep.value})"
         try:
             loaded = ep.load()
             plugins = [loaded] if isinstance(loaded, Plugin) else list(loaded)
@@ -44,23 +46,55 @@ def _entry_point_plugins():
 
 
 @functools.cache
-def available():
-    """Name -> Plugin for the built-ins and every installed entry point (cached; see refresh)."""
-    found = {}
+def _discover():
+    """(name -> Plugin, name -> where it comes from) for the built-ins and every installed entry point.
+
+    A plugin whose name is malformed or already taken (case-insensitively) is skipped with a warning naming
+    both origins, so one bad package cannot disable the other solvers."""
+    found, origins = {}, {}
     for plugin, origin in [*_builtin_plugins(), *_entry_point_plugins()]:
         if not isinstance(plugin, Plugin):
             raise SolverError(f"{origin} provides {plugin!r}, not a roverbench.Plugin")
         if not _NAME.match(plugin.name) or ":" in plugin.name:
-            raise SolverError(f"solver name {plugin.name!r} from {origin} may not contain ':', '[', ']' or spaces")
-        if plugin.name in found:
-            raise SolverError(f"solver name {plugin.name!r} from {origin} is already registered")
-        found[plugin.name] = plugin
-    return found
+            warnings.warn(f"roverbench: skipped solver {plugin.name!r} from {origin}: a name may not contain "
+                          f"':', '[', ']' or spaces", stacklevel=2)
+            continue
+        taken = next((name for name in found if name.lower() == plugin.name.lower()), None)
+        if taken is not None:
+            warnings.warn(f"roverbench: skipped solver {plugin.name!r} from {origin}: the name is taken by "
+                          f"{taken!r} from {origins[taken]}", stacklevel=2)
+            continue
+        found[plugin.name], origins[plugin.name] = plugin, origin
+    return found, origins
+
+
+def available():
+    """Name -> Plugin for the built-ins and every installed entry point (cached; see refresh)."""
+    return dict(_discover()[0])
+
+
+def origin(name):
+    """Where a registered plugin comes from: "built in (module)" or its distribution's name and version."""
+    return _discover()[1][name]
 
 
 def refresh():
     """Forget the cached discovery (after installing a package that declares plugins)."""
-    available.cache_clear()
+    _discover.cache_clear()
+
+
+def lookup(name):
+    """The registered plugin of a name, case-insensitively; unknown names suggest the closest ones."""
+    plugins = available()
+    if name in plugins:
+        return plugins[name]
+    by_lower = {key.lower(): key for key in plugins}
+    if name.lower() in by_lower:
+        return plugins[by_lower[name.lower()]]
+    close = difflib.get_close_matches(name.lower(), by_lower, n=3, cutoff=0.6)
+    hint = f"; did you mean {' or '.join(repr(by_lower[c]) for c in close)}?" if close else \
+        f"; known: {', '.join(sorted(plugins))}"
+    raise SolverError(f"unknown solver {name!r}{hint}")
 
 
 def _coerce(plugin, key, text):
@@ -85,14 +119,14 @@ def _coerce(plugin, key, text):
 
 
 def resolve(spec):
-    """A name such as "sa[t0=50]" or "nlopt:LD_MMA[xtol_rel=1e-8]" -> (plugin, full options dict)."""
+    """A name such as "sa[t0=50]" or "nlopt:LD_MMA[xtol_rel=1e-8]" (the name case-insensitive), or a Plugin
+    object (registered or not, its default options) -> (plugin, full options dict)."""
+    if isinstance(spec, Plugin):
+        return _configure(spec, {})
     match = _NAME.match(spec.strip()) if isinstance(spec, str) else None
     if match is None:
         raise SolverError(f"bad solver name {spec!r}: expected name, name:SELECTOR or name[key=value,...]")
-    plugins = available()
-    plugin = plugins.get(match["name"])
-    if plugin is None:
-        raise SolverError(f"unknown solver {match['name']!r}; known: {', '.join(sorted(plugins))}")
+    plugin = lookup(match["name"])
     given = {}
     if match["selector"] is not None:
         if plugin.selector is None:
@@ -104,6 +138,12 @@ def resolve(spec):
             known = ", ".join(sorted(plugin.options)) or "none"
             raise SolverError(f"bad option {item!r} for solver {plugin.name!r}; options: {known}")
         given[key] = value
+    return _configure(plugin, given)
+
+
+def _configure(plugin, given):
+    """Options (defaults updated by the given texts), the specialized plugin, penalty mode when it has no
+    constraint handling of its own."""
     options = dict(plugin.options)
     options.update({key: _coerce(plugin, key, value) for key, value in given.items()})
     if plugin.specialize is not None:

@@ -133,3 +133,15 @@ def test_exhausted_records_that_the_budget_refused_a_request(problem):
     with pytest.raises(BudgetExhausted):
         objective.f(objective.x0 + 2.0)
     assert objective.exhausted
+
+
+def test_f_batch_evaluates_what_the_budget_allows_and_says_so(problem):
+    objective = started(problem, budget=5)
+    ys = objective.x0 + np.arange(1.0, 7.0)[:, None]          # 6 new points, 4 evaluations left
+    values = objective.f_batch(ys)
+    assert len(values) == 4 and objective.exhausted and objective.nfev == 5
+    assert values.tolist() == [problem.mission_time(y) for y in ys[:4]]
+    with pytest.raises(BudgetExhausted):
+        objective.f_batch(ys)
+    with pytest.raises(ObjectiveError, match="shape"):
+        objective.f_batch(objective.x0)

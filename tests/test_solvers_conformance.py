@@ -9,9 +9,9 @@ from roverbench import solvers
 from roverbench.bench.solve import solve_one
 from roverbench.bench.status import slack
 from roverbench.problems import reference_cache
+from roverbench.testing import PluginCheckError, check_plugin, run_checks
 
 BUDGET = 90          # function evaluations: enough for every plugin to move, small enough to be fast
-TINY = 10            # too few for any plugin to finish: each must end as `budget`, whatever it reports
 NLOPT = ["LD_SLSQP", "LD_MMA", "LD_CCSAQ", "LD_LBFGS", "LD_TNEWTON_PRECOND_RESTART", "LN_BOBYQA", "LN_COBYLA",
          "LN_SBPLX", "LN_NELDERMEAD", "GN_CRS2_LM", "GN_ISRES", "GN_DIRECT_L", "GN_ESCH", "G_MLSL_LDS"]
 NAMES = sorted(solvers.available()) + [f"nlopt:{a}" for a in NLOPT[1:]]
@@ -28,20 +28,32 @@ def problem(tmp_path_factory):
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_plugin_conforms(problem, name):
-    plugin, _ = solvers.resolve(name)
+def test_plugin_passes_the_public_conformance_suite(problem, name):
+    """The same checks `roverbench check-plugin` and roverbench.testing.check_plugin run for an author."""
+    failed = [f"{r.name}: {r.detail}" for r in run_checks(name) if not r.passed]
+    assert not failed, failed
     first = solve_one(problem, name, seed=7, budget=BUDGET)
-    again = solve_one(problem, name, seed=7, budget=BUDGET)
-    assert first.status in ("converged", "budget"), first.message
-    _assert_status_rule(first, problem.n)
-    assert 0 < first.nfev <= BUDGET and first.ngev <= BUDGET
-    assert first.evaluation["mission_time"] <= problem.straight_time
-    if plugin.handles_bounds:
-        assert first.evaluation["bound_violation"] == 0.0
-    assert again.y == first.y and again.nfev == first.nfev
-    best = [t for *_, t in first.trace]
-    assert best[0] == problem.straight_time and all(np.diff(best) < 0)
     assert first.solver_name == solvers.canonical_name(*solvers.resolve(name))
+
+
+def test_check_plugin_names_what_a_dishonest_plugin_does():
+    """A plugin that catches the budget's stop, claims success and asks for NaN fails exactly those checks."""
+    def solve(objective, options, seed):
+        y = objective.x0.copy()
+        try:
+            for k in range(10 ** 6):
+                objective.f(y + (k % 7))
+        except solvers.BudgetExhausted:
+            pass
+        objective.f(np.full(objective.n, np.nan)) if seed == 2 else None
+        return solvers.SolverResult(y, objective.f(y), True, "converged", 1)
+
+    liar = solvers.Plugin("liar", "test", solve, uses_gradient=False, handles_bounds=True)
+    results = {r.name: r for r in run_checks(liar)}
+    assert not results["status honesty"].passed and not results["finite points"].passed
+    assert results["bounds"].passed and results["seeds and determinism"].passed
+    with pytest.raises(PluginCheckError, match="status honesty"):
+        check_plugin(liar)
 
 
 @pytest.mark.parametrize("name", ["sqp", "quasi-newton", "nlopt:LD_MMA", "scp"])
@@ -51,21 +63,6 @@ def test_gradient_solvers_run_on_the_papers_forward_differences(problem, name):
     assert fd.status != "error", fd.message
     assert fd.nfev >= (problem.n + 1) * fd.ngev // 2         # the differences are counted evaluations
     assert fd.evaluation["mission_time"] == pytest.approx(exact.evaluation["mission_time"], rel=1e-5)
-
-
-def _assert_status_rule(outcome, n):
-    """converged only with budget to spare; at or near the budget, `budget` whatever the plugin said."""
-    near = outcome.budget - outcome.nfev < slack(n, outcome.budget)
-    assert outcome.status == "budget" or not near, (outcome.status, outcome.nfev)
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_a_tiny_budget_is_never_converged(problem, name):
-    out = solve_one(problem, name, seed=3, budget=TINY)
-    assert out.nfev <= TINY and out.status in ("budget", "converged"), out.message
-    _assert_status_rule(out, problem.n)
-    if out.status == "converged":            # only a run that stopped by its own test with budget to spare
-        assert out.nfev < TINY - slack(problem.n, TINY)
 
 
 @pytest.mark.parametrize("name", ["interior-point", "sqp", "active-set", "quasi-newton", "L-BFGS-B", "TNC",

@@ -76,6 +76,7 @@ PACKAGE = textwrap.dedent('''
 
     PLUGIN = Plugin("third-party-cd", "thirdparty", _solve, uses_gradient=False, handles_bounds=True,
                     options={"step": 200.0, "rounds": 4})
+    CLASH = Plugin("SQP", "thirdparty", _solve, uses_gradient=False, handles_bounds=True)
 ''')
 
 
@@ -86,7 +87,8 @@ def third_party(tmp_path, monkeypatch):
     info = tmp_path / "rb_thirdparty-1.0.dist-info"
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: rb-thirdparty\nVersion: 1.0\n")
-    (info / "entry_points.txt").write_text(f"[{solvers.ENTRY_POINT_GROUP}]\ncd = rb_thirdparty:PLUGIN\n")
+    (info / "entry_points.txt").write_text(f"[{solvers.ENTRY_POINT_GROUP}]\ncd = rb_thirdparty:PLUGIN\n"
+                                          "clash = rb_thirdparty:CLASH\n")
     monkeypatch.syspath_prepend(str(tmp_path))
     solvers.refresh()
     yield
@@ -116,3 +118,18 @@ def test_a_broken_entry_point_is_skipped_with_a_warning(third_party, tmp_path):
     assert "third-party-cd" in found and "sqp" in found
     messages = " ".join(str(w.message) for w in caught)
     assert "gone" in messages and "ModuleNotFoundError" in messages and "odd" in messages
+
+
+def test_names_are_case_insensitive_and_typos_get_a_suggestion():
+    plugin, options = solvers.resolve("SQP")
+    assert solvers.canonical_name(plugin, options) == "sqp"
+    with pytest.raises(ValueError, match="did you mean 'quasi-newton'"):
+        solvers.resolve("quasi-newtn")
+    assert solvers.origin("sqp").startswith("built in")
+
+
+def test_a_plugin_taking_a_registered_name_is_skipped_with_both_origins_named(third_party):
+    with pytest.warns(UserWarning, match=r"skipped solver 'SQP' from rb-thirdparty 1.0.*taken by 'sqp' from built in"):
+        plugins = solvers.available()
+    assert plugins["sqp"].family == "scipy" and "third-party-cd" in plugins
+    assert solvers.origin("third-party-cd").startswith("rb-thirdparty 1.0")

@@ -17,7 +17,8 @@ def describe(plugin):
             "constraint_mode": "native" if plugin.handles_constraints else "penalty",
             "uses_reference": plugin.uses_reference,
             "stochastic": plugin.stochastic, "budget": f"{plugin.evals_per_n}*N", "version": plugin.version,
-            "selector": plugin.selector, "options": dict(plugin.options), "doc": plugin.doc}
+            "selector": plugin.selector, "options": dict(plugin.options), "doc": plugin.doc,
+            "origin": solvers.origin(plugin.name)}
 
 
 def run(args):
@@ -32,6 +33,8 @@ def run(args):
         marks = " ".join(f"{'yes' if r[key] else '-':<{len(label)}}" for key, label in flags)
         print(f"{r['name']:<{width}}  {r['family']:<10}  {r['budget']:<7}  {marks:<21}  {r['constraint_mode']:<7}  "
               f"{r['version']}  {r['doc']}")
+        if not r["origin"].startswith("built in"):
+            print(f"{'':<{width}}  from {r['origin']}")
         options = ", ".join(f"{k}={v}" for k, v in r["options"].items())
         if options:
             print(f"{'':<{width}}  options{' (' + r['selector'] + ' via name:VALUE)' if r['selector'] else ''}: {options}")

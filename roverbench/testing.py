@@ -1,0 +1,107 @@
+"""The plugin conformance suite, public so a plugin author runs the checks the project runs on its own.
+
+    from roverbench.testing import check_plugin
+    check_plugin("my-solver")          # or a Plugin object; raises PluginCheckError listing what failed
+
+Each check solves small seeded problems through the harness (the counted objective, its budget and its
+status rule) and looks only at what the harness observed.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from roverbench import problems, solvers
+from roverbench.bench.solve import solve_one
+from roverbench.bench.status import slack
+
+TINY, SMALL, GENEROUS = 10, 90, 3000
+
+
+class PluginCheckError(AssertionError):
+    """One or more conformance checks failed; the message lists each."""
+
+
+@dataclass(frozen=True)
+class Check:
+    """One check's name, whether it passed, and what was seen."""
+    name: str
+    passed: bool
+    detail: str
+
+
+def _problem():
+    return problems.make("gaussian", n=3, m=200, seed=0)
+
+
+def _counting(spec, plugin, problem):
+    out = solve_one(problem, spec, seed=7, budget=SMALL)
+    best = [t for *_, t in out.trace]
+    ok = (0 < out.nfev <= SMALL and out.ngev <= SMALL and bool(best) and best[0] == problem.straight_time
+          and all(np.diff(best) < 0) and out.status != "error")
+    return ok, f"status {out.status}, nfev {out.nfev}, ngev {out.ngev} of {SMALL}: {out.message[:120]}"
+
+
+def _tiny_budget(spec, plugin, problem):
+    out = solve_one(problem, spec, seed=3, budget=TINY)
+    near = TINY - out.nfev < slack(problem.n, TINY)
+    ok = out.nfev <= TINY and out.status in ("converged", "budget") and (out.status == "budget" or not near)
+    return ok, f"status {out.status} after {out.nfev} of {TINY} evaluations: {out.message[:120]}"
+
+
+def _generous_budget(spec, plugin, problem):
+    out = solve_one(problem, spec, seed=1, budget=GENEROUS)
+    ok = out.status in ("converged", "budget") and out.evaluation["mission_time"] <= problem.straight_time
+    return ok, (f"status {out.status}, {out.evaluation.get('mission_time', float('nan')):.3f} s against the "
+                f"straight line's {problem.straight_time:.3f} s after {out.nfev} evaluations")
+
+
+def _bounds(spec, plugin, problem):
+    if not plugin.handles_bounds:
+        return True, "the plugin does not claim to handle bounds"
+    out = solve_one(problem, spec, seed=5, budget=SMALL)
+    return out.evaluation.get("bound_violation") == 0.0, f"bound violation {out.evaluation.get('bound_violation')}"
+
+
+def _determinism(spec, plugin, problem):
+    first, again = (solve_one(problem, spec, seed=11, budget=SMALL) for _ in range(2))
+    return first.y == again.y and first.nfev == again.nfev, f"nfev {first.nfev} then {again.nfev}"
+
+
+def _finite_points(spec, plugin, problem):
+    out = solve_one(problem, spec, seed=2, budget=SMALL)
+    return "bad point" not in out.message, "asked for a non-finite point" if "bad point" in out.message else "none"
+
+
+def _status_honesty(spec, plugin, problem):
+    out = solve_one(problem, spec, seed=3, budget=TINY)
+    lied = out.exhausted and out.plugin_success is True
+    return not lied, (f"plugin caught the budget's stop after {out.nfev} of {TINY} evaluations and reported "
+                      f"success" if lied else f"plugin_success {out.plugin_success} with status {out.status}")
+
+
+CHECKS = (("counting", _counting), ("tiny budget", _tiny_budget), ("generous budget", _generous_budget),
+          ("bounds", _bounds), ("seeds and determinism", _determinism), ("finite points", _finite_points),
+          ("status honesty", _status_honesty))
+
+
+def run_checks(plugin_or_name):
+    """Every check's result (never raises for a failing plugin; a bad name raises SolverError)."""
+    plugin, _ = solvers.resolve(plugin_or_name)
+    problem = _problem()
+    results = []
+    for name, check in CHECKS:
+        try:
+            passed, detail = check(plugin_or_name, plugin, problem)
+        except Exception as exc:  # noqa: BLE001 - the harness itself failing on this plugin is a failed check
+            passed, detail = False, f"{type(exc).__name__}: {exc}"
+        results.append(Check(name, bool(passed), detail))
+    return results
+
+
+def check_plugin(plugin_or_name):
+    """Run the conformance checks; raise PluginCheckError naming each failed one, else return the results."""
+    results = run_checks(plugin_or_name)
+    failed = [r for r in results if not r.passed]
+    if failed:
+        raise PluginCheckError("; ".join(f"{r.name}: {r.detail}" for r in failed))
+    return results
