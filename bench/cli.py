@@ -9,6 +9,16 @@ from roverbench import __version__
 COMMANDS = ["eval", "problems", "solvers", "solve", "run", "report", "compare", "reference", "check_plugin"]
 
 
+class _DefaultsHelp(argparse.HelpFormatter):
+    """Help that shows each option's default, unless it has none or its text already says it."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if action.default in (None, False, [], argparse.SUPPRESS) or "default" in text or not action.option_strings:
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 def build_parser():
     parser = argparse.ArgumentParser(prog="roverbench", description=__doc__.split(":")[0])
     parser.add_argument("--version", action="version", version=f"roverbench {__version__}")
@@ -21,6 +31,10 @@ def build_parser():
                 raise
             continue
         module.register(sub)
+    for action in sub._choices_actions:      # every subcommand: a description and its defaults in --help
+        command = sub.choices[action.dest]
+        command.formatter_class = _DefaultsHelp
+        command.description = command.description or action.help
     return parser
 
 

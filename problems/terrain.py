@@ -87,10 +87,10 @@ class Terrain:
 def load_npz(path):
     """Read a terrain `.npz` with arrays x, y, z (no pickles)."""
     try:
-        data = np.load(path, allow_pickle=False)
-        if not isinstance(data, np.lib.npyio.NpzFile):
-            raise ProblemError(f"terrain file {path} is not an npz archive (arrays x, y, z)")
-        with data:
+        with open(path, "rb") as handle:
+            if handle.read(4) != b"PK\x03\x04":            # an npz is a zip archive
+                raise ProblemError(f"terrain file {path} is not an npz archive (a zip of arrays x, y, z)")
+        with np.load(path, allow_pickle=False) as data:
             missing = [k for k in ("x", "y", "z") if k not in data.files]
             if missing:
                 raise ProblemError(f"terrain file {path} lacks array(s) {', '.join(missing)}")

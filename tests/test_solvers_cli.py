@@ -64,3 +64,17 @@ def test_version(capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["--version"])
     assert exit_.value.code == 0 and capsys.readouterr().out.strip() == f"roverbench {__version__}"
+
+
+def test_every_subcommand_has_a_description_and_shows_defaults(capsys):
+    import pytest
+
+    from roverbench.bench.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    for name, parser in sub.choices.items():
+        assert parser.description, name
+    with pytest.raises(SystemExit):
+        main(["report", "--help"])
+    out = capsys.readouterr().out
+    assert "(default: 6)" in out and "(default: 0.001)" in out and "(default: None)" not in out
