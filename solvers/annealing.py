@@ -6,17 +6,20 @@ path can cross a hill in one move. After `cycles` sweeps each step_i widens when
 moves were accepted and narrows below 40 %, so the steps follow the temperature.
 Energy: f(y) / f(x0) + w * (sum of bound violations / width). Bounds are never clipped; the penalty
 weight w grows by `growth` per stage, so late points are feasible.
-Schedule: stage k (`adjust` step adaptations) runs at T = t0 * cooling^k (Table 1: 0.95^k).
+Schedule: stage k (`adjust` step adaptations) runs at T = t0 * cooling^k (Table 1: 0.95^k); t0, cooling,
+step and block are tuned on held-out terrains only (bench/tune_sa.py, solvers/README.md).
 Stop (Table 1): the stage-end energy changed by less than `ftol` (normalized) over `patience` stages.
 Then a zero-temperature quench from the best point (until every step < xtol box widths), and a reheat
 from the best point while the budget (3000 N) lasts; each anneal stops early to leave `reserve` of the
-budget to its quench. Seeded: the same seed gives the same run.
+budget to its quench, and what the last quench leaves goes to quenches from the best point with fresh
+steps. The budget ends every run; success means the last anneal settled and its quench reached xtol,
+and the message says which phase the budget cut. Seeded: the same seed gives the same run.
 """
 import numpy as np
 
 from .plugin import BudgetExhausted, Plugin, SolverError, SolverResult
 
-DEFAULTS = {"t0": 0.1, "cooling": 0.95, "step": 0.1, "cycles": 3, "adjust": 2, "ftol": 1e-4, "patience": 4,
+DEFAULTS = {"t0": 0.3, "cooling": 0.95, "step": 0.1, "cycles": 3, "adjust": 2, "ftol": 1e-4, "patience": 4,
             "penalty": 1.0, "growth": 1.1, "quench": True, "xtol": 1e-6, "reserve": 0.05, "block": 0.4}
 
 
@@ -38,7 +41,7 @@ class _Anneal:
         self.best = (self.x.copy(), self.fx)
         self.steps = np.full(objective.n, options["step"])
         self.weight = options["penalty"]
-        self.evals = 1
+        self.evals, self.stages = 1, 0
 
     def energy(self, y, value):
         if self.lo_max <= y.min() and y.max() <= self.hi_min:      # inside the box: no penalty (fast path)
@@ -73,6 +76,7 @@ class _Anneal:
             grow, shrink = 1.0 + 2.0 * (ratio - 0.6) / 0.4, 1.0 + 2.0 * (0.4 - ratio) / 0.4
             steps = np.where(ratio > 0.6, self.steps * grow, np.where(ratio < 0.4, self.steps / shrink, self.steps))
             self.steps = np.clip(steps, 1e-12, 1.0)
+        self.stages += 1
         return current
 
     def restart_from_best(self):
@@ -81,45 +85,63 @@ class _Anneal:
 
 
 def _anneal(run, options, stop_at):
-    """Cool from t0 until the stage-end energy settles or `stop_at` evaluations are spent; return the stages."""
+    """Cool from t0 until the stage-end energy settles (True) or the next stage would pass `stop_at` (False)."""
     temperature, history = options["t0"], []
     stage_cost = options["adjust"] * options["cycles"] * run.objective.n
     while run.evals + stage_cost <= stop_at:
         history.append(run.stage(temperature))
         recent = history[-options["patience"] - 1:]
         if len(recent) > options["patience"] and max(recent) - min(recent) <= options["ftol"]:
-            break
+            return True
         temperature *= options["cooling"]
         run.weight = min(run.weight * options["growth"], MAX_WEIGHT)
-    return len(history)
+    return False
 
 
 def _quench(run, options):
-    """Zero-temperature stages from the best point until every step is below xtol; return the stages."""
+    """Zero-temperature stages from the best point until every step is below xtol."""
     run.x, run.fx = run.best[0].copy(), run.best[1]
-    stages = 0
     while run.steps.max() > options["xtol"]:
-        stages += 1
         run.stage(0.0)
-    return stages
 
 
 def _solve(objective, options, seed):
     run = _Anneal(objective, options, seed)
     stop_at = objective.max_evals - int(options["reserve"] * objective.max_evals) if options["quench"] else np.inf
-    stages, anneals = 0, 0
+    anneals = settled = requenches = 0
+    last_settled = False
     try:
-        while run.evals < stop_at:
-            anneals += 1
-            stages += _anneal(run, options, stop_at)
+        while True:
+            anneals, first, cut = anneals + 1, run.stages, "anneal"
+            last_settled = _anneal(run, options, stop_at)
+            settled, stages = settled + last_settled, run.stages - first
             if options["quench"]:
-                stages += _quench(run, options)
+                cut = "quench"
+                _quench(run, options)
+            if run.evals >= stop_at:
+                break
             run.restart_from_best()
+        cut = "requench"
+        while True:             # the rest of the reserve: quenches from the best point with fresh steps
+            requenches += 1
+            run.restart_from_best()
+            _quench(run, options)
     except BudgetExhausted:
-        pass
-    y, value = run.best
-    return SolverResult(y, value, True, f"{anneals} anneals, each to a normalized change below ftol, "
-                        f"within the budget", stages)
+        if cut == "anneal":
+            stages = run.stages - first + 1         # the stage it was in
+    message = _ending(anneals, settled, last_settled, stages, cut, requenches)
+    return SolverResult(*run.best, cut == "requench" and last_settled, message, run.stages)
+
+
+def _ending(anneals, settled, last_settled, stages, cut, requenches):
+    """How the run ended, in words: the budget ends every run; which phase did it cut?"""
+    done = f"{anneals} anneals, {settled} settled below ftol; "
+    if cut == "anneal":
+        return done + f"the budget cut anneal {anneals} of {anneals} in its stage {stages}"
+    how = "settled below ftol" if last_settled else "was stopped by the budget (at the reserve kept for its quench)"
+    return done + f"anneal {anneals} of {anneals} {how} after {stages} stages; " + (
+        "the budget cut its quench" if cut == "quench" else
+        f"its quench reached xtol; the budget cut re-quench {requenches} from the best point")
 
 
 def _check(options):
@@ -127,11 +149,11 @@ def _check(options):
         raise SolverError("sa needs t0 > 0, 0 < cooling < 1 and 0 < step <= 1")
     if min(options["cycles"], options["adjust"], options["patience"]) < 1 or options["growth"] < 1:
         raise SolverError("sa needs cycles, adjust, patience >= 1 and growth >= 1")
-    if not (0 <= options["reserve"] < 1 and options["xtol"] > 0):
-        raise SolverError("sa needs 0 <= reserve < 1 and xtol > 0")
+    if not (0 <= options["reserve"] < 1 and 0 < options["xtol"] < options["step"]):
+        raise SolverError("sa needs 0 <= reserve < 1 and 0 < xtol < step")
     return {}
 
 
 PLUGINS = [Plugin("sa", "roverbench", _solve, uses_gradient=False, handles_bounds=True, stochastic=True,
-                  options=DEFAULTS, version="1", evals_per_n=3000, specialize=_check,
+                  options=DEFAULTS, version="2", evals_per_n=3000, specialize=_check,
                   doc="paper: simulannealbnd -> ours, penalty-based annealing, T = t0 * 0.95^k")]

@@ -3,6 +3,8 @@
 maxeval = the budget (Max Fcn Evals), xtol_rel = 1e-10 (Step Tol); NLopt has no gradient-norm test, so
 Optim Tol becomes a relative change of f, ftol_rel (default 1e-10: on a ~500 s objective the 1e-4 s
 changes the paper's 1e-4 gradient test allows). MLSL and AUGLAG run the `local` algorithm inside.
+Those are local stops: a global algorithm (GN_, GD_, G_MLSL) gets none, so the budget ends it (with
+ftol_rel, DIRECT-L stopped at 1237-2303 of 3000 evaluations); MLSL's local searches keep them.
 """
 import nlopt
 import numpy as np
@@ -13,8 +15,10 @@ PREFIXES = ("LD_", "LN_", "GN_", "GD_", "G_MLSL", "AUGLAG")
 STOCHASTIC = ("CRS", "ISRES", "ESCH", "MLSL", "RAND", "PRAXIS")
 DETERMINISTIC = ("_LDS",)      # MLSL on a low-discrepancy sequence ignores the seed
 NEEDS_LOCAL = ("MLSL", "AUGLAG")
+GLOBAL = ("GN_", "GD_", "G_MLSL")
 RESULTS = {1: "success", 2: "stopval reached", 3: "ftol reached", 4: "xtol reached",
            5: "maxeval reached", 6: "maxtime reached"}
+LIMITS = (5, 6)
 DEFAULTS = {"algorithm": "LD_SLSQP", "local": "LD_LBFGS", "ftol_rel": 1e-10, "xtol_rel": 1e-10, "population": 0}
 
 
@@ -39,24 +43,26 @@ def _specialize(options):
             and not options["algorithm"].endswith(DETERMINISTIC)}
 
 
-def _configure(opt, objective, options):
+def _configure(opt, objective, options, algorithm):
+    """The bounds, and Table 1's stops unless the algorithm is global (the budget, maxeval, ends it)."""
     lo, hi = objective.bounds
     opt.set_lower_bounds(lo)
     opt.set_upper_bounds(hi)
-    opt.set_ftol_rel(options["ftol_rel"])
-    opt.set_xtol_rel(options["xtol_rel"])
+    if not algorithm.startswith(GLOBAL):
+        opt.set_ftol_rel(options["ftol_rel"])
+        opt.set_xtol_rel(options["xtol_rel"])
 
 
 def _solve(objective, options, seed):
     gradient = _uses_gradient(options)
     opt = nlopt.opt(_algorithm(options["algorithm"]), objective.n)
-    _configure(opt, objective, options)
+    _configure(opt, objective, options, options["algorithm"])
     opt.set_maxeval(objective.max_evals)
     if options["population"] > 0:
         opt.set_population(options["population"])
     if any(tag in options["algorithm"] for tag in NEEDS_LOCAL):
         local = nlopt.opt(_algorithm(options["local"]), objective.n)
-        _configure(local, objective, options)
+        _configure(local, objective, options, options["local"])
         opt.set_local_optimizer(local)
     best, raised = [None, np.inf], []
 
@@ -88,10 +94,11 @@ def _solve(objective, options, seed):
         x, value, code, message = best[0], best[1], -4, "roundoff limited: best point returned"
     if raised:
         raise raised[0]
-    return SolverResult(x, float(value), code > 0, f"NLopt {options['algorithm']}: {message}",
+    converged = code > 0 and code not in LIMITS          # a limit reached is a stop, not a success
+    return SolverResult(x, float(value), converged, f"NLopt {options['algorithm']}: {message}",
                         int(opt.get_numevals()))
 
 
 PLUGINS = [Plugin("nlopt", "nlopt", _solve, uses_gradient=True, handles_bounds=True, options=DEFAULTS,
-                  version=f"1/nlopt-{nlopt.__version__}", selector="algorithm", specialize=_specialize,
+                  version=f"2/nlopt-{nlopt.__version__}", selector="algorithm", specialize=_specialize,
                   doc="any NLopt algorithm: nlopt:LD_MMA, nlopt:LN_BOBYQA, nlopt:G_MLSL_LDS[local=LD_LBFGS]")]

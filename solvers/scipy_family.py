@@ -2,7 +2,13 @@
 
 Derivative-free local methods start with a step of `step` times the bound width (scipy's defaults are
 absolute: COBYLA's 1 m or Nelder-Mead's 5 % of |y| would say nothing about the method here).
+Every evaluation and iteration cap is the budget (an iteration costs at least one evaluation), so a
+local method stops at its own convergence test or the budget. The global methods' library stops are
+off (DE's tol, DIRECT's vol_tol and len_tol) or set past the budget (DE's generations, dual_annealing's
+maxiter), so the budget ends them (DE's last generation ends where the budget does).
 """
+import math
+
 import numpy as np
 from scipy.optimize import Bounds, differential_evolution, direct, dual_annealing
 
@@ -10,10 +16,11 @@ from .minimize import SCIPY_VERSION, minimize_solver, scipy_result
 from .plugin import Plugin
 
 VERSION = f"1/{SCIPY_VERSION}"
+BUDGET_CAPPED = f"2/{SCIPY_VERSION}"     # revision 2: every library cap set to the budget (issue 10)
 
 
-def _budget(key):
-    return lambda options, objective: {key: objective.max_evals}
+def _budget(*keys):
+    return lambda options, objective: dict.fromkeys(keys, objective.max_evals)
 
 
 def _nelder_mead(options, objective):
@@ -35,53 +42,55 @@ def _cobyla(options, objective):
 
 def _cobyqa(options, objective):
     width = float(np.mean(objective.bounds[1] - objective.bounds[0]))
-    return {"maxfev": objective.max_evals, "initial_tr_radius": options["step"] * width}
+    return {"maxfev": objective.max_evals, "maxiter": objective.max_evals, "initial_tr_radius": options["step"] * width}
 
 
-def _local(name, method, settings, *, gradient, options=None, doc):
+def _local(name, method, settings, *, gradient, options=None, doc, version=VERSION):
     return Plugin(name, "scipy", minimize_solver(method, gradient=gradient, bounds=True, settings=settings),
-                  uses_gradient=gradient, handles_bounds=True, options=options or {}, version=VERSION, doc=doc)
+                  uses_gradient=gradient, handles_bounds=True, options=options or {}, version=version, doc=doc)
 
 
 def _dual_annealing(objective, options, seed):
     lo, hi = objective.bounds
     return scipy_result(dual_annealing(objective.f, Bounds(lo, hi), x0=objective.x0, maxfun=objective.max_evals,
-                                  rng=np.random.default_rng(seed),
-                                  no_local_search=options["no_local_search"]))
+                                       maxiter=objective.max_evals, rng=np.random.default_rng(seed),
+                                       no_local_search=options["no_local_search"]))
 
 
 def _differential_evolution(objective, options, seed):
     lo, hi = objective.bounds
     population = options["popsize"] * objective.n
-    generations = max(1, objective.max_evals // population - 1)
+    generations = math.ceil(objective.max_evals / population) - 1   # the budget runs out in the last one
     return scipy_result(differential_evolution(objective.f, Bounds(lo, hi), x0=objective.x0, maxiter=generations,
-                                          popsize=options["popsize"], polish=options["polish"],
-                                          rng=np.random.default_rng(seed)))
+                                               popsize=options["popsize"], polish=options["polish"], tol=0, atol=0,
+                                               rng=np.random.default_rng(seed)))
 
 
 def _direct(objective, options, seed):
     lo, hi = objective.bounds
-    return scipy_result(direct(objective.f, Bounds(lo, hi), maxfun=objective.max_evals,
-                          locally_biased=options["locally_biased"]))
+    return scipy_result(direct(objective.f, Bounds(lo, hi), maxfun=objective.max_evals, maxiter=objective.max_evals,
+                               vol_tol=0.0, len_tol=0.0, locally_biased=options["locally_biased"]))
 
 
 def _global(name, solve, options, *, stochastic, doc, evals_per_n=500):
     return Plugin(name, "scipy", solve, uses_gradient=False, handles_bounds=True, stochastic=stochastic,
-                  options=options, version=VERSION, doc=doc, evals_per_n=evals_per_n)
+                  options=options, version=BUDGET_CAPPED, doc=doc, evals_per_n=evals_per_n)
 
 
 STEP = {"step": 0.1}
 PLUGINS = [
-    _local("L-BFGS-B", "L-BFGS-B", _budget("maxfun"), gradient=True, doc="bound-constrained limited-memory BFGS"),
+    _local("L-BFGS-B", "L-BFGS-B", _budget("maxfun", "maxiter"), gradient=True, version=BUDGET_CAPPED,
+           doc="bound-constrained limited-memory BFGS"),
     _local("TNC", "TNC", _budget("maxfun"), gradient=True, doc="truncated Newton with bounds"),
     _local("Nelder-Mead", "Nelder-Mead", _nelder_mead, gradient=False, options=dict(STEP),
            doc="downhill simplex (bounds by clipping), initial edge step * width"),
     _local("Powell", "Powell", _budget("maxfev"), gradient=False, doc="conjugate-direction line searches"),
     _local("COBYLA", "COBYLA", _cobyla, gradient=False, options=dict(STEP), doc="linear-model trust region"),
-    _local("COBYQA", "COBYQA", _cobyqa, gradient=False, options=dict(STEP), doc="quadratic-model trust region"),
+    _local("COBYQA", "COBYQA", _cobyqa, gradient=False, options=dict(STEP), version=BUDGET_CAPPED,
+           doc="quadratic-model trust region"),
     _global("dual_annealing", _dual_annealing, {"no_local_search": False}, stochastic=True, evals_per_n=3000,
             doc="generalized simulated annealing + local search (the library reference for sa: same 3000 N budget)"),
     _global("differential_evolution", _differential_evolution, {"popsize": 15, "polish": False}, stochastic=True,
-            doc="best1bin DE, generations fitted to the budget (polish off: it would overrun it)"),
+            doc="best1bin DE, generations fitted to the budget, tol off (polish off: it would overrun it)"),
     _global("direct", _direct, {"locally_biased": True}, stochastic=False, doc="DIRECT-L space partitioning"),
 ]

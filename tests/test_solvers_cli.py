@@ -75,6 +75,6 @@ def test_every_subcommand_has_a_description_and_shows_defaults(capsys):
     for name, parser in sub.choices.items():
         assert parser.description, name
     with pytest.raises(SystemExit):
-        main(["report", "--help"])
+        main(["solve", "--help"])
     out = capsys.readouterr().out
-    assert "(default: 6)" in out and "(default: 0.001)" in out and "(default: None)" not in out
+    assert "(default: exact)" in out and "(default: None)" not in out and "(default: False)" not in out

@@ -31,7 +31,7 @@ def mission(results, seed, name):
 def test_all_five_schemes_reach_the_best_within_0_1_percent(results, seed):
     best = min(mission(results, seed, name) for name in PAPER)
     for name in PAPER:
-        assert results[seed, name].status == "ok", results[seed, name].message
+        assert results[seed, name].status in ("converged", "budget"), results[seed, name].message
         assert mission(results, seed, name) <= best * 1.001, name
 
 

@@ -63,8 +63,8 @@ def test_a_solver_that_overruns_is_stopped_with_its_best_point(problem, plugin_a
             objective.f(np.clip(objective.x0 + rng.normal(0, 300, objective.n), *objective.bounds))
     plugin_as(forever)
     out = solve_one(problem, "t-plugin", budget=40)
-    assert out.status == "failed" and "budget of 40" in out.message
-    assert out.nfev == 40 and out.evaluation["mission_time"] == out.trace[-1][2]
+    assert (out.status, out.plugin_success) == ("budget", None) and "budget of 40" in out.message
+    assert out.nfev == 40 and out.evaluation["mission_time"] == out.trace[-1][-1]
 
 
 def test_a_final_point_worse_than_the_best_evaluated_is_replaced(problem, plugin_as):
@@ -76,8 +76,8 @@ def test_a_final_point_worse_than_the_best_evaluated_is_replaced(problem, plugin
         return SolverResult(worse, objective.f(worse), True, "done", 2)
     plugin_as(regress)
     out = solve_one(problem, "t-plugin")
-    assert out.status == "ok" and "best evaluated point" in out.message
-    assert out.y == good.tolist() and out.evaluation["mission_time"] == out.trace[-1][2]
+    assert (out.status, out.plugin_success) == ("converged", True) and "best evaluated point" in out.message
+    assert out.y == good.tolist() and out.evaluation["mission_time"] == out.trace[-1][-1]
 
 
 def test_outcome_carries_what_the_store_needs(problem):
@@ -91,5 +91,5 @@ def test_outcome_carries_what_the_store_needs(problem):
 @pytest.mark.parametrize("name", ["nlopt:LD_LBFGS", "nlopt:G_MLSL_LDS"])
 def test_nlopt_is_stopped_cleanly_when_the_harness_budget_runs_out_first(problem, name):
     out = solve_one(problem, name, gradient="fd", budget=10)   # NLopt counts calls, the harness n + 1 per gradient
-    assert out.status == "failed" and "stopped by the harness" in out.message
+    assert out.status == "budget" and "stopped by the harness" in out.message
     assert out.nfev == 10 and out.evaluation["mission_time"] <= problem.straight_time
