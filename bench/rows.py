@@ -22,6 +22,7 @@ def run_row(cell, result, config_hash):
         "constraint_mode": str(result.get("constraint_mode") or ""),
         "min_speed": _float(ev.get("min_speed")), "stalled": ev.get("stalled"),
         "bound_violation": _float(ev.get("bound_violation")), "max_violation": _float(ev.get("max_violation")),
+        "max_slope_deg": _float(ev.get("max_slope_deg")),
         "feasible": ev.get("feasible"), "y": result.get("y"),
         "t_ref": math.nan, "gap": math.nan, "best_known_n": math.nan, "gap_best": math.nan,
         "uses_reference": bool(result.get("uses_reference", False)),

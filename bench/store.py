@@ -26,7 +26,7 @@ SCHEMAS = {
         ("mission_time", _F), ("straight_time", _F), ("improvement", _F), ("improvement_pct", _F),
         ("wall_time", _F), ("cpu_time", _F), ("nfev", _I), ("ngev", _I), ("nit", _I), ("ncev", _I), ("ncgev", _I),
         ("constraint_mode", _STR), ("min_speed", _F), ("stalled", _B), ("bound_violation", _F),
-        ("max_violation", _F), ("feasible", _B), ("y", pa.list_(_F)), ("t_ref", _F),
+        ("max_violation", _F), ("max_slope_deg", _F), ("feasible", _B), ("y", pa.list_(_F)), ("t_ref", _F),
         ("gap", _F), ("best_known_n", _F), ("gap_best", _F), ("uses_reference", _B), ("reference_time", _F),
         ("calibration", _F),
         ("started_at", pa.timestamp("us", tz="UTC"))]),

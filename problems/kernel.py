@@ -26,6 +26,55 @@ def _height(coef, breaks, scale, k, yc):
 
 
 @numba.njit(cache=True)
+def _scale(breaks):
+    """Pieces per metre of y: the first guess of _height's walk."""
+    return (breaks.size - 2) / (breaks[-1] - breaks[0])
+
+
+@numba.njit(cache=True)
+def _nodes(y, y_start, y_goal):
+    """The polyline's node y: start, waypoints, goal; empty if y is not finite."""
+    n = y.size
+    nodes = np.empty(n + 2)
+    nodes[0], nodes[n + 1] = y_start, y_goal
+    for i in range(n):
+        if not np.isfinite(y[i]):
+            return np.empty(0)
+        nodes[i + 1] = y[i]
+    return nodes
+
+
+@numba.njit(cache=True, inline="always")   # inlined in numba IR: a call measured ~10 % slower
+def _point(nodes, seg, alpha, k, coef, breaks, scale, y_lo, y_hi):
+    """Sample k: (y_k, h_k = H(x_k, clamped y_k), dh_k/dy_k: zero where the clamp holds y_k at an edge)."""
+    a = alpha[k]
+    yk = (1.0 - a) * nodes[seg[k]] + a * nodes[seg[k] + 1]
+    h, dhdy = _height(coef, breaks, scale, k, min(max(yk, y_lo), y_hi))
+    return yk, h, dhdy if y_lo <= yk <= y_hi else 0.0
+
+
+@numba.njit(cache=True)
+def _scatter(grad, seg, alpha, k, g_y):
+    """Add d t / d y_k into the two nodes sample k interpolates."""
+    a = alpha[k]
+    grad[seg[k]] += (1.0 - a) * g_y
+    grad[seg[k] + 1] += a * g_y
+
+
+@numba.njit(cache=True)
+def path_samples(y, y_start, y_goal, seg, alpha, coef, breaks, y_lo, y_hi):
+    """Rows y_k, h_k, dh_k/dy_k of the m samples (shape (3, m)); shape (3, 0) if y is not finite."""
+    nodes = _nodes(y, y_start, y_goal)
+    if nodes.size == 0:
+        return np.empty((3, 0))
+    out = np.empty((3, seg.size))
+    scale = _scale(breaks)
+    for k in range(seg.size):
+        out[0, k], out[1, k], out[2, k] = _point(nodes, seg, alpha, k, coef, breaks, scale, y_lo, y_hi)
+    return out
+
+
+@numba.njit(cache=True)
 def _forward(y, y_start, y_goal, seg, alpha, dx, coef, breaks, y_lo, y_hi, v0, accel, climb, v_min, work):
     """Forward sweep: (time, min speed before the floor), NaN if y is not finite.
 
@@ -33,22 +82,16 @@ def _forward(y, y_start, y_goal, seg, alpha, dx, coef, breaks, y_lo, y_hi, v0, a
     floored at v_min. With work of shape (6, m) it keeps ds, dy, dh, dH/dy, 1/v, v for the adjoint;
     with shape (6, 0) it keeps nothing (value only).
     """
-    n = y.size
-    nodes = np.empty(n + 2)
-    nodes[0], nodes[n + 1] = y_start, y_goal
-    for i in range(n):
-        if not np.isfinite(y[i]):
-            return np.nan, np.nan
-        nodes[i + 1] = y[i]
+    nodes = _nodes(y, y_start, y_goal)
+    if nodes.size == 0:
+        return np.nan, np.nan
     keep = work.shape[1] > 0
     total = s = step = inv_prev = 0.0
     v_low = np.inf
     y_prev = h_prev = h0 = 0.0
-    scale = (breaks.size - 2) / (breaks[-1] - breaks[0])
+    scale = _scale(breaks)
     for k in range(seg.size):
-        a = alpha[k]
-        yk = (1.0 - a) * nodes[seg[k]] + a * nodes[seg[k] + 1]
-        h, dhdy = _height(coef, breaks, scale, k, min(max(yk, y_lo), y_hi))
+        yk, h, slope = _point(nodes, seg, alpha, k, coef, breaks, scale, y_lo, y_hi)
         if k == 0:
             h0 = h
         else:
@@ -64,7 +107,7 @@ def _forward(y, y_start, y_goal, seg, alpha, dx, coef, breaks, y_lo, y_hi, v0, a
         if k > 0:
             total += 0.5 * step * (inv_prev + inv)
         if keep:
-            work[3, k] = dhdy if y_lo <= yk <= y_hi else 0.0
+            work[3, k] = slope
             work[4, k], work[5, k] = inv, v
         y_prev, h_prev, inv_prev = yk, h, inv
     return total, v_low
@@ -106,10 +149,7 @@ def mission_time_and_gradient(y, y_start, y_goal, seg, alpha, dx, coef, breaks, 
             g_h -= carry_h
         else:
             g_h += g_h0
-        g_y += g_h * slope[k]
-        a = alpha[k]
-        grad[seg[k]] += (1.0 - a) * g_y
-        grad[seg[k] + 1] += a * g_y
+        _scatter(grad, seg, alpha, k, g_y + g_h * slope[k])
     return total, grad[1:-1], v_low
 
 

@@ -1,15 +1,24 @@
 """The paper's problem: N waypoints at fixed x, their y free, minimize the mission time."""
+import functools
 import hashlib
 import json
+import math
 
 import numpy as np
 
 from roverbench.problems.errors import ProblemError
-from roverbench.problems.kernel import mission_time_and_gradient, mission_time_value, sample_layout
+from roverbench.problems.kernel import mission_time_and_gradient, mission_time_value, path_samples, sample_layout
+from roverbench.problems.kernel_exact import exact_time_and_gradient, exact_time_value
+from roverbench.problems.kernel_slope import slope_limited_and_gradient, slope_limited_value
+from roverbench.problems.slopes import (SLOPE_TOLERANCE_DEG, max_slope_deg, node_weights, slope_constraints,
+                                        slope_jacobian)
 from roverbench.problems.vehicle import make_vehicle
 from roverbench.problems.zones import FEASIBLE_VIOLATION, ZoneConstraints, parse_zones
 
 FD_STEP = np.sqrt(np.finfo(float).eps)   # MATLAB's forward-difference step factor
+KERNELS = {"seed": (mission_time_value, mission_time_and_gradient),      # vehicle model: (value, value+gradient)
+           "exact": (exact_time_value, exact_time_and_gradient),
+           "slope-limited": (slope_limited_value, slope_limited_and_gradient)}
 
 
 def forward_differences(value, y, f0, lo, hi):
@@ -34,7 +43,8 @@ def _count(name, value, minimum):
 
 
 class Problem:
-    """Terrain, vehicle, start (x0, start_y), goal (x1, goal_y), n waypoints, m samples, bounds, keep-out zones."""
+    """Terrain, vehicle, start (x0, start_y), goal (x1, goal_y), n waypoints, m samples, bounds, keep-out zones
+    and, for a vehicle with a slope limit, one slope constraint per sample interval."""
 
     def __init__(self, terrain, n, *, vehicle=None, m=1000, start_y=None, goal_y=None, zones=None,
                  source="custom", source_params=None, _columns=None):
@@ -60,8 +70,9 @@ class Problem:
         if _columns is None:
             _columns = terrain.columns_in_y(terrain.x0 + np.arange(self.m) * self._dx)
         self._columns = _columns
-        v = self.vehicle
-        self._physics = (v.v0, v.accel, v.climb, v.v_min)
+        self._kernels = KERNELS[self.vehicle.MODEL]
+        self._physics = self.vehicle.kernel_args()
+        self._slope_limit = self.vehicle.slope_limit_deg
         self.straight_time = self.mission_time(self.straight_line())
 
     def _on_map(self, name, value):
@@ -92,8 +103,8 @@ class Problem:
 
     @property
     def n_constraints(self):
-        """Number of constraint functions: one per (segment, zone)."""
-        return 0 if self._zones is None else self._zones.m
+        """Number of constraint functions: one per (segment, zone), then one per sample interval with a slope limit."""
+        return (0 if self._zones is None else self._zones.m) + (0 if self._slope_limit is None else self.m - 1)
 
     @property
     def spec(self):
@@ -122,21 +133,32 @@ class Problem:
             raise ProblemError("y contains NaN or inf")
         return y
 
-    def _run(self, kernel, y):
-        """The compiled kernel's result at y; bad y is named by check_y."""
+    def _run(self, gradient, y):
+        """The vehicle model's compiled kernel (value, or value and gradient) at y; bad y is named by check_y."""
         y = y if isinstance(y, np.ndarray) and y.dtype == np.float64 else self.check_y(y)
         if y.shape != (self.n,):
             self.check_y(y)
         breaks, coef = self._columns
-        result = kernel(y, self.start[1], self.goal[1], self._seg, self._alpha, self._dx, coef, breaks,
-                        self.terrain.y0, self.terrain.y1, *self._physics)
+        result = self._kernels[gradient](y, self.start[1], self.goal[1], self._seg, self._alpha, self._dx, coef,
+                                         breaks, self.terrain.y0, self.terrain.y1, *self._physics)
         if result[0] != result[0]:
             self.check_y(y)
         return result
 
+    def _samples(self, y):
+        """Rows y_k, h_k, dh_k/dy_k of the m samples (kernel.path_samples) of the path through y."""
+        breaks, coef = self._columns
+        return path_samples(self.check_y(y), self.start[1], self.goal[1], self._seg, self._alpha, coef, breaks,
+                            self.terrain.y0, self.terrain.y1)
+
+    @functools.cached_property
+    def _weights(self):
+        """d y_k / d y of the samples (slopes.node_weights), built on first use."""
+        return node_weights(self._seg, self._alpha, self.n)
+
     def mission_time(self, y):
         """Mission time [s] of the path through waypoints y."""
-        return self._run(mission_time_value, y)[0]
+        return self._run(False, y)[0]
 
     def value_and_grad(self, y, gradient="exact"):
         """(mission time, d time / d y): exact adjoint, or the paper's forward differences with gradient='fd'."""
@@ -145,7 +167,7 @@ class Problem:
             return value, self.fd_gradient(y, value)
         if gradient != "exact":
             raise ProblemError(f"gradient must be 'exact' or 'fd', got {gradient!r}")
-        value, grad, _ = self._run(mission_time_and_gradient, y)
+        value, grad, _ = self._run(True, y)
         return value, grad
 
     def fd_gradient(self, y, f0=None):
@@ -166,22 +188,44 @@ class Problem:
         return np.column_stack((x, (1 - self._alpha) * nodes[self._seg] + self._alpha * nodes[self._seg + 1]))
 
     def constraints(self, y):
-        """Keep-out constraints c(y) (c <= 0 feasible), one per (segment, zone); empty without zones."""
+        """Constraints c(y) (c <= 0 feasible): keep-out, one per (segment, zone), then slope, one per sample
+        interval (slopes.slope_constraints); empty without zones and slope limit."""
         y = self.check_y(y)
-        return np.empty(0) if self._zones is None else self._zones.values(y)
+        zones = np.empty(0) if self._zones is None else self._zones.values(y)
+        if self._slope_limit is None:
+            return zones
+        return np.concatenate((zones, slope_constraints(self._samples(y), self._dx, self._tan_max)))
 
     def constraints_jac(self, y):
-        """Exact Jacobian dc/dy of shape (n_constraints, n)."""
+        """Exact Jacobian dc/dy of shape (n_constraints, n), rows as in constraints()."""
         y = self.check_y(y)
-        return np.empty((0, self.n)) if self._zones is None else self._zones.values_and_jacobian(y)[1]
+        zones = np.empty((0, self.n)) if self._zones is None else self._zones.values_and_jacobian(y)[1]
+        if self._slope_limit is None:
+            return zones
+        return np.vstack((zones, slope_jacobian(self._samples(y), self._dx, self._weights)))
+
+    @property
+    def _tan_max(self):
+        """tan(theta_max) of the slope limit."""
+        return math.tan(math.radians(self._slope_limit))
+
+    def max_slope_deg(self, y):
+        """The steepest grade angle |atan(dh_k / l_k)| over the sample intervals [deg]."""
+        return max_slope_deg(self._samples(y), self._dx)
 
     def max_violation(self, y):
         """Deepest intrusion of the polyline into any keep-out zone [m] (exact polyline distance; 0 if none)."""
         return 0.0 if self._zones is None else self._zones.max_violation(self.check_y(y))
 
     def feasible(self, y):
-        """Within the bounds and out of every keep-out zone (to FEASIBLE_VIOLATION)."""
-        return self.bound_violation(y) == 0.0 and self.max_violation(y) <= FEASIBLE_VIOLATION
+        """Within the bounds, out of every keep-out zone (to FEASIBLE_VIOLATION) and within the slope limit."""
+        slope = 0.0 if self._slope_limit is None else self.max_slope_deg(y)
+        return self._feasible(self.bound_violation(y), self.max_violation(y), slope)
+
+    def _feasible(self, bound_violation, intrusion, slope_deg):
+        """The one feasibility rule; a slope limit is met to SLOPE_TOLERANCE_DEG."""
+        return (bound_violation == 0.0 and intrusion <= FEASIBLE_VIOLATION
+                and (self._slope_limit is None or slope_deg <= self._slope_limit + SLOPE_TOLERANCE_DEG))
 
     def bound_violation(self, y):
         """Largest distance of a waypoint outside [y0, y1] (0 when feasible)."""
@@ -191,11 +235,11 @@ class Problem:
 
     def evaluate(self, y):
         """Everything a result reports about the path through y."""
-        value, v_low = self._run(mission_time_value, y)
-        violation, intrusion = self.bound_violation(y), self.max_violation(y)
+        value, v_low = self._run(False, y)
+        violation, intrusion, slope = self.bound_violation(y), self.max_violation(y), self.max_slope_deg(y)
         return {"mission_time": value, "straight_time": self.straight_time,
                 "improvement": self.straight_time - value,
                 "improvement_pct": 100.0 * (self.straight_time - value) / self.straight_time,
                 "min_speed": v_low, "stalled": bool(v_low < self.vehicle.v_min),
-                "bound_violation": violation, "max_violation": intrusion,
-                "feasible": violation == 0.0 and intrusion <= FEASIBLE_VIOLATION}
+                "bound_violation": violation, "max_violation": intrusion, "max_slope_deg": slope,
+                "feasible": self._feasible(violation, intrusion, slope)}

@@ -149,7 +149,8 @@ def test_full_config_covers_every_solver_family():
     from roverbench import solvers
 
     grid = grid_lib.expand(config_lib.load(CONFIGS / "full.toml"))
-    assert {c.solver_family for c in grid.cells} == {p.family for p in solvers.available().values()}
+    built_in = {p.family for name, p in solvers.available().items() if solvers.origin(name).startswith("built in")}
+    assert {c.solver_family for c in grid.cells} == built_in
 
 
 def test_problem_tables_pose_vehicle_and_endpoints():

@@ -1,4 +1,5 @@
-"""Mission time and exact gradient at M = 1000 against a plain numpy + RectBivariateSpline.ev evaluation."""
+"""Mission time and exact gradient at M = 1000 against a plain numpy + RectBivariateSpline.ev evaluation, and the
+`exact` vehicle model's value and gradient against the seed kernel's, timed in the same run."""
 import numpy as np
 import pytest
 from scipy.interpolate import RectBivariateSpline
@@ -14,6 +15,14 @@ def case():
     y = problem.straight_line() + np.random.default_rng(0).uniform(-300, 300, problem.n)
     problem.value_and_grad(y)            # compiled (or loaded from numba's cache) before any clock
     return problem, y
+
+
+@pytest.fixture(scope="module")
+def exact_case(case):
+    problem, y = case
+    exact = problems.make("gaussian", n=6, seed=0, vehicle={"model": "exact"})
+    exact.value_and_grad(y)
+    return exact, y
 
 
 def plain_numpy_mission_time(spline, vehicle, x_nodes, y_nodes, m=1000):
@@ -37,6 +46,12 @@ def test_value_and_exact_gradient(benchmark, case):
     record(benchmark, "value_and_grad")
 
 
+def test_exact_model_value_and_gradient(benchmark, exact_case):
+    problem, y = exact_case
+    benchmark(problem.value_and_grad, y)
+    record(benchmark, "exact_value_and_grad")
+
+
 def test_value_only(benchmark, case):
     problem, y = case
     benchmark(problem.mission_time, y)
@@ -55,9 +70,12 @@ def test_plain_numpy_reference_value(benchmark, case):
 
 
 def test_report_speed_ratio():
-    """Print value+gradient vs the numpy reference's value alone, measured in this same run."""
-    if len(MEDIANS) < 3:
+    """Print value+gradient vs the numpy reference's value alone, and the exact model's value+gradient vs the
+    seed's, measured in this same run."""
+    if len(MEDIANS) < 4:
         pytest.skip("benchmarks disabled")
     ratio = MEDIANS["numpy_reference"] / MEDIANS["value_and_grad"]
     print(f"\nvalue+grad median {MEDIANS['value_and_grad'] * 1e6:.1f} us, value {MEDIANS['value'] * 1e6:.1f} us, "
           f"numpy+RectBivariateSpline value {MEDIANS['numpy_reference'] * 1e6:.1f} us: ratio {ratio:.1f}x")
+    exact = MEDIANS["exact_value_and_grad"] / MEDIANS["value_and_grad"]
+    print(f"exact model value+grad median {MEDIANS['exact_value_and_grad'] * 1e6:.1f} us: {exact:.2f}x the seed's")
