@@ -134,7 +134,7 @@ class CountedObjective:
         return forward_differences(lambda shifted: self._count_value(shifted, None), y, f0, *self.bounds)
 
     def _point(self, y):
-        y = np.array(y, dtype=float).reshape(-1)
+        y = np.asarray(y, dtype=float).reshape(-1)          # no copy: only copies are kept (best, iterates)
         if y.shape != (self.n,) or not math.isfinite(y.sum()):     # a NaN or inf makes the sum non-finite
             raise ObjectiveError(f"the solver asked for the objective at a bad point {y!r}")
         return y
