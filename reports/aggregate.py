@@ -4,7 +4,8 @@ import pandas as pd
 
 from .store import STATUSES
 
-FEASIBLE_TOL = 1e-9   # bound violation [m] below which a point counts as on the map
+F_L_TEXT = ("f_L: the best-known N-waypoint mission time of the terrain, the least feasible time the store evaluated "
+            "there (any solver, any evaluation)")
 
 
 def per_instance(runs, value):
@@ -13,18 +14,9 @@ def per_instance(runs, value):
     return finite.groupby(["label", "n", "instance"], observed=True)[value].median().reset_index()
 
 
-def band(runs, value):
-    """Median and interquartile range across instances of the per-instance medians, per (label, n)."""
-    grouped = per_instance(runs, value).groupby(["label", "n"], observed=True)[value]
-    stats = grouped.agg(median="median", q25=lambda v: v.quantile(0.25), q75=lambda v: v.quantile(0.75),
-                        instances="count")
-    return stats.reset_index()
-
-
 def feasible(runs):
-    """Rows whose point has a finite mission time, stays on the map and was not found infeasible by the harness."""
-    inside = runs["bound_violation"].isna() | (runs["bound_violation"] <= FEASIBLE_TOL)
-    return runs[np.isfinite(runs["mission_time"]) & inside & (runs["status"] != "infeasible")]
+    """Rows whose point has a finite mission time and is feasible (on the map, out of every keep-out zone)."""
+    return runs[np.isfinite(runs["mission_time"]) & runs["feasible"]]
 
 
 def lower_bounds(runs):
@@ -39,8 +31,16 @@ def lower_bound_of(rows, runs):
     return lower_bounds(runs).reindex(pd.MultiIndex.from_arrays([rows["instance"], rows["n"]])).to_numpy(float)
 
 
+def gap_to_bound(runs):
+    """Per row, (mission time − f_L) / f_L of its (instance, n); NaN where the point is not feasible."""
+    f_l = lower_bound_of(runs, runs)
+    gap = (runs["mission_time"].to_numpy(float) - f_l) / f_l
+    return pd.Series(np.where(runs.index.isin(feasible(runs).index), gap, np.nan), index=runs.index)
+
+
 def more_wild_target(runs, tau):
-    """Per row, the time the Moré–Wild test asks for: f ≤ f_L + τ(f(x0) − f_L), i.e. f(x0) − f ≥ (1 − τ)(f(x0) − f_L);
+    """Per row, the time the Moré–Wild test asks for: f ≤ f_L + τ(f(x0) − f_L), i.e.
+    f(x0) − f ≥ (1 − τ)(f(x0) − f_L);
     f(x0) the straight-line time, f_L capped at f(x0) (the straight line is a feasible point too)."""
     f0 = runs["straight_time"].to_numpy(float)
     f_l = np.fmin(lower_bound_of(runs, runs), f0)
@@ -71,4 +71,31 @@ def status_counts(runs):
     table["total"] = table[statuses].sum(axis=1)
     table.index.name = "solver"
     table.columns.name = None
+    return table.reset_index()
+
+
+def instance_order(runs):
+    """The instances of `runs` in report order: by terrain seed (none last), then label."""
+    first = runs.drop_duplicates("instance").sort_values(["terrain_seed", "instance_label"], na_position="last")
+    return list(first["instance"])
+
+
+def per_terrain(cells, value, instances, how="median"):
+    """`value` per instance in `instances` order: the median over seeds (or `how`) of the finite values, NaN where
+    the instance has none."""
+    finite = cells[np.isfinite(cells[value])]
+    return finite.groupby("instance")[value].agg(how).reindex(instances).to_numpy(float)
+
+
+def misses(runs, n, rtol):
+    """Per (instance, label) that ran at N = n: cells, the median over seeds of the feasible mission times ('time',
+    NaN when none is feasible), f_L, the relative miss (time − f_L) / f_L and whether it is at most rtol."""
+    at = runs[runs["n"] == n]
+    keys = ["instance", "label"]
+    table = at.groupby(keys, observed=True).size().rename("cells").to_frame()
+    table = table.join(feasible(at).groupby(keys, observed=True)["mission_time"].median().rename("time"))
+    table["f_L"] = lower_bounds(runs).reindex(
+        pd.MultiIndex.from_arrays([table.index.get_level_values("instance"), np.full(len(table), n)])).to_numpy()
+    table["miss"] = (table["time"] - table["f_L"]) / table["f_L"]
+    table["reached"] = table["miss"] <= rtol
     return table.reset_index()

@@ -5,11 +5,11 @@ from dataclasses import dataclass, field
 @dataclass
 class Options:
     """What the user can choose about a report (CLI flags map one to one)."""
-    paths_n: int = 6                     # N of fig2_paths, table2, convergence and the best-known check
+    paths_n: int = 6                     # N of the paths, table2, convergence, best-known check and findings
     iterations_n: int = 10               # N of fig3_iterations
     iterations_solver: str = "quasi-newton"
     terrain_seed: int | None = None      # instance of fig2/fig3 (default: the first one in the store)
-    tau: float = 1e-3                    # Moré–Wild tolerance of the performance profiles
+    tau: float = 1e-3                    # Moré–Wild tolerance of success, the profiles and the gap figure
     reach_rtol: float = 1e-3             # "reached the best-known optimum" = within this relative excess
     grad_cost: float | None = None       # value evaluations charged per gradient (None: meta.json's grad_cost)
 

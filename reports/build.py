@@ -1,39 +1,46 @@
-"""Build the whole report of one store: every figure and table, then the page."""
+"""Build the whole report of one store: findings, every table and figure, the class sections, then the page."""
 from dataclasses import asdict
 from pathlib import Path
 
-from . import convergence, ecdf, profiles
+from . import class_sections, convergence, ecdf, model_error, profiles
 from .artifact import Options
+from .best_known import best_known_check
+from .fig_gap import fig_gap
 from .fig_paths import fig2, fig3
-from .fig_vs_n import fig4, fig5, fig_gap
+from .fig_vs_n import fig4, fig5
+from .findings import findings
 from .page import write_page
-from .store import load_store
+from .store import Store, load_store
 from .style import solver_colors
-from .tables import best_known_check, status_table, table2
+from .tables import status_table, table2
 
 TABLES = (table2, best_known_check, status_table)
 FIGURES = (fig2, fig3, fig4, fig5, fig_gap, convergence.figure, profiles.figure, profiles.data_figure,
            ecdf.figure)
+OPTIONAL = (*class_sections.NAMES, model_error.NAME)   # written only when the store has what they show
 EXTENSIONS = ("png", "svg", "csv", "md")
 
 
-def remove_stale(out, artifact):
-    """Delete files a previous report wrote for an artifact that this one skips."""
+def remove_stale(out, name):
+    """Delete the files a previous report wrote under `name`, which this one does not write."""
     for ext in EXTENSIONS:
-        (out / f"{artifact.name}.{ext}").unlink(missing_ok=True)
+        (out / f"{name}.{ext}").unlink(missing_ok=True)
 
 
 def build_report(store_dir, out_dir=None, options=None):
-    """Read the store at `store_dir` and write the report to `out_dir` (default store_dir/report); returns artifacts."""
+    """Read the store at `store_dir` (or take a loaded Store) and write the report to `out_dir` (default
+    store_dir/report); returns the artifacts."""
     options = options or Options()
-    store = load_store(store_dir)
-    out = Path(out_dir) if out_dir else Path(store_dir) / "report"
+    store = store_dir if isinstance(store_dir, Store) else load_store(store_dir)
+    out = Path(out_dir) if out_dir else store.path / "report"
     out.mkdir(parents=True, exist_ok=True)
     colors = solver_colors(store.labels)
     artifacts = [make(store, options, out) for make in TABLES]
+    artifacts += class_sections.artifacts(store, options, colors, out) + model_error.artifacts(store, options, out)
     artifacts += [make(store, options, colors, out) for make in FIGURES]
-    for artifact in artifacts:
-        if artifact.skipped:
-            remove_stale(out, artifact)
-    write_page(out, store, artifacts, asdict(options))
+    written = {a.name for a in artifacts if not a.skipped}
+    for name in [a.name for a in artifacts] + list(OPTIONAL):
+        if name not in written:
+            remove_stale(out, name)
+    write_page(out, store, artifacts, asdict(options), findings(store, options))
     return artifacts

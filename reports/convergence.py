@@ -1,11 +1,13 @@
 """Anytime curves from the traces table: best-so-far mission time vs charged evaluations and vs wall time."""
 import numpy as np
 
-from .aggregate import lower_bound_of, nearest_n
+from matplotlib.lines import Line2D
+
+from .aggregate import F_L_TEXT, lower_bound_of, nearest_n
 from .artifact import Artifact
-from .fig_vs_n import GAP_FLOOR_PCT
+from .fig_gap import FLOOR_TEXT, GAP_FLOOR_PCT
 from .first_hit import grad_cost, records
-from .style import legend, plain_log_labels, plt, save
+from .style import draw_floor, footnote, legend, log_ticks, plt, save, solver_markers
 
 GRID_POINTS = 300
 
@@ -25,11 +27,11 @@ def excess_pct(traces, runs):
 
 
 def median_curves(traces, x, grid):
-    """Per label: the median over its runs of the best-so-far excess on `grid`."""
+    """Per label: the median and the worst (largest) over its runs of the best-so-far excess on `grid`."""
     curves = {}
     for label, rows in traces.groupby("label", observed=True):
-        runs = [best_so_far(r[x], r["excess_pct"], grid) for _, r in rows.groupby("key")]
-        curves[label] = np.median(np.vstack(runs), axis=0)
+        runs = np.vstack([best_so_far(r[x], r["excess_pct"], grid) for _, r in rows.groupby("key")])
+        curves[label] = (np.median(runs, axis=0), runs.max(axis=0))
     return curves
 
 
@@ -44,6 +46,7 @@ def figure(store, options, colors, out):
     if at.empty:
         return Artifact("convergence", "figure", "Convergence", note=f"skipped: no usable trace rows at N = {n}")
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+    markers = solver_markers(store.labels)
     for ax, x, xlabel in ((axes[0], "evals", "evaluations nfev + g·ngev [count]"), (axes[1], "wall", "wall time [s]")):
         xs = at[x].to_numpy(float)
         positive = xs[xs > 0]
@@ -51,20 +54,27 @@ def figure(store, options, colors, out):
             ax.text(0.5, 0.5, f"no positive {x} in the traces", transform=ax.transAxes, ha="center")
             continue
         grid = np.geomspace(positive.min(), xs.max() * 1.05, GRID_POINTS)
-        for label, curve in median_curves(at, x, grid).items():
-            ax.plot(grid, curve, drawstyle="steps-post", color=colors[label], lw=1.6, label=label)
+        for label, (median, worst) in median_curves(at, x, grid).items():
+            ax.plot(grid, median, drawstyle="steps-post", color=colors[label], lw=1.6, label=label,
+                    marker=markers[label], markevery=(GRID_POINTS // 10, GRID_POINTS // 5), ms=5, mfc="none")
+            ax.plot(grid, worst, drawstyle="steps-post", color=colors[label], lw=0.8, ls=":")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        plain_log_labels(ax)
+        ax.set_ylim(GAP_FLOOR_PCT / 3, max(ax.get_ylim()[1], 10 * GAP_FLOOR_PCT))
+        draw_floor(ax, GAP_FLOOR_PCT, FLOOR_TEXT)
+        log_ticks(ax)
+        log_ticks(ax, "x")
         ax.set_xlabel(xlabel)
         ax.set_ylabel("best-so-far mission time above f_L [%]")
-    axes[0].set_title(f"Anytime curves vs evaluations, N = {n} (median over terrains and seeds)")
+    axes[0].set_title(f"Anytime curves vs evaluations, N = {n} (median over runs; dotted: worst run)")
     axes[1].set_title(f"Anytime curves vs wall time, N = {n}")
-    legend(axes[0])
+    legend(axes[0], [Line2D([], [], color="0.3", ls=":", label="dotted: the solver's worst run")])
+    footnote(fig, F_L_TEXT + ".")
     note = "" if n == options.paths_n else f"no traces at N = {options.paths_n}; drew N = {n}"
     return Artifact("convergence", "figure", f"Convergence at N = {n}",
-                    "f_L is the best-known N-waypoint value of each terrain (best_known_n, else the best any solver "
-                    f"found). A finished run keeps its final value; values below {GAP_FLOOR_PCT:g} % sit on that "
-                    f"floor. A gradient counts g = {grad_cost(store, options):g} evaluations (see the profiles); the "
-                    "wall time of a solver that used the reference includes its reference_time.",
+                    f"Best-so-far feasible mission time above f_L, median over every run (terrains and seeds) and "
+                    f"the worst run (dotted), which the median hides. {F_L_TEXT}. A finished run keeps its final "
+                    f"value; values at or below {GAP_FLOOR_PCT:g} % (f_L reached) sit on the labelled floor line. "
+                    f"A gradient counts g = {grad_cost(store, options):g} evaluations (see the profiles); the "
+                    "wall time of a solver that used the reference includes the time the reference took.",
                     save(fig, out, "convergence"), note)

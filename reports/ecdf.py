@@ -2,8 +2,9 @@
 from .artifact import Artifact
 from .first_hit import PRECISIONS, precision_targets, run_hits
 from .profiles import MEASURES, cost_caption, draw_labels, rho
-from .style import legend, plt, reference_handle, save
-from .tables import write_table
+from .aggregate import F_L_TEXT
+from .style import footnote, legend, plt, reference_handle, save
+from .table_io import write_table
 
 COLUMNS = ["label", "key", "instance_label", "n", "seed", "target", "evals", "wall"]
 
@@ -30,9 +31,10 @@ def figure(store, options, colors, out):
         ax.set_ylabel("fraction of (run, target) pairs reached [-]")
         ax.set_title(f"Runtime ECDF vs {what} ({table['key'].nunique()} runs × {len(PRECISIONS)} targets)")
     legend(axes[0], reference_handle(store))
+    footnote(fig, f"Target ε reached: best-so-far feasible time ≤ f_L + ε|f_L|. {F_L_TEXT}.")
     csv = write_table(table.rename(columns={"label": "solver"}), out, "runtime_ecdf", markdown=False)
     return Artifact("runtime_ecdf", "figure", "Runtime ECDF (COCO-style, targets 1e-1 … 1e-7)",
                     "Targets: a run reaches precision ε when its best-so-far feasible time f ≤ f_L + ε|f_L|, "
-                    "for ε = 1e-1 … 1e-7, f_L the best-known N-waypoint value; each solver's curve is the share of "
+                    f"for ε = 1e-1 … 1e-7 ({F_L_TEXT}); each solver's curve is the share of "
                     "its (run, target) pairs over every terrain, N and seed reached within the budget. "
                     + cost_caption(store, options), save(fig, out, "runtime_ecdf") + csv)

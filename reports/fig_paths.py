@@ -2,19 +2,24 @@
 import json
 
 import numpy as np
+from matplotlib.patches import Circle, Polygon
 
-from .aggregate import nearest_n
+from .aggregate import instance_order, nearest_n
 from .artifact import Artifact
+from .classes import params_of, zones_of
 from .store import FAILED_STATUSES
-from .style import legend, plt, save
+from .style import legend, plt, save, solver_markers
 
 MAX_ITERATES = 8   # intermediate paths drawn in fig3 (evenly spaced, first and last included)
 
 
-def rebuild_problem(row):
-    """The cell's Problem rebuilt with problems.make (for its terrain and waypoint x); (None, why) if impossible."""
+def rebuild_problem(row, vehicle=None):
+    """The cell's Problem rebuilt with problems.make (its terrain and waypoint x; `vehicle` replaces its vehicle when
+    given); (None, why) if impossible."""
     params = json.loads(row["problem_params"] or "{}")
     params.pop("n", None)
+    if vehicle is not None:
+        params["vehicle"] = vehicle
     if "m" not in params and np.isfinite(row["m"]):
         params["m"] = int(row["m"])
     try:
@@ -26,13 +31,14 @@ def rebuild_problem(row):
 
 def pick_instance(runs, terrain_seed):
     """The instance to draw: the requested terrain seed, else the first one (lowest seed); plus a note."""
-    order = runs.sort_values(["terrain_seed", "instance_label"], na_position="last")
+    order = instance_order(runs)
     if terrain_seed is not None:
-        chosen = order[order["terrain_seed"] == terrain_seed]
-        if len(chosen):
-            return chosen["instance"].iloc[0], ""
-        return order["instance"].iloc[0], f"terrain seed {terrain_seed} is not in the store; drew the first terrain"
-    return order["instance"].iloc[0], ""
+        seeds = runs.drop_duplicates("instance").set_index("instance")["terrain_seed"]
+        chosen = [i for i in order if seeds[i] == terrain_seed]
+        if chosen:
+            return chosen[0], ""
+        return order[0], f"terrain seed {terrain_seed} is not in the store; drew the first terrain"
+    return order[0], ""
 
 
 def polyline(problem, y):
@@ -42,16 +48,29 @@ def polyline(problem, y):
     return xs, ys
 
 
-def terrain_axes(problem, title, size=(10.5, 5.6)):
-    """A figure with the terrain as filled contours, the straight line, start and goal."""
+def draw_zones(ax, zones):
+    """Keep-out zones ({"circle": [cx, cy, r]} / {"polygon": [[x, y], ...]}) as hatched outlines, one legend entry."""
+    for i, zone in enumerate(zones):
+        style = dict(fill=False, edgecolor="crimson", hatch="//", lw=1.6, zorder=4,
+                     label="keep-out zone" if i == 0 else None)
+        if "circle" in zone:
+            cx, cy, r = zone["circle"]
+            ax.add_patch(Circle((cx, cy), r, **style))
+        elif "polygon" in zone:
+            ax.add_patch(Polygon(np.asarray(zone["polygon"], float), closed=True, **style))
+
+
+def terrain_axes(problem, title, zones=(), size=(10.5, 5.6)):
+    """A figure with the terrain as filled contours, the keep-out zones, the straight line, start and goal."""
     t = problem.terrain
     fig, ax = plt.subplots(figsize=size)
     filled = ax.contourf(np.asarray(t.x), np.asarray(t.y), np.asarray(t.z).T, levels=24, cmap="gist_earth")
     fig.colorbar(filled, ax=ax, label="terrain height H [m]", shrink=0.85)
+    draw_zones(ax, zones)
     xs, ys = polyline(problem, problem.straight_line())
     ax.plot(xs, ys, "--", color="k", lw=1.3, label="straight line")
-    ax.plot(*problem.start, "s", color="k", ms=7, zorder=6)
-    ax.plot(*problem.goal, "*", color="k", ms=11, zorder=6)
+    for point, marker, size_, name in ((problem.start, "s", 8, "start"), (problem.goal, "*", 13, "goal")):
+        ax.plot(*point, marker, color="k", mec="w", ms=size_, zorder=7, clip_on=False, label=name)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -66,23 +85,28 @@ def has_path(row):
     return bool(np.isfinite(row["mission_time"])) and isinstance(y, (list, tuple, np.ndarray)) and len(y) == row["n"]
 
 
-def fig2(store, options, colors, out):
-    """Terrain, straight line and each solver's path at N = options.paths_n on one terrain."""
-    runs = store.runs
-    instance, note = pick_instance(runs, options.terrain_seed)
-    here = runs[runs["instance"] == instance]
-    n = nearest_n(here["n"], options.paths_n)
-    notes = [note] if note else []
-    if n != options.paths_n:
-        notes.append(f"N = {options.paths_n} is not in the store for this terrain; drew N = {n}")
+PATHS_CAPTION = ("Filled contours: the terrain (square: start, star: goal; hatched: keep-out zones). Markers: the "
+                 "design waypoints, one shape per solver; line widths decrease so that coinciding paths stay "
+                 "visible; stochastic solvers: "
+                 "the lowest seed with a path; dotted lines with x: infeasible, error or timeout cells.")
+
+
+def paths_figure(store, instance, wanted_n, colors, out, name, title, notes=(), suffix=""):
+    """Terrain, keep-out zones, straight line and each solver's path on one instance at the N nearest wanted_n;
+    titled '<title> at N = n<suffix>'."""
+    here = store.runs[store.runs["instance"] == instance]
+    n = nearest_n(here["n"], wanted_n)
+    notes = list(notes) + ([] if n == wanted_n else [f"N = {wanted_n} is not in the store for this terrain; "
+                                                      f"drew N = {n}"])
     cells = here[here["n"] == n].sort_values("seed")
     problem, why = rebuild_problem(cells.iloc[0])
     if problem is None:
-        return Artifact("fig2_paths", "figure", "Optimal paths", note="skipped: " + why)
+        return Artifact(name, "figure", title, note="; ".join(notes + ["skipped: " + why]))
     straight = cells["straight_time"].dropna()
     fig, ax = terrain_axes(problem, f"{cells['instance_label'].iloc[0]}, N = {n}: optimal path of every solver"
-                           + (f" (straight line {straight.iloc[0]:.2f} s)" if len(straight) else ""))
-    missing, widths = [], np.linspace(4.0, 1.2, max(len(store.labels), 2))
+                           + (f" (straight line {straight.iloc[0]:.2f} s)" if len(straight) else ""),
+                           zones_of(params_of(cells["problem_params"].iloc[0])))
+    missing, widths, markers = [], np.linspace(7.0, 1.2, max(len(store.labels), 2)), solver_markers(store.labels)
     for width, label in zip(widths, store.labels):
         rows = [r for _, r in cells[cells["label"] == label].iterrows()]
         drawn = next((r for r in rows if has_path(r)), None)
@@ -91,17 +115,22 @@ def fig2(store, options, colors, out):
             continue
         xs, ys = polyline(problem, drawn["y"])
         failed = drawn["status"] in FAILED_STATUSES
-        ax.plot(xs, ys, ":x" if failed else "-o", color=colors[label], lw=width, ms=width + 2,
+        ax.plot(xs, ys, ":" if failed else "-", marker="x" if failed else markers[label], color=colors[label],
+                lw=width, ms=width + 3,
                 label=f"{label}: {drawn['mission_time']:.2f} s" + (f" [{drawn['status']}]" if failed else ""))
     if missing:
         notes.append("no path for: " + ", ".join(missing))
         ax.text(0.01, 0.01, "no path: " + ", ".join(missing), transform=ax.transAxes, fontsize=8, color="firebrick")
     legend(ax)
-    return Artifact("fig2_paths", "figure", f"Optimal paths at N = {n} (paper Fig. 2)",
-                    "Filled contours: the terrain (square: start, star: goal). Dots: the design waypoints; line widths "
-                    "decrease so that coinciding paths stay visible; stochastic solvers: the lowest seed; dotted "
-                    "lines with x: infeasible, error or timeout cells.",
-                    save(fig, out, "fig2_paths"), "; ".join(notes))
+    return Artifact(name, "figure", f"{title} at N = {n}{suffix}", PATHS_CAPTION, save(fig, out, name),
+                    "; ".join(notes))
+
+
+def fig2(store, options, colors, out):
+    """Terrain, straight line and each solver's path at N = options.paths_n on one terrain (the paper's Fig. 2)."""
+    instance, note = pick_instance(store.runs, options.terrain_seed)
+    return paths_figure(store, instance, options.paths_n, colors, out, "fig2_paths", "Optimal paths",
+                        [note] if note else [], " (paper Fig. 2)")
 
 
 def pick_iterates(store, options, prefer_instance):
@@ -139,14 +168,16 @@ def fig3(store, options, colors, out):
     if problem is None:
         return Artifact("fig3_iterations", "figure", "Iterations", note="skipped: " + why)
     picks = np.unique(np.linspace(0, len(rows) - 1, min(MAX_ITERATES, len(rows))).round().astype(int))
-    fig, ax = terrain_axes(problem, f"{cell['label']} iterates, {cell['instance_label']}, N = {cell['n']}")
+    fig, ax = terrain_axes(problem, f"{cell['label']} iterates, {cell['instance_label']}, N = {cell['n']}",
+                           zones_of(params_of(cell["problem_params"])))
     shades = plt.get_cmap("plasma")(np.linspace(0.0, 0.85, len(picks)))
     for shade, (_, r) in zip(shades, rows.iloc[picks].iterrows()):
         xs, ys = polyline(problem, r["y"])
         ax.plot(xs, ys, "-o", color=shade, lw=1.3, ms=3.5,
                 label=f"I{int(r['iteration'])}: {r['mission_time']:.2f} s")
     legend(ax)
-    return Artifact("fig3_iterations", "figure", f"Intermediate paths of {cell['label']} at N = {cell['n']} (paper Fig. 3)",
+    return Artifact("fig3_iterations", "figure",
+                    f"Intermediate paths of {cell['label']} at N = {cell['n']} (paper Fig. 3)",
                     f"{len(picks)} of the {len(rows)} iterates that improved the best mission time so far, evenly "
                     "spaced, first (the start) and last included; I_k: the k-th evaluation.",
                     save(fig, out, "fig3_iterations"))

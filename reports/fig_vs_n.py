@@ -1,105 +1,116 @@
-"""Figures against N: improvement (the paper's Fig. 4), cost (Fig. 5) and the optimality gap (issue 7)."""
+"""Figures against N: improvement (the paper's Fig. 4, with each terrain's shortfall) and cost (the paper's Fig. 5)."""
 import numpy as np
+from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
-from .aggregate import band
+from .aggregate import F_L_TEXT, feasible, lower_bound_of, per_instance
 from .artifact import Artifact
-from .style import draw_band, failure_legend_handle, legend, mark_failures, offsets, plain_log_labels, plt, save
+from .style import (failure_legend_handle, footnote, legend, log_ticks, mark_failures, offsets, plt, save,
+                    solver_markers)
 
-GAP_FLOOR_PCT = 1e-4   # gaps below 1e-6 (relative) are drawn on this floor of the log axis
 
-
-def solver_lines(ax, runs, labels, colors, value):
-    """One median+IQR line per solver for `value`, failures marked; returns how many failed cells were marked."""
-    shift, marked = offsets(labels), 0
-    shade = min(0.15, max(0.04, 0.3 / len(labels)))   # stacked bands of coinciding solvers stay see-through
-    for label in labels:
-        cells = runs[runs["label"] == label]
-        stats = band(cells, value)
-        if not stats.empty:
-            draw_band(ax, stats, colors[label], label, shade)
-        marked += mark_failures(ax, cells, value, colors[label], shift[label])
+def axis_n(ax, runs):
+    """x axis of N: every N as a tick (up to 15), room for the offsets."""
     ns = np.unique(runs["n"].to_numpy(int))
-    ax.set_xlim(ns[0] - 0.5, ns[-1] + 0.5)            # marks drawn in axes coordinates do not autoscale
+    ax.set_xlim(ns[0] - 0.6, ns[-1] + 0.6)            # marks drawn in axes coordinates do not autoscale
     ax.set_xlabel("N (design waypoints)")
     if ns.size <= 15:
         ax.set_xticks(ns)
     else:
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+
+
+def solver_lines(ax, runs, labels, colors, value, worst=None):
+    """Per solver: the median over terrains of its per-terrain seed medians vs N, with its own marker and a small x
+    offset so that coinciding solvers stay visible; with worst ('max' / 'min') also the worst run as a thin dotted
+    line; failures marked. Returns how many failed cells were marked."""
+    shift, markers, marked = offsets(labels, 0.45), solver_markers(labels), 0
+    widths = dict(zip(labels, np.linspace(2.4, 1.0, max(len(labels), 2))))
+    for label in labels:
+        cells = runs[runs["label"] == label]
+        medians = per_instance(cells, value).groupby("n")[value].median()
+        if len(medians):
+            ax.plot(medians.index + shift[label], medians, marker=markers[label], color=colors[label],
+                    lw=widths[label], ms=5, mfc="none", label=label)
+        if worst and len(medians):
+            extreme = cells[np.isfinite(cells[value])].groupby("n")[value].agg(worst)
+            ax.plot(extreme.index + shift[label], extreme, ls=":", color=colors[label], lw=0.9)
+        marked += mark_failures(ax, cells, value, colors[label], shift[label])
+    axis_n(ax, runs)
     return marked
 
 
-def continuous_limit(runs):
-    """straight_time − t_ref per instance (the improvement of the best continuous path), or empty."""
+def continuous_limit(ax, runs):
+    """Each terrain's straight_time − t_ref (thin) and their median (dashed) over the drawn N; the median or None."""
     ref = runs.dropna(subset=["t_ref", "straight_time"])
-    return (ref["straight_time"] - ref["t_ref"]).groupby(ref["instance"]).first()
+    limit = (ref["straight_time"] - ref["t_ref"]).groupby(ref["instance"]).first()
+    if limit.empty:
+        return None
+    low, high = runs["n"].min() - 0.3, runs["n"].max() + 0.3
+    ax.hlines(limit, low, high, color="0.45", lw=0.7, ls=":")
+    ax.hlines(limit.median(), low, high, color="k", lw=1.3, ls="--")
+    return limit.median()
+
+
+def shortfall(ax, runs, labels, colors):
+    """mission − f_L [s] of each (terrain, N) per solver as dots (feasible points; median over seeds), offset per
+    solver; failures on the top edge."""
+    shift, markers = offsets(labels, 0.45), solver_markers(labels)
+    ok = feasible(runs)
+    ok = ok.assign(short=ok["mission_time"] - lower_bound_of(ok, runs))
+    for label in labels:
+        per = per_instance(ok[ok["label"] == label], "short")
+        ax.scatter(per["n"] + shift[label], per["short"], s=14, marker=markers[label], edgecolors=colors[label],
+                   alpha=0.75, lw=0.8, facecolors="none")
+        mark_failures(ax, runs[runs["label"] == label].assign(short=np.nan), "short", colors[label], shift[label],
+                      edge=0.97)
+    axis_n(ax, runs)
+    ax.set_ylim(bottom=min(-0.02 * max(ax.get_ylim()[1], 1e-9), -1e-3))
+    ax.set_ylabel("mission time − f_L [s] (0: reached f_L)")
 
 
 def fig4(store, options, colors, out):
-    """Improvement over the straight line vs N per solver, with the continuous limit when t_ref is known."""
-    fig, ax = plt.subplots(figsize=(7.5, 4.6))
-    marked = solver_lines(ax, store.runs, store.labels, colors, "improvement")
-    limit = continuous_limit(store.runs)
-    note = ""
-    if len(limit):
-        ax.axhline(limit.median(), color="k", ls="--", lw=1.2,
-                   label=f"continuous limit straight − t_ref (median {limit.median():.1f} s)")
-        if len(limit) > 1:
-            ax.axhspan(limit.quantile(0.25), limit.quantile(0.75), color="k", alpha=0.07, lw=0)
-    else:
-        note = "no t_ref in the store: the continuous limit line is not drawn"
-    ax.set_ylabel("improvement over straight line [s]")
-    ax.set_title("Mission-time improvement vs N (median over terrains, IQR band)")
-    legend(ax, [failure_legend_handle()] if marked else [])
+    """Improvement over the straight line vs N per solver, the continuous limit, and each terrain's shortfall."""
+    runs, labels = store.runs, store.labels
+    fig, (left, right) = plt.subplots(1, 2, figsize=(13, 4.8))
+    marked = solver_lines(left, runs, labels, colors, "improvement")
+    limit = continuous_limit(left, runs)
+    left.set_ylabel("improvement over straight line [s] (higher is better)")
+    left.set_title("Improvement vs N (median over terrains)")
+    shortfall(right, runs, labels, colors)
+    right.set_title("Each terrain: mission time above f_L (one dot per terrain and solver)")
+    extra = [failure_legend_handle()] if marked else []
+    if limit is not None:
+        extra += [Line2D([], [], color="k", ls="--",
+                         label=f"continuous limit straight − t_ref, median ({limit:.1f} s)"),
+                  Line2D([], [], color="0.45", ls=":", label="continuous limit of each terrain")]
+    legend(left, extra)
+    footnote(fig, F_L_TEXT + ". t_ref: the continuous optimum over all paths (no waypoint limit).")
     return Artifact("fig4_improvement_vs_n", "figure", "Improvement vs N (paper Fig. 4)",
-                    "Straight-line time minus mission time; higher is better. Dashed: the continuous optimum "
-                    "over all paths (issue 7 reference), the ceiling any N can reach.", save(fig, out, "fig4_improvement_vs_n"),
-                    note)
+                    "Left: straight-line time minus mission time, median over terrains of each terrain's median over "
+                    "seeds; each solver has its own marker and a small horizontal offset, so coinciding solvers stay "
+                    "visible. Dashed: the continuous optimum over all paths, the ceiling any N can reach (dotted: "
+                    "each terrain's). Right: what the medians hide, each terrain's mission time above the best-known "
+                    f"N-waypoint value f_L (0 = reached), one dot per terrain. {F_L_TEXT}.",
+                    save(fig, out, "fig4_improvement_vs_n"),
+                    "" if limit is not None else "the store has no t_ref: the continuous limit is not drawn")
 
 
 def fig5(store, options, colors, out):
-    """Wall time and objective evaluations vs N per solver, log scale."""
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+    """Wall time and objective evaluations vs N per solver (median and worst run), log scale."""
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
     marked = 0
     for ax, value, ylabel in ((axes[0], "wall_time", "wall time of the solve [s]"),
                               (axes[1], "nfev", "objective evaluations [count]")):
-        marked += solver_lines(ax, store.runs, store.labels, colors, value)
+        marked += solver_lines(ax, store.runs, store.labels, colors, value, worst="max")
         ax.set_yscale("log")
-        plain_log_labels(ax)
+        log_ticks(ax)
         ax.set_ylabel(ylabel)
-    axes[0].set_title("Computation time vs N (median over terrains, IQR band)")
-    axes[1].set_title("Objective evaluations vs N")
-    legend(axes[0], [failure_legend_handle()] if marked else [])
+    axes[0].set_title("Computation time vs N (median over terrains; dotted: worst run)")
+    axes[1].set_title("Objective evaluations vs N (median over terrains; dotted: worst run)")
+    worst = Line2D([], [], color="0.3", ls=":", label="dotted: the solver's worst run at that N")
+    legend(axes[0], [worst] + ([failure_legend_handle()] if marked else []))
     return Artifact("fig5_time_vs_n", "figure", "Computation time and evaluations vs N (paper Fig. 5)",
-                    "Only the solve is timed (harness rule). Evaluations are counted by the harness wrapper.",
+                    "Median over terrains of each terrain's median over seeds, and the worst run (dotted). Only the "
+                    "solve is timed; evaluations are counted by the harness, not reported by the solver.",
                     save(fig, out, "fig5_time_vs_n"))
-
-
-def fig_gap(store, options, colors, out):
-    """Gap to the continuous reference and to the best-known N-waypoint optimum vs N, log scale."""
-    runs = store.runs
-    have_ref, have_best = runs["gap"].notna().any(), runs["gap_best"].notna().any()
-    if not (have_ref or have_best):
-        return Artifact("fig_gap_vs_n", "figure", "Optimality gap vs N",
-                        note="skipped: no cell has a gap (the store has no t_ref / best_known_n, run the harness "
-                             "with reference = true, or no cell has a mission time)")
-    shown = store.runs.assign(gap_pct=np.maximum(runs["gap"] * 100, GAP_FLOOR_PCT),
-                              gap_best_pct=np.maximum(runs["gap_best"] * 100, GAP_FLOOR_PCT))
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
-    marked = 0
-    panels = ((axes[0], "gap_pct", have_ref, "gap to continuous reference t_ref [%]"),
-              (axes[1], "gap_best_pct", have_best, "gap to best-known N-waypoint optimum [%]"))
-    for ax, value, present, ylabel in panels:
-        if present:
-            marked += solver_lines(ax, shown, store.labels, colors, value)
-        else:
-            ax.text(0.5, 0.5, "not in the store", transform=ax.transAxes, ha="center")
-        ax.set_yscale("log")
-        plain_log_labels(ax)
-        ax.set_ylabel(ylabel)
-    axes[0].set_title("(mission − t_ref) / t_ref vs N (median over terrains, IQR band)")
-    axes[1].set_title("(mission − best_known_n) / best_known_n vs N")
-    legend(axes[0] if have_ref else axes[1], [failure_legend_handle()] if marked else [])
-    return Artifact("fig_gap_vs_n", "figure", "Optimality gap vs N (issue 7)",
-                    f"Gaps below {GAP_FLOOR_PCT:g} % (including a reached optimum, gap 0) are drawn on that floor.",
-                    save(fig, out, "fig_gap_vs_n"))

@@ -1,8 +1,11 @@
-"""The offline index.html: run metadata, notes, then every figure and table (relative links, no fetch)."""
+"""The offline index.html: warnings, findings, run metadata, notes, then every table and figure (relative links,
+no fetch)."""
 import html
 import json
 
 import numpy as np
+
+from .numbers import sig
 
 STYLE = """
 body{font-family:system-ui,sans-serif;margin:1.5em auto;max-width:1250px;padding:0 1em;color:#222}
@@ -12,6 +15,8 @@ th{background:#f0f0f0;text-align:left}img{max-width:100%;border:1px solid #ddd}
 .note{color:#8a4b00;background:#fff5e6;padding:.3em .6em;border-left:3px solid #e69500}
 .caption{color:#444;font-size:.9em}pre{background:#f7f7f7;padding:.6em;overflow:auto;font-size:.8em}
 nav a{margin-right:1em}
+.warning{color:#fff;background:#b00020;padding:.5em .8em;font-weight:600}
+#findings{background:#f3f7fb;border-left:4px solid #2b6cb0;padding:.2em 1em}#findings li{margin:.3em 0}
 """
 
 
@@ -30,7 +35,8 @@ def meta_rows(meta):
         elif isinstance(value, str) and "\n" in value:
             blocks.append(f"<details><summary>{esc(key)}</summary><pre>{esc(value)}</pre></details>")
         else:
-            rows.append(f"<tr><th>{esc(key)}</th><td>{esc(value)}</td></tr>")
+            shown = sig(value, 4) if isinstance(value, float) else value
+            rows.append(f"<tr><th>{esc(key)}</th><td>{esc(shown)}</td></tr>")
     return "".join(rows), "".join(blocks)
 
 
@@ -65,7 +71,14 @@ def section(artifact):
     return "\n".join(parts)
 
 
-def render(store, artifacts, notes, options):
+def findings_block(warnings, lines):
+    """The red warnings and the findings list shown first on the page."""
+    red = "".join(f'<p class="warning">{esc(w)}</p>' for w in warnings)
+    items = "".join(f"<li>{esc(line)}</li>" for line in lines)
+    return red + (f'<section id="findings"><h2>Findings</h2><ul>{items}</ul></section>' if items else "")
+
+
+def render(store, artifacts, notes, options, found):
     """The whole page as a string."""
     meta_table, meta_blocks = meta_rows(store.meta)
     title = store.meta.get("config_name") or store.meta.get("name") or store.path.name
@@ -75,6 +88,7 @@ def render(store, artifacts, notes, options):
 <html lang="en"><head><meta charset="utf-8"><title>roverbench report: {esc(title)}</title>
 <style>{STYLE}</style></head><body>
 <h1>roverbench report: {esc(title)}</h1>
+{findings_block(*found)}
 <nav>{nav}</nav>
 <h2 id="run">Run</h2>
 <table>{store_summary(store)}{meta_table}</table>
@@ -86,11 +100,13 @@ def render(store, artifacts, notes, options):
 """
 
 
-def write_page(out, store, artifacts, options):
-    """Write index.html and report.json (the machine-readable list of artifacts) into `out`."""
+def write_page(out, store, artifacts, options, found=((), ())):
+    """Write index.html and report.json (the machine-readable list of artifacts, warnings and findings) into `out`;
+    `found` is (warnings, findings)."""
     notes = list(store.notes) + [f"{a.name}: {a.note}" for a in artifacts if a.note]
-    (out / "index.html").write_text(render(store, artifacts, notes, options), encoding="utf-8")
-    manifest = {"store": str(store.path), "options": options, "notes": notes,
+    (out / "index.html").write_text(render(store, artifacts, notes, options, found), encoding="utf-8")
+    manifest = {"store": str(store.path), "options": options, "warnings": list(found[0]),
+                "findings": list(found[1]), "notes": notes,
                 "artifacts": [{"name": a.name, "kind": a.kind, "title": a.title, "files": a.files, "note": a.note}
                               for a in artifacts]}
     (out / "report.json").write_text(json.dumps(manifest, indent=1))

@@ -10,12 +10,15 @@ import pandas as pd
 
 from .artifact import Artifact
 from .first_hit import grad_cost, more_wild_targets, run_hits
-from .style import legend, plt, reference_handle, save
-from .tables import write_table
+from .aggregate import F_L_TEXT
+from .style import footnote, legend, plt, reference_handle, save, solver_markers
+from .table_io import write_table
 
 MEASURES = (("evals", "evaluations"), ("wall", "wall time"))
 SUMMARY_ALPHAS = (1.0, 2.0, 10.0)
 PROBLEM = ["instance", "n", "seed"]
+SOLVED_TEXT = ("Solved: a feasible best-so-far time f with f(x0) − f ≥ (1 − τ)(f(x0) − f_L), f(x0) the "
+               f"straight line. {F_L_TEXT}.")
 
 
 def profile_hits(store, options):
@@ -78,13 +81,14 @@ def summary(store, options, ratios_by_measure=None):
     return pd.DataFrame(rows)
 
 
-def draw_shares(ax, values, low, high, color, label, dashed):
-    """Step curve of the fraction of `values` at most x, for x from low to high (dashed: uses the reference)."""
+def draw_shares(ax, values, low, high, color, label, dashed, marker):
+    """Step curve of the fraction of `values` at most x, for x from low to high (dashed: uses the reference), with
+    a few hollow markers so that coinciding curves stay distinguishable."""
     values = np.asarray(values, float)
     finite = values[np.isfinite(values) & (values >= low)]
     grid = np.unique(np.concatenate([[low], finite, [high]]))
     ax.plot(grid, rho(values, grid), drawstyle="steps-post", color=color, lw=1.6, ls="--" if dashed else "-",
-            label=label)
+            label=label, marker=marker, markevery=max(1, len(grid) // 6), ms=5, mfc="none")
 
 
 def draw_labels(ax, values_by_label, store, colors, low=None):
@@ -93,8 +97,9 @@ def draw_labels(ax, values_by_label, store, colors, low=None):
     finite = every[np.isfinite(every)]
     low = low or (finite[finite > 0].min() if (finite > 0).any() else 1.0)
     high = max(2.0 * low, finite.max() * 1.5) if len(finite) else 2.0 * low
+    markers = solver_markers(store.labels)
     for label, values in values_by_label.items():
-        draw_shares(ax, values, low, high, colors[label], label, label in store.reference_labels)
+        draw_shares(ax, values, low, high, colors[label], label, label in store.reference_labels, markers[label])
     ax.set_xscale("log")
     ax.set_ylim(-0.02, 1.02)
 
@@ -105,7 +110,7 @@ def cost_caption(store, options):
               else "meta.json has none")
     return (f"Cost = the first hit of the target: evaluations nfev + g·ngev with g = {grad_cost(store, options):g} "
             f"({source}; forward-difference gradients are counted in nfev already), or wall time since the "
-            "solve started; a solver that used the harness's reference (dashed) has its reference_time added to "
+            "solve started; a solver that used the harness's reference (dashed) has the reference's time added to "
             "its wall time, not to its evaluations.")
 
 
@@ -113,7 +118,7 @@ def unknown_start(name, title, store):
     """The skipped artifact when f(x0) is unknown (every cost needs the Moré–Wild test), else None."""
     if store.runs["straight_time"].isna().all():
         return Artifact(name, "figure", title,
-                        note="skipped: the store has no straight_time, so f(x0) of the convergence test is unknown")
+                        note="skipped: the store has no straight-line times, so f(x0) of the convergence test is unknown")
     return None
 
 
@@ -132,11 +137,12 @@ def figure(store, options, colors, out):
         ax.set_ylabel("fraction of problems solved within α [-]")
         ax.set_title(f"Dolan–Moré profile on first-hit {what} ({len(r)} problems, τ = {options.tau:g})")
     legend(axes[0], reference_handle(store))
+    footnote(fig, SOLVED_TEXT)
     files = save(fig, out, "profiles") + write_table(summary(store, options, by_measure), out, "profiles",
                                                      markdown=False)
     return Artifact("profiles", "figure", title,
                     "A problem is one (terrain, N, seed); solved when the best-so-far f passes f(x0) − f ≥ "
-                    "(1 − τ)(f(x0) − f_L), f(x0) the straight line, f_L the best-known N-waypoint value. "
+                    f"(1 − τ)(f(x0) − f_L), f(x0) the straight line. {F_L_TEXT}. "
                     + cost_caption(store, options) + " ρ(1) = share of problems where the solver was cheapest; "
                     "the right end = share solved at all.", files)
 
@@ -160,6 +166,7 @@ def data_figure(store, options, colors, out):
     ax.set_ylabel("fraction of problems solved [-]")
     ax.set_title(f"Data profile ({len(costs)} problems, τ = {options.tau:g})")
     legend(ax, reference_handle(store))
+    footnote(fig, SOLVED_TEXT)
     return Artifact("data_profiles", "figure", title,
                     "d_s(κ) = share of problems (terrain, N, seed) the solver solved (Moré–Wild test, as in the "
                     "performance profiles) within κ (N + 1) evaluations, N + 1 evaluations being one simplex "

@@ -2,7 +2,8 @@
 
 Optional columns the harness may not have written (reference columns, counts, ...) are added as NaN (flags as
 False), so every figure can rely on them; gaps are recomputed from their reference values where those exist;
-an older store's statuses are read as the new ones.
+an older store's statuses are read as the new ones; each row gets its feasibility (derived where the store predates
+the column), its problem class, vehicle model and terrain (reports/classes.py) and a readable instance label.
 """
 import json
 from dataclasses import dataclass, field
@@ -11,17 +12,22 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .classes import describe, params_of, vehicle_model, zones_of
+
 PAPER_SCHEMES = ("interior-point", "sqp", "active-set", "quasi-newton", "sa")
 STATUSES = ("converged", "budget", "infeasible", "error", "timeout")
 LEGACY_STATUSES = {"ok": "converged", "failed": "budget"}   # what older stores wrote, read as the new statuses
 FAILED_STATUSES = ("infeasible", "error", "timeout")         # no usable answer: marked × on the figures
 REQUIRED = ("solver", "n", "status", "mission_time")
 NUMERIC = ("terrain_seed", "m", "seed", "budget", "straight_time", "improvement", "improvement_pct",
-           "wall_time", "cpu_time", "nfev", "ngev", "nit", "min_speed", "bound_violation",
-           "t_ref", "gap", "best_known_n", "gap_best", "calibration", "reference_time")
-FLAGS = ("stochastic", "plugin_success", "uses_reference")   # booleans, False when the store lacks them
+           "wall_time", "cpu_time", "nfev", "ngev", "nit", "ncev", "ncgev", "min_speed", "bound_violation",
+           "max_violation", "max_slope_deg", "t_ref", "gap", "best_known_n", "gap_best", "calibration",
+           "reference_time")
+FLAGS = ("stochastic", "plugin_success", "uses_reference", "reference_violated")   # False when the store lacks them
 TEXT_DEFAULTS = {"problem": "problem", "problem_key": "", "problem_params": "{}", "solver_family": "",
-                 "gradient": "exact", "message": "", "solver_params": "{}"}
+                 "gradient": "exact", "message": "", "solver_params": "{}", "constraint_mode": ""}
+BOUND_TOL = 1e-9   # m of bound violation still on the map (the harness's rule), for rows without `feasible`
+ZONE_TOL = 1e-3    # m of keep-out intrusion still feasible (the problem library's rule), likewise
 
 
 class ReportError(ValueError):
@@ -72,11 +78,20 @@ def instance_key(problem, params_json, m):
     return f"{problem}|{json.dumps(params, sort_keys=True)}{m_part}"
 
 
-def instance_label(problem, terrain_seed, key, counter):
-    """Short human label: 'gaussian seed 3', or the problem name and a running number."""
-    if terrain_seed is not None and np.isfinite(terrain_seed):
-        return f"{problem} seed {int(terrain_seed)}"
-    return f"{problem} #{counter[key]}"
+def instance_labels(runs):
+    """Short human label per row: 'gaussian seed 3', then '+ 4 zones' and '[exact]' when they apply, and ' #k'
+    where instances would still share a label."""
+    first = runs.drop_duplicates("instance").set_index("instance")
+    texts = {}
+    for instance, row in first.iterrows():
+        params = params_of(row["problem_params"])
+        seed, zones, model = row["terrain_seed"], len(zones_of(params)), vehicle_model(params)
+        text = f"{row['problem']} seed {int(seed)}" if np.isfinite(seed) else row["problem"]
+        text += f" + {zones} zone{'s' if zones > 1 else ''}" if zones else ""
+        texts[instance] = text + (f" [{model}]" if model != "seed" else "")
+    texts = pd.Series(texts, dtype=str)
+    numbered = texts + " #" + (texts.groupby(texts).cumcount() + 1).astype(str)
+    return runs["instance"].map(texts.where(~texts.duplicated(keep=False), numbered))
 
 
 def solver_order(names):
@@ -107,10 +122,10 @@ def normalize_runs(runs):
     if "y" not in runs:
         runs["y"] = None
     derive_values(runs)
+    runs["feasible"] = judged_feasible(runs)
     runs["instance"] = [instance_key(p, q, m) for p, q, m in zip(runs["problem"], runs["problem_params"], runs["m"])]
-    first_seen = {k: i + 1 for i, k in enumerate(dict.fromkeys(runs["instance"]))}
-    runs["instance_label"] = [instance_label(p, s, k, first_seen)
-                              for p, s, k in zip(runs["problem"], runs["terrain_seed"], runs["instance"])]
+    runs["instance_label"] = instance_labels(runs)
+    describe(runs)
     several_modes = runs["gradient"].nunique() > 1
     labels = [f"{s} [{g}]" if several_modes and g != "exact" else s for s, g in zip(runs["solver"], runs["gradient"])]
     runs["label"] = pd.Categorical(labels, categories=solver_order(set(labels)))
@@ -124,6 +139,15 @@ def derive_values(runs):
     for gap, ref in (("gap", "t_ref"), ("gap_best", "best_known_n")):
         recomputed = (mt - runs[ref]) / runs[ref]
         runs[gap] = recomputed.where(runs[ref].notna() & mt.notna(), runs[gap])
+
+
+def judged_feasible(runs):
+    """The harness's `feasible` (bounds and zones), derived from the violations where a row lacks it; never for
+    an infeasible status."""
+    stored = runs["feasible"].astype("boolean") if "feasible" in runs else pd.Series(pd.NA, runs.index, "boolean")
+    bound, zone = runs["bound_violation"], runs["max_violation"]
+    derived = (bound.isna() | (bound <= BOUND_TOL)) & (zone.isna() | (zone <= ZONE_TOL))
+    return stored.fillna(derived).astype(bool) & (runs["status"] != "infeasible")
 
 
 def migrate_statuses(runs, notes):

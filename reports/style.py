@@ -1,4 +1,6 @@
 """Shared look of the figures: the Agg backend, one colour per solver, saving PNG+SVG, failure markers."""
+import textwrap
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -6,12 +8,13 @@ import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 import matplotlib.transforms as mtransforms  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.ticker import FuncFormatter  # noqa: E402
+from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullLocator  # noqa: E402
 
 from .store import FAILED_STATUSES, PAPER_SCHEMES  # noqa: E402
 
 PALETTE = [*plt.get_cmap("tab10").colors, *plt.get_cmap("Dark2").colors, *plt.get_cmap("tab20b").colors]
 FAIL_MARKER = dict(marker="x", s=36, linewidths=1.6, zorder=5)
+MARKERS = "osD^vPX*h<>p"
 DPI = 110
 matplotlib.rcParams.update({"svg.hashsalt": "roverbench", "axes.grid": True, "grid.alpha": 0.3,
                             "legend.fontsize": 8, "axes.titlesize": 10})
@@ -40,22 +43,9 @@ def save(fig, out_dir, name):
     return files
 
 
-def draw_band(ax, stats, color, label, shade=0.15):
-    """Median line with its interquartile band (edged, so overlapping bands stay apart; error bars for one N)."""
-    x, med = stats["n"].to_numpy(), stats["median"].to_numpy()
-    ax.plot(x, med, "-o", color=color, label=label, ms=4, lw=1.6)
-    if len(x) > 1:
-        ax.fill_between(x, stats["q25"], stats["q75"], color=color, alpha=shade, lw=0)
-        for edge in ("q25", "q75"):
-            ax.plot(x, stats[edge], color=color, lw=0.6, alpha=0.7)
-    else:
-        ax.errorbar(x, med, yerr=[med - stats["q25"].to_numpy(), stats["q75"].to_numpy() - med], color=color,
-                    capsize=4, lw=1)
-
-
-def mark_failures(ax, cells, value, color, offset=0.0):
-    """Mark infeasible, error and timeout cells: an x at their value, or on the bottom edge when they have none;
-    returns the count."""
+def mark_failures(ax, cells, value, color, offset=0.0, edge=0.02):
+    """Mark infeasible, error and timeout cells: an x at their value, or at height `edge` of the axes (the bottom
+    edge by default) when they have none; returns the count."""
     bad = cells[cells["status"].isin(FAILED_STATUSES)]
     if bad.empty:
         return 0
@@ -65,8 +55,8 @@ def mark_failures(ax, cells, value, color, offset=0.0):
     if has.any():
         ax.scatter(x[has], y[has], color=color, **FAIL_MARKER)
     if (~has).any():
-        edge = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)
-        ax.scatter(x[~has], np.full((~has).sum(), 0.02), color=color, transform=edge, clip_on=False, **FAIL_MARKER)
+        where = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)
+        ax.scatter(x[~has], np.full((~has).sum(), edge), color=color, transform=where, clip_on=False, **FAIL_MARKER)
     return len(bad)
 
 
@@ -80,7 +70,7 @@ def reference_handle(store):
     """Legend entry (a list, empty without such solvers) explaining the dashed lines of reference users."""
     if not store.reference_labels:
         return []
-    return [Line2D([], [], color="0.3", ls="--", label="dashed: uses the reference (cost: reference_time\n"
+    return [Line2D([], [], color="0.3", ls="--", label="dashed: uses the reference (cost: the reference's time\n"
                    "in its wall time, not in its evaluations)")]
 
 
@@ -99,16 +89,47 @@ def legend(ax, extra=()):
         ax.figure.legend(handles, labels, bbox_to_anchor=(0.5, 0.0), **style)
 
 
-def plain_log_labels(ax):
-    """Tick labels like 0.1, 1, 20 on a log y axis; the minor ticks get labels when it spans under a decade."""
-    def minor(value, _):
-        low, high = ax.get_ylim()
-        return f"{value:g}" if 0 < low and high / low < 10 else ""
-    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-    ax.yaxis.set_minor_formatter(FuncFormatter(minor))
+def plain(value):
+    """A tick value in plain notation: 0.0001, 2, 500."""
+    return np.format_float_positional(float(value), trim="-")
+
+
+def log_ticks(ax, axis="y"):
+    """Readable ticks on a log axis whatever its span: plain numbers, at least three labelled ticks (1-2-5 steps,
+    every digit on a short span, or rounded even steps when that is still too few). Call after the limits are final."""
+    which = ax.yaxis if axis == "y" else ax.xaxis
+    low, high = ax.get_ylim() if axis == "y" else ax.get_xlim()
+    span = high / low
+    subs = (1.0,) if span >= 300 else (1.0, 2.0, 5.0) if span >= 20 else np.arange(1.0, 10.0)
+    ticks = [t for t in LogLocator(base=10, subs=subs).tick_values(low, high) if low <= t <= high]
+    if len(ticks) < 3:
+        ticks = sorted({float(f"{t:.2g}") for t in np.geomspace(low, high, 4)[1:-1]} | set(ticks))
+    which.set_major_locator(FixedLocator(ticks))
+    which.set_major_formatter(FuncFormatter(lambda v, _: plain(v)))
+    which.set_minor_locator(NullLocator())
+    (ax.set_ylim if axis == "y" else ax.set_xlim)(low, high)
+
+
+def draw_floor(ax, floor, text):
+    """A labelled dashed line at the floor of a log axis, where values at or below it are drawn."""
+    ax.axhline(floor, color="0.35", lw=1.0, ls=(0, (4, 2)), zorder=1)
+    ax.annotate(text, xy=(0.01, floor), xycoords=("axes fraction", "data"), ha="left", va="bottom", fontsize=7,
+                color="0.25", bbox=dict(fc="white", ec="none", alpha=0.75, pad=0.4), zorder=6)
+
+
+def footnote(fig, text):
+    """A definition line above the figure's panels (e.g. what f_L is), wrapped to its width, so the image explains
+    itself."""
+    width = int(fig.get_figwidth() * 15)
+    fig.text(0.01, 1.0, textwrap.fill(text, width), ha="left", va="bottom", fontsize=8, color="0.2")
+
+
+def solver_markers(labels):
+    """A marker per label, so that coinciding lines of different solvers stay distinguishable."""
+    return {label: MARKERS[i % len(MARKERS)] for i, label in enumerate(labels)}
 
 
 def offsets(labels, width=0.3):
-    """Small x offsets per label so failure markers of different solvers at one N do not overlap."""
+    """Small x offsets per label so that markers of different solvers at one N do not overlap."""
     k = len(labels)
     return {label: (i - (k - 1) / 2) * width / max(k, 1) for i, label in enumerate(labels)}

@@ -1,4 +1,5 @@
-"""index.html in a real headless browser (Debian's chromium): offline, every image loads; takes a screenshot."""
+"""index.html in a real headless browser (Debian's chromium): offline, every image loads, the findings block is
+shown first and no text mentions issues; takes a screenshot."""
 import re
 import shutil
 import subprocess
@@ -13,6 +14,10 @@ CHECK = """<script>
 window.addEventListener("load", () => {
   const lines = [...document.images].map(i => `IMG ${i.getAttribute("src")} ${i.complete} ${i.naturalWidth}`);
   lines.push(...performance.getEntriesByType("resource").map(r => `RES ${r.name}`));
+  const found = document.getElementById("findings");
+  lines.push(...(found ? [...found.querySelectorAll("li")] : []).map(li => `FINDING ${li.innerText}`));
+  lines.push(`FIRST ${document.querySelector("h1 ~ section, h1 ~ p, h1 ~ nav").id || "none"}`);
+  lines.push(`ISSUE ${/issue/i.test(document.body.innerText)}`);
   const pre = document.createElement("pre"); pre.id = "img-check"; pre.textContent = lines.join("\\n");
   document.body.appendChild(pre);
 });
@@ -34,7 +39,7 @@ def chromium(profile, *args):
 def test_every_image_loads_offline_and_a_screenshot_is_taken(tmp_path, monkeypatch):
     install_fake_problems(monkeypatch)
     out = tmp_path / "report"
-    figures = [a.name for a in build_report(make_store(tmp_path / "s"), out) if a.kind == "figure"]
+    figures = [a.name for a in build_report(make_store(tmp_path / "s"), out) if a.kind == "figure" and not a.skipped]
     # the same page with a probe appended that writes every image's naturalWidth and every fetch into the DOM
     (out / "check.html").write_text((out / "index.html").read_text().replace("</body>", CHECK))
     dom = chromium(tmp_path / "profile-a", "--dump-dom", (out / "check.html").as_uri())
@@ -45,6 +50,11 @@ def test_every_image_loads_offline_and_a_screenshot_is_taken(tmp_path, monkeypat
     assert all(complete == "true" and int(width) > 300 for _, complete, width in images), images
     fetched = re.findall(r"^RES (\S+)$", probe.group(1), flags=re.M)   # chromium lists no file:// resources; anything else is a fetch
     assert all(url.startswith("file://") for url in fetched), fetched
+    findings = re.findall(r"^FINDING (.+)$", probe.group(1), flags=re.M)
+    assert len(findings) == 5 and findings[0].startswith("At N = 6, interior-point, sqp, active-set and quasi-newton "
+                                                         "miss the best-known optimum f_L"), findings
+    assert "FIRST findings" in probe.group(1)                  # the first thing under the title
+    assert "ISSUE false" in probe.group(1)                     # no page text mentions issues
     shot = tmp_path / "screenshot.png"
     chromium(tmp_path / "profile-b", f"--screenshot={shot}", "--window-size=1280,2400", (out / "index.html").as_uri())
     assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 50_000

@@ -33,9 +33,16 @@ def miss(solver, ts, seed):
     return 0.0
 
 
-def cell_rows(solvers, ns, terrain_seeds, failed):
+def gaussian(ts):
+    """The default problem of terrain ts: the gaussian map of seed ts."""
+    return "gaussian", {"seed": ts}
+
+
+def cell_rows(solvers, ns, terrain_seeds, failed, problem_of):
     rows = []
     for ts in terrain_seeds:
+        problem, params = problem_of(ts)
+        zoned = bool(params.get("zones"))
         for n in ns:
             for solver in solvers:
                 for seed in ([0, 1] if solver == "sa" else [0]):
@@ -48,8 +55,8 @@ def cell_rows(solvers, ns, terrain_seeds, failed):
                     key = f"{solver}|{ts}|{n}|{seed}"
                     st = straight_time(ts)
                     rows.append(dict(
-                        key=key, config_hash="h", problem="gaussian", problem_params=json.dumps({"seed": ts}),
-                        terrain_seed=ts, n=n, m=1000, solver=solver,
+                        key=key, config_hash="h", problem=problem, problem_params=json.dumps(params),
+                        terrain_seed=params.get("seed"), n=n, m=1000, solver=solver,
                         solver_family="global" if solver == MULTISTART else "paper",
                         solver_params="{}", stochastic=solver == "sa", seed=seed, gradient="exact",
                         budget=500 * n, status=status, message="" if status == "converged" else status,
@@ -57,7 +64,9 @@ def cell_rows(solvers, ns, terrain_seeds, failed):
                         mission_time=t, straight_time=st, improvement=st - t, improvement_pct=(st - t) / st * 100,
                         wall_time=WALL[solver] * n / 6 + 0.1 * seed, cpu_time=WALL[solver] * n / 6,
                         nfev=EVALS[solver] * n, ngev=EVALS[solver] * n // 2, nit=10, min_speed=9.0,
-                        stalled=False, bound_violation=0.5 if status == "infeasible" else 0.0, y=y,
+                        stalled=False, bound_violation=0.5 if status == "infeasible" and not zoned else 0.0,
+                        max_violation=3.0 if status == "infeasible" and zoned else 0.0,
+                        feasible=status != "infeasible", y=y,
                         t_ref=st - 30.0 - ts,
                         gap=(t - (st - 30.0 - ts)) / (st - 30.0 - ts), best_known_n=best_known(ts, n),
                         gap_best=(t - best_known(ts, n)) / best_known(ts, n), calibration=0.01,
@@ -88,9 +97,10 @@ def iterate_rows(runs):
 
 
 def make_store(path, solvers=(*PAPER, MULTISTART), ns=(3, 6, 10), terrain_seeds=(0, 1, 2), failed=None,
-               traces=True, iterates=True, reference=True, meta=True, parts=1):
-    """Write a synthetic store under `path` with the harness's layout; returns path."""
-    runs = cell_rows(list(solvers), list(ns), list(terrain_seeds), failed or {})
+               traces=True, iterates=True, reference=True, meta=True, parts=1, problem_of=gaussian):
+    """Write a synthetic store under `path` with the harness's layout; returns path. Terrain ts is the problem
+    problem_of(ts) = (source, params) and has the times of straight_time(ts), best_known(ts, n) and miss()."""
+    runs = cell_rows(list(solvers), list(ns), list(terrain_seeds), failed or {}, problem_of)
     if not reference:
         runs = runs.drop(columns=REFERENCE_COLUMNS)
     (path / "runs").mkdir(parents=True)
@@ -107,7 +117,7 @@ def make_store(path, solvers=(*PAPER, MULTISTART), ns=(3, 6, 10), terrain_seeds=
             "config_name": "synthetic", "config_hash": "abc123", "config_text": "[grid]\nn = [3, 6, 10]\n",
             "started_at": "2026-12-13T10:00:00", "finished_at": "2026-12-13T10:01:00", "git_commit": "deadbeef",
             "packages": {"numpy": np.__version__}, "cpu": "test cpu", "workers": 2, "executor": "local",
-            "grad_cost": 1.5}))
+            "grad_cost": 1.5, "wall_time": 62.107485843999996}))
     return path
 
 
@@ -119,14 +129,20 @@ class FakeTerrain:
 
 
 class FakeProblem:
-    """The part of problems.Problem the report uses: terrain, start, goal, x_nodes, straight_line()."""
-    def __init__(self, n):
-        self.n, self.terrain = n, FakeTerrain()
+    """The part of problems.Problem the report uses: terrain, start, goal, x_nodes, straight_line(), evaluate()."""
+    def __init__(self, n, vehicle=None):
+        self.n, self.terrain, self.vehicle = n, FakeTerrain(), vehicle or {}
         self.start, self.goal = (0.0, 1250.0), (5000.0, 1250.0)
         self.x_nodes = np.arange(1, n + 1) * 5000.0 / (n + 1)
 
     def straight_line(self):
         return np.full(self.n, 1250.0)
+
+    def evaluate(self, y):
+        """Any path takes 600 s under the exact model (infeasible under slope-limited), 500 s under seed."""
+        model = self.vehicle.get("model", "seed")
+        return {"mission_time": {"exact": 600.0, "slope-limited": 650.0}.get(model, 500.0),
+                "feasible": model != "slope-limited"}
 
 
 def install_fake_problems(monkeypatch, calls=None):
@@ -136,7 +152,7 @@ def install_fake_problems(monkeypatch, calls=None):
     def make(source, n, **params):
         if calls is not None:
             calls.append((source, n, params))
-        return FakeProblem(n)
+        return FakeProblem(n, params.get("vehicle"))
     monkeypatch.setattr(problems, "make", make, raising=False)
 
 
@@ -174,8 +190,18 @@ def test_minimal_columns_are_enough(tmp_path):
     store = load_store(tmp_path)
     assert store.labels == ["sqp"] and store.runs["improvement"].isna().all()
     assert list(store.runs["key"]) == ["row0", "row1"]
-    assert store.runs["reference_time"].isna().all()
-    assert not store.runs[["uses_reference", "plugin_success"]].any().any()
+    assert store.runs[["reference_time", "max_violation", "max_slope_deg", "ncev"]].isna().all().all()
+    assert not store.runs[["uses_reference", "plugin_success", "reference_violated"]].any().any()
+    assert store.runs["constraint_mode"].tolist() == ["", ""] and store.runs["problem_class"].tolist() == ["other"] * 2
+
+
+def test_feasible_is_derived_where_a_store_predates_it(tmp_path):
+    (tmp_path / "runs").mkdir()
+    pd.DataFrame({"solver": ["sqp"] * 4, "n": [6] * 4, "status": ["converged", "converged", "infeasible", "budget"],
+                  "mission_time": [519.0] * 4, "bound_violation": [0.0, 0.2, 0.0, 0.0],
+                  "max_violation": [np.nan, 0.0, 0.0, 0.002]}).to_parquet(tmp_path / "runs" / "a.parquet")
+    # off the map by 0.2 m, an infeasible status, 2 mm inside a zone (the library allows 1 mm): not feasible
+    assert load_store(tmp_path).runs["feasible"].tolist() == [True, False, False, False]
 
 
 def test_older_statuses_are_read_as_the_new_ones(tmp_path):

@@ -1,0 +1,32 @@
+"""Writing tables: raw CSV, the shown frame as Markdown, and as an escaped HTML table for the page."""
+import html
+
+import numpy as np
+import pandas as pd
+
+
+def to_markdown(frame):
+    """A GitHub-flavoured Markdown table of the frame's string values."""
+    def cell(v):
+        return "" if v is None or (isinstance(v, float) and np.isnan(v)) else str(v).replace("|", "\\|")
+    lines = ["| " + " | ".join(cell(c) for c in frame.columns) + " |", "|" + "---|" * len(frame.columns)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join(lines) + "\n"
+
+
+def to_html(frame):
+    """An HTML table of the frame's values, escaped."""
+    head = "".join(f"<th>{html.escape(str(c))}</th>" for c in frame.columns)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape('' if pd.isna(v) else str(v))}</td>" for v in row) + "</tr>"
+                   for row in frame.itertuples(index=False))
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def write_table(data, out, name, shown=None, markdown=True):
+    """Write `name`.csv (raw numbers) and, unless markdown=False, `name`.md (the shown frame); returns the files."""
+    data.to_csv(out / f"{name}.csv", index=False)
+    files = [f"{name}.csv"]
+    if markdown:
+        (out / f"{name}.md").write_text(to_markdown(data if shown is None else shown))
+        files.append(f"{name}.md")
+    return files
