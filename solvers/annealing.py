@@ -4,8 +4,9 @@ Neighbours (Corana et al. 1987): a sweep visits i = 1..n and moves y_i by U(-1, 
 with probability `block` the same shift moves the whole run y_i..y_j (j uniform in i..n), so a stretch of
 path can cross a hill in one move. After `cycles` sweeps each step_i widens when more than 60 % of its
 moves were accepted and narrows below 40 %, so the steps follow the temperature.
-Energy: f(y) / f(x0) + w * (sum of bound violations / width). Bounds are never clipped; the penalty
-weight w grows by `growth` per stage, so late points are feasible.
+Energy: f(y) / f(x0) + w * (sum of bound violations / width + sum of keep-out violations max(0, c) / mean
+width). Bounds are never clipped; the penalty weight w grows by `growth` per stage, so late points are
+feasible, and the best point is ranked (violation, f): only feasible points can be the result.
 Schedule: stage k (`adjust` step adaptations) runs at T = t0 * cooling^k (Table 1: 0.95^k); t0, cooling,
 step and block are tuned on held-out terrains only (bench/tune_sa.py, solvers/README.md).
 Stop (Table 1): the stage-end energy changed by less than `ftol` (normalized) over `patience` stages.
@@ -17,6 +18,7 @@ and the message says which phase the budget cut. Seeded: the same seed gives the
 """
 import numpy as np
 
+from .penalty import constraints_of
 from .plugin import BudgetExhausted, Plugin, SolverError, SolverResult
 
 DEFAULTS = {"t0": 0.3, "cooling": 0.95, "step": 0.1, "cycles": 3, "adjust": 2, "ftol": 1e-4, "patience": 4,
@@ -27,43 +29,51 @@ MAX_WEIGHT = 1e12      # the penalty weight stops growing here (it only has to d
 
 
 class _Anneal:
-    """One run's state: current point, best feasible point, steps, penalty weight, evaluations spent."""
+    """One run's state: current point, best point (feasible first), steps, penalty weight, evaluations spent."""
 
     def __init__(self, objective, options, seed):
         self.objective, self.options = objective, options
+        self.constraints = constraints_of(objective)
         self.rng = np.random.default_rng(seed)
         self.lo, self.hi = objective.bounds
         self.width = self.hi - self.lo
         self.lo_max, self.hi_min = self.lo.max(), self.hi.min()
         self.x = objective.x0.copy()
-        self.fx = objective.f(self.x)
+        self.fx, self.excess = objective.f(self.x), self.violation(self.x)
         self.scale = abs(self.fx) or 1.0
-        self.best = (self.x.copy(), self.fx)
+        self.best, self.best_key = (self.x.copy(), self.fx), (self.excess, self.fx)
         self.steps = np.full(objective.n, options["step"])
         self.weight = options["penalty"]
         self.evals, self.stages = 1, 0
 
-    def energy(self, y, value):
-        if self.lo_max <= y.min() and y.max() <= self.hi_min:      # inside the box: no penalty (fast path)
-            return value / self.scale
-        violation = np.maximum(0.0, np.maximum(self.lo - y, y - self.hi)) / self.width
-        return value / self.scale + self.weight * violation.sum()
+    def violation(self, y):
+        """What the penalty weighs: bound violations per width, plus keep-out violations (c > 0) per mean width."""
+        total = 0.0
+        if not (self.lo_max <= y.min() and y.max() <= self.hi_min):     # inside the box: none (fast path)
+            total = (np.maximum(0.0, np.maximum(self.lo - y, y - self.hi)) / self.width).sum()
+        if self.constraints is not None:
+            total += np.maximum(self.constraints.c(y), 0.0).sum() / self.width.mean()
+        return total
+
+    def energy(self, value, excess):
+        return value / self.scale + self.weight * excess
 
     def sweep(self, temperature, accepted):
         """One pass over the coordinates with Metropolis acceptance (greedy at temperature 0)."""
-        current = self.energy(self.x, self.fx)
+        current = self.energy(self.fx, self.excess)
         for i in range(self.objective.n):
             last = self.rng.integers(i, self.objective.n) + 1 if self.rng.random() < self.options["block"] else i + 1
             candidate = self.x.copy()
             candidate[i:last] += self.rng.uniform(-1.0, 1.0) * self.steps[i] * self.width[i:last]
             value = self.objective.f(candidate)
             self.evals += 1
-            trial = self.energy(candidate, value)
+            excess = self.violation(candidate)
+            trial = self.energy(value, excess)
             if trial <= current or (temperature > 0 and self.rng.random() < np.exp((current - trial) / temperature)):
-                self.x, self.fx, current = candidate, value, trial
+                self.x, self.fx, self.excess, current = candidate, value, excess, trial
                 accepted[i] += 1
-                if value < self.best[1] and np.all(candidate >= self.lo) and np.all(candidate <= self.hi):
-                    self.best = (candidate.copy(), value)
+                if (excess, value) < self.best_key:     # feasible (excess 0) points first, then the least violating
+                    self.best, self.best_key = (candidate.copy(), value), (excess, value)
         return current
 
     def stage(self, temperature):
@@ -80,7 +90,7 @@ class _Anneal:
         return current
 
     def restart_from_best(self):
-        self.x, self.fx = self.best[0].copy(), self.best[1]
+        self.x, self.fx, self.excess = self.best[0].copy(), self.best[1], self.best_key[0]
         self.steps[:] = self.options["step"]
 
 
@@ -100,7 +110,7 @@ def _anneal(run, options, stop_at):
 
 def _quench(run, options):
     """Zero-temperature stages from the best point until every step is below xtol."""
-    run.x, run.fx = run.best[0].copy(), run.best[1]
+    run.x, run.fx, run.excess = run.best[0].copy(), run.best[1], run.best_key[0]
     while run.steps.max() > options["xtol"]:
         run.stage(0.0)
 
@@ -154,6 +164,6 @@ def _check(options):
     return {}
 
 
-PLUGINS = [Plugin("sa", "roverbench", _solve, uses_gradient=False, handles_bounds=True, stochastic=True,
-                  options=DEFAULTS, version="2", evals_per_n=3000, specialize=_check,
+PLUGINS = [Plugin("sa", "roverbench", _solve, uses_gradient=False, handles_bounds=True, handles_constraints=True,
+                  stochastic=True, options=DEFAULTS, version="2", evals_per_n=3000, specialize=_check,
                   doc="paper: simulannealbnd -> ours, penalty-based annealing, T = t0 * 0.95^k")]

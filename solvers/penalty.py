@@ -20,6 +20,11 @@ GROWTH = 10.0
 ROUNDS = 7         # W0 * GROWTH^6 = 1e4 s/m^2
 
 
+def constraints_of(objective):
+    """The counted keep-out constraints a plugin may use: None without zones (and inside a penalty round)."""
+    return getattr(objective, "constraints", None)
+
+
 class _Penalized:
     """One round's view of the counted objective: the penalized value, no constraints, its budget share."""
 
@@ -70,7 +75,7 @@ def with_penalty(solve):
     (one wrapper per solve function, so resolving a name twice gives equal plugins)."""
 
     def penalized(objective, options, seed):
-        if getattr(objective, "constraints", None) is None:
+        if constraints_of(objective) is None:
             return solve(objective, options, seed)
         return _rounds(solve, objective, options, seed)
 

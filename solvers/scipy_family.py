@@ -6,13 +6,14 @@ Every evaluation and iteration cap is the budget (an iteration costs at least on
 local method stops at its own convergence test or the budget. The global methods' library stops are
 off (DE's tol, DIRECT's vol_tol and len_tol) or set past the budget (DE's generations, dual_annealing's
 maxiter), so the budget ends them (DE's last generation ends where the budget does).
+COBYLA and COBYQA take keep-out constraints natively; the others go through the penalty rounds (penalty.py).
 """
 import math
 
 import numpy as np
 from scipy.optimize import Bounds, differential_evolution, direct, dual_annealing
 
-from .minimize import SCIPY_VERSION, minimize_solver, scipy_result
+from .minimize import SCIPY_VERSION, minimize_solver, nonlinear_constraints, scipy_result
 from .plugin import Plugin
 
 VERSION = f"1/{SCIPY_VERSION}"
@@ -45,9 +46,11 @@ def _cobyqa(options, objective):
     return {"maxfev": objective.max_evals, "maxiter": objective.max_evals, "initial_tr_radius": options["step"] * width}
 
 
-def _local(name, method, settings, *, gradient, options=None, doc, version=VERSION):
-    return Plugin(name, "scipy", minimize_solver(method, gradient=gradient, bounds=True, settings=settings),
-                  uses_gradient=gradient, handles_bounds=True, options=options or {}, version=version, doc=doc)
+def _local(name, method, settings, *, gradient, options=None, doc, version=VERSION, constraints=None):
+    return Plugin(name, "scipy", minimize_solver(method, gradient=gradient, bounds=True, settings=settings,
+                                                 constraints=constraints),
+                  uses_gradient=gradient, handles_bounds=True, handles_constraints=constraints is not None,
+                  options=options or {}, version=version, doc=doc)
 
 
 def _dual_annealing(objective, options, seed):
@@ -85,9 +88,10 @@ PLUGINS = [
     _local("Nelder-Mead", "Nelder-Mead", _nelder_mead, gradient=False, options=dict(STEP),
            doc="downhill simplex (bounds by clipping), initial edge step * width"),
     _local("Powell", "Powell", _budget("maxfev"), gradient=False, doc="conjugate-direction line searches"),
-    _local("COBYLA", "COBYLA", _cobyla, gradient=False, options=dict(STEP), doc="linear-model trust region"),
+    _local("COBYLA", "COBYLA", _cobyla, gradient=False, options=dict(STEP), constraints=nonlinear_constraints,
+           doc="linear-model trust region"),
     _local("COBYQA", "COBYQA", _cobyqa, gradient=False, options=dict(STEP), version=BUDGET_CAPPED,
-           doc="quadratic-model trust region"),
+           constraints=nonlinear_constraints, doc="quadratic-model trust region"),
     _global("dual_annealing", _dual_annealing, {"no_local_search": False}, stochastic=True, evals_per_n=3000,
             doc="generalized simulated annealing + local search (the library reference for sa: same 3000 N budget)"),
     _global("differential_evolution", _differential_evolution, {"popsize": 15, "polish": False}, stochastic=True,

@@ -25,9 +25,11 @@ def run(args):
               "message": out.message,
               "mission_time": evaluation.get("mission_time"), "straight_time": problem.straight_time,
               "improvement": evaluation.get("improvement"), "improvement_pct": evaluation.get("improvement_pct"),
-              "bound_violation": evaluation.get("bound_violation"), "feasible": evaluation.get("feasible"),
+              "bound_violation": evaluation.get("bound_violation"), "max_violation": evaluation.get("max_violation"),
+              "max_slope_deg": evaluation.get("max_slope_deg"), "feasible": evaluation.get("feasible"),
               "stalled": evaluation.get("stalled"),
               "y": out.y, "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit, "budget": out.budget,
+              "ncev": out.ncev, "ncgev": out.ncgev, "constraint_mode": out.constraint_mode,
               "wall_time": out.wall_time, "cpu_time": out.cpu_time, "reference_time": out.reference_time}
     print_result(result, args.json)
     return 0 if out.status != "error" else 1
