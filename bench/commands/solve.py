@@ -29,7 +29,8 @@ def run(args):
               "max_slope_deg": evaluation.get("max_slope_deg"), "feasible": evaluation.get("feasible"),
               "stalled": evaluation.get("stalled"),
               "y": out.y, "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit, "budget": out.budget,
-              "ncev": out.ncev, "ncgev": out.ncgev, "constraint_mode": out.constraint_mode,
               "wall_time": out.wall_time, "cpu_time": out.cpu_time, "reference_time": out.reference_time}
+    if out.constraint_mode:
+        result.update(ncev=out.ncev, ncgev=out.ncgev, constraint_mode=out.constraint_mode)
     print_result(result, args.json)
     return 0 if out.status != "error" else 1
