@@ -8,6 +8,7 @@ distance) when it stays out. Both Jacobians are exact (envelope theorem; a subgr
 """
 import math
 
+import numba
 import numpy as np
 
 from roverbench.problems.errors import ProblemError
@@ -29,16 +30,26 @@ class Circle:
 
     def segments(self, a, b):
         """(c, dc/da_y, dc/db_y) of the segments a[k] -> b[k] (arrays of shape (S, 2))."""
-        d = b - a
-        length2 = np.einsum("ij,ij->i", d, d)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            t = np.clip(np.einsum("ij,ij->i", self.centre - a, d) / length2, 0.0, 1.0)
-        t = np.where(length2 > 0, t, 0.0)
-        offset = a + t[:, None] * d - self.centre
-        dist = np.hypot(offset[:, 0], offset[:, 1])
-        with np.errstate(invalid="ignore", divide="ignore"):
-            unit_y = np.where(dist > 0, offset[:, 1] / dist, 0.0)
-        return self.r - dist, -(1.0 - t) * unit_y, -t * unit_y
+        return _circle_segments(np.ascontiguousarray(a), np.ascontiguousarray(b), self.centre[0], self.centre[1],
+                                self.r)
+
+
+@numba.njit(cache=True)
+def _circle_segments(a, b, cx, cy, r):
+    """r - distance from (cx, cy) to each segment, and its derivatives in the segment's two end y."""
+    count = a.shape[0]
+    c, da, db = np.empty(count), np.empty(count), np.empty(count)
+    for k in range(count):
+        dx, dy = b[k, 0] - a[k, 0], b[k, 1] - a[k, 1]
+        length2 = dx * dx + dy * dy
+        t = 0.0
+        if length2 > 0.0:
+            t = min(1.0, max(0.0, ((cx - a[k, 0]) * dx + (cy - a[k, 1]) * dy) / length2))
+        ox, oy = a[k, 0] + t * dx - cx, a[k, 1] + t * dy - cy
+        dist = math.sqrt(ox * ox + oy * oy)
+        unit_y = oy / dist if dist > 0.0 else 0.0
+        c[k], da[k], db[k] = r - dist, -(1.0 - t) * unit_y, -t * unit_y
+    return c, da, db
 
 
 class Polygon:
@@ -141,36 +152,54 @@ def _zone(i, item):
 
 
 class ZoneConstraints:
-    """c(y) and its Jacobian for the polyline start -> (x_nodes, y) -> goal against the zones."""
+    """c(y) and its Jacobian for the polyline start -> (x_nodes, y) -> goal against the zones; every circle
+    in one compiled pass, polygons one vectorized pass each."""
 
     def __init__(self, zones, start, goal, x_nodes):
         self.zones = zones
-        self.start, self.goal = np.asarray(start, float), np.asarray(goal, float)
-        self.x_nodes = np.asarray(x_nodes, float)
-        self.n = len(self.x_nodes)
+        self.n = len(x_nodes)
         self.m = (self.n + 1) * len(zones)
+        self._nodes = np.empty((self.n + 2, 2))
+        self._nodes[0], self._nodes[-1], self._nodes[1:-1, 0] = start, goal, x_nodes
+        self._circle_rows = np.array([i for i, z in enumerate(zones) if isinstance(z, Circle)], dtype=np.int64)
+        self._circles = np.array([[*zones[i].centre, zones[i].r] for i in self._circle_rows]).reshape(-1, 3)
+        self._polygons = [(i, z) for i, z in enumerate(zones) if isinstance(z, Polygon)]
 
-    def _nodes(self, y):
-        return np.vstack((self.start, np.column_stack((self.x_nodes, y)), self.goal))
+    def _rows(self, y):
+        """(c, dc/da_y, dc/db_y) per (zone, segment), each of shape (zones, n + 1)."""
+        nodes = self._nodes.copy()
+        nodes[1:-1, 1] = y
+        shape = (len(self.zones), self.n + 1)
+        c, da, db = np.empty(shape), np.empty(shape), np.empty(shape)
+        if len(self._circle_rows):
+            c[self._circle_rows], da[self._circle_rows], db[self._circle_rows] = _circles(nodes, self._circles)
+        for i, polygon in self._polygons:
+            c[i], da[i], db[i] = polygon.segments(nodes[:-1], nodes[1:])
+        return c, da, db
 
     def values_and_jacobian(self, y):
         """(c of shape (m,), dc/dy of shape (m, n)); rows ordered zone-major, then segment."""
-        nodes = self._nodes(y)
-        c = np.empty(self.m)
-        jac = np.zeros((self.m, self.n))
-        segments = np.arange(self.n + 1)
-        for z, zone in enumerate(self.zones):
-            rows = z * (self.n + 1) + segments
-            c[rows], da, db = zone.segments(nodes[:-1], nodes[1:])
-            jac[rows[1:], segments[:-1]] = da[1:]       # segment j starts at waypoint j (j >= 1)
-            jac[rows[:-1], segments[:-1]] = db[:-1]     # and ends at waypoint j + 1 (j < n)
-        return c, jac
+        c, da, db = self._rows(y)
+        jac = np.zeros((len(self.zones), self.n + 1, self.n))
+        waypoints = np.arange(self.n)
+        jac[:, waypoints + 1, waypoints] = da[:, 1:]      # segment j starts at waypoint j (j >= 1)
+        jac[:, waypoints, waypoints] = db[:, :-1]         # and ends at waypoint j + 1 (j < n)
+        return c.reshape(-1), jac.reshape(self.m, self.n)
 
     def values(self, y):
-        """c(y) alone: one vectorized pass per zone."""
-        nodes = self._nodes(y)
-        return np.concatenate([zone.segments(nodes[:-1], nodes[1:])[0] for zone in self.zones])
+        """c(y) alone."""
+        return self._rows(y)[0].reshape(-1)
 
     def max_violation(self, y):
         """Largest violation over zones [m] (0 when the polyline stays out of every zone)."""
         return float(max(0.0, self.values(y).max())) if self.m else 0.0
+
+
+@numba.njit(cache=True)
+def _circles(nodes, circles):
+    """_circle_segments of every circle (rows of cx, cy, r) against the polyline through nodes."""
+    count, segments = circles.shape[0], nodes.shape[0] - 1
+    c, da, db = np.empty((count, segments)), np.empty((count, segments)), np.empty((count, segments))
+    for z in range(count):
+        c[z], da[z], db[z] = _circle_segments(nodes[:-1], nodes[1:], circles[z, 0], circles[z, 1], circles[z, 2])
+    return c, da, db
