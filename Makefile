@@ -34,7 +34,7 @@ baseline: $(STAMP)
 regress: $(STAMP)
 	@tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
 	.venv/bin/roverbench run bench/configs/quick.toml --out "$$tmp/quick" && \
-	.venv/bin/roverbench compare bench/baselines/quick "$$tmp/quick"
+	.venv/bin/roverbench compare bench/baselines/quick "$$tmp/quick" --fail-on-missing
 
 clean:
 	rm -rf .venv results report

@@ -9,7 +9,8 @@ CHECK_NAMES = ("quality", "status", "cost", "speed")
 
 @dataclass
 class Comparison:
-    """Everything compare found; `exit_code` is 1 when anything regressed, else 0."""
+    """Everything compare found; `exit_code` is 1 when anything regressed (or, with `fail_on_missing`, a
+    baseline cell is missing in current), else 0."""
     baseline_dir: str
     current_dir: str
     thresholds: Thresholds
@@ -20,10 +21,16 @@ class Comparison:
     improvements: list = field(default_factory=list)
     missing_in_current: list = field(default_factory=list)
     new_in_current: list = field(default_factory=list)
+    fail_on_missing: bool = False
+
+    @property
+    def failures(self):
+        """Regressions, plus the baseline cells missing in current when `fail_on_missing`."""
+        return len(self.regressions) + self.fail_on_missing * len(self.missing_in_current)
 
     @property
     def exit_code(self):
-        return 1 if self.regressions else 0
+        return 1 if self.failures else 0
 
 
 def _cells(runs, keys):
@@ -33,20 +40,24 @@ def _cells(runs, keys):
                    for key, row in rows.iterrows()), key=lambda entry: (entry["solver"], entry["key"]))
 
 
-def _summary(name, stochastic, matched, findings, ratios, stochastic_stats):
-    """One summary row: matched cells, regressions/improvements per check, speed median, seed statistics."""
+def _summary(name, stochastic, matched, findings, ratios, seed_tests):
+    """One summary row: matched cells, regressions/improvements per check, speed median, seed statistics
+    (per test of a stochastic solver: the one-sided effects, Holm-adjusted p-values, success rates)."""
     row = {"solver": name, "stochastic": stochastic, "matched": matched}
     for check in CHECK_NAMES:
         row[f"{check}_worse"] = sum(f.regression and f.check == check for f in findings)
         row[f"{check}_better"] = sum(not f.regression and f.check == check for f in findings)
     row["speed_ratio"] = float(ratios.median()) if len(ratios) else None
     row["speed_cells"] = len(ratios)
-    if stochastic_stats is not None:
-        row["seed_shift"], row["seed_p_worse"] = stochastic_stats[2], stochastic_stats[0]
+    if seed_tests is not None:
+        row["seeds"] = {test.name: {"worse": test.effects[0], "better": test.effects[1], "p_worse": test.adjusted[0],
+                                    "p_better": test.adjusted[1], "before": test.before, "after": test.after}
+                        for test in seed_tests.values()}
     return row
 
 
-def compare_runs(base_runs, cur_runs, thresholds=Thresholds(), baseline_dir="", current_dir=""):
+def compare_runs(base_runs, cur_runs, thresholds=Thresholds(), baseline_dir="", current_dir="",
+                 fail_on_missing=False):
     """Match two runs tables on `key` and run every check on the matched cells."""
     common = base_runs.index.intersection(cur_runs.index).sort_values()
     if common.empty:
@@ -67,10 +78,11 @@ def compare_runs(base_runs, cur_runs, thresholds=Thresholds(), baseline_dir="", 
         regressions=[f for f in findings if f.regression],
         improvements=[f for f in findings if not f.regression],
         missing_in_current=_cells(base_runs, base_runs.index.difference(cur_runs.index)),
-        new_in_current=_cells(cur_runs, cur_runs.index.difference(base_runs.index)))
+        new_in_current=_cells(cur_runs, cur_runs.index.difference(base_runs.index)),
+        fail_on_missing=fail_on_missing)
 
 
-def compare_dirs(baseline_dir, current_dir, thresholds=Thresholds()):
+def compare_dirs(baseline_dir, current_dir, thresholds=Thresholds(), fail_on_missing=False):
     """Load both stores (StoreError on bad input) and compare them."""
     return compare_runs(load_runs(baseline_dir), load_runs(current_dir), thresholds,
-                        str(baseline_dir), str(current_dir))
+                        str(baseline_dir), str(current_dir), fail_on_missing)

@@ -4,8 +4,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from roverbench.bench.compare_stats import median_shift, stratified_rank_test
-from roverbench.bench.status import COMPLETED
+from roverbench.bench.compare_stats import (holm, mean_shift, one_sided_effects, rounded, stratified_exact_test,
+                                            stratified_rank_test)
+from roverbench.bench.status import COMPLETED, FAILED
 
 # Status severity: moving right is a regression, moving left an improvement.
 STATUS_RANK = {"converged": 0, "budget": 1, "infeasible": 2, "timeout": 3, "error": 3}
@@ -19,16 +20,17 @@ class ThresholdError(ValueError):
 
 @dataclass(frozen=True)
 class Thresholds:
-    """What counts as a change: relative mission time, evaluation counts, speed, and the stochastic test."""
+    """What counts as a change: relative mission time, evaluation counts, speed, and the stochastic tests."""
     rtol_time: float = 1e-6
     rtol_evals: float = 0.05
     max_slowdown: float = 1.5
     alpha: float = 0.01
     min_effect: float = 0.01
+    success_tau: float = 1e-3
 
     def __post_init__(self):
-        if min(self.rtol_time, self.rtol_evals, self.min_effect) < 0:
-            raise ThresholdError("rtol-time, rtol-evals and min-effect must be >= 0")
+        if min(self.rtol_time, self.rtol_evals, self.min_effect, self.success_tau) < 0:
+            raise ThresholdError("rtol-time, rtol-evals, min-effect and success-tau must be >= 0")
         if self.max_slowdown < 1:
             raise ThresholdError(f"max-slowdown must be >= 1, got {self.max_slowdown:g}")
         if not 0 < self.alpha < 1:
@@ -151,48 +153,119 @@ def check_speed(base, ratios, thresholds):
     return findings
 
 
-def stochastic_quality(base, cur):
-    """Per stochastic solver: (p_worse, p_better, mean instance median shift, {instance: shift})."""
-    stochastic = base["stochastic"].astype(bool)
+@dataclass
+class SeedTest:
+    """One test of a stochastic solver over the seeds of its instances; `adjusted` holds Holm's p-values."""
+    name: str               # "mission time", "success rate", "nfev" or "ngev"
+    check: str              # the check its finding belongs to: "quality" or "cost"
+    p: tuple | None         # (p_worse, p_better) before the correction; None when nothing can be tested
+    effects: tuple          # (worsening, improvement), both >= 0, in the unit `describe` prints
+    min_effect: float       # an effect must exceed this to count
+    instances: int
+    describe: str           # the numbers behind the effect, for the report line
+    before: float | None = None
+    after: float | None = None
+    adjusted: list = field(default_factory=lambda: [None, None])
+
+
+def _instances(base, solver):
+    """(readable name, row positions) per problem instance of a stochastic solver's matched cells."""
+    where = np.flatnonzero(base["stochastic"].astype(bool) & (base["solver"] == solver))
+    groups = base.iloc[where].groupby(INSTANCE, dropna=False).indices.values()
+    return [(describe_instance(base.iloc[where[rows[0]]]), where[rows]) for rows in groups]
+
+
+def _rank_test(base, cur, instances, column, rtol, min_effect, check):
+    """The stratified rank test of `column` over seeds on values rounded to `rtol` of each instance's baseline
+    median (closer values tie), and the mean over seeds' relative shift per instance, one-sided on average."""
+    strata, shifts = [], {}
+    all_before, all_after = base[column].to_numpy(float), cur[column].to_numpy(float)
+    for name, rows in instances:
+        before, after = all_before[rows], all_after[rows]
+        before, after = before[~np.isnan(before)], after[~np.isnan(after)]
+        if len(before) and len(after) and before.mean() != 0:
+            step = rtol * abs(float(np.median(before)))
+            strata.append((rounded(before, step), rounded(after, step)))
+            shifts[name] = mean_shift(before, after)
+    if not strata:
+        return None
+    most = ", ".join(f"{name} {shift:+.2%}" for name, shift in
+                     sorted(shifts.items(), key=lambda item: -abs(item[1]))[:3])
+    name = column.replace("_", " ")
+    return SeedTest(name, check, stratified_rank_test(strata), one_sided_effects(list(shifts.values())),
+                    min_effect, len(strata), f"per instance, mean over seeds: {most}")
+
+
+def success_targets(base, cur, tau):
+    """Per matched cell, the mission time a run must reach to succeed: f_L + tau (f0 - f_L), the report's
+    Moré–Wild test; f_L the least best-known value or feasible mission time of either store on the cell's
+    instance (one target for both stores), capped at the straight-line time f0."""
+    both = pd.concat([base, cur], ignore_index=True)
+    found = np.fmin(both["best_known_n"], both["mission_time"].where(~both["status"].isin(FAILED)))
+    f_l = found.groupby([both[column] for column in INSTANCE], dropna=False).transform("min")
+    f0 = base["straight_time"].to_numpy(float)
+    f_l = np.fmin(f_l.to_numpy(float)[:len(base)], f0)
+    return f_l + tau * (f0 - f_l)
+
+
+def _success_test(base, cur, instances, targets, tau):
+    """The exact stratified test of the success rate (runs reaching `success_targets`), rates before/after."""
+    before, after = ((~runs["status"].isin(FAILED) & (runs["mission_time"] <= targets)).to_numpy()
+                     for runs in (base, cur))
+    strata = [(int(before[rows].sum()), len(rows), int(after[rows].sum()), len(rows)) for _, rows in instances]
+    runs = sum(len(rows) for _, rows in instances)
+    rate_before, rate_after = sum(s[0] for s in strata) / runs, sum(s[2] for s in strata) / runs
+    return SeedTest("success rate", "quality", stratified_exact_test(strata),
+                    (max(rate_before - rate_after, 0.0), max(rate_after - rate_before, 0.0)), 0.0, len(strata),
+                    f"{rate_before:.0%} -> {rate_after:.0%} of runs within tau {tau:g} of f_L", rate_before,
+                    rate_after)
+
+
+def seed_tests(base, cur, thresholds):
+    """Per stochastic solver, its tests over seeds (mission time, success rate, nfev, ngev) by name, with
+    p-values Holm-adjusted over every test of every stochastic solver (one family per direction)."""
+    targets = success_targets(base, cur, thresholds.success_tau)
+    completed = (base["status"].isin(COMPLETED) & cur["status"].isin(COMPLETED)).to_numpy()
     results = {}
-    for solver in sorted(base.loc[stochastic, "solver"].unique()):
-        rows = base.index[stochastic & (base["solver"] == solver)]
-        strata, shifts = [], {}
-        for _, keys in base.loc[rows].groupby(INSTANCE, dropna=False).groups.items():
-            before = base.loc[keys, "mission_time"].dropna().to_numpy()
-            after = cur.loc[keys, "mission_time"].dropna().to_numpy()
-            if len(before) and len(after):
-                strata.append((before, after))
-                shifts[describe_instance(base.loc[keys[0]])] = median_shift(before, after)
-        if strata:
-            p_worse, p_better = stratified_rank_test(strata)
-            results[solver] = (p_worse, p_better, float(np.mean(list(shifts.values()))), shifts)
+    for solver in sorted(base.loc[base["stochastic"].astype(bool), "solver"].unique()):
+        instances = _instances(base, solver)
+        counted = [(name, rows[completed[rows]]) for name, rows in instances]
+        tests = [_rank_test(base, cur, instances, "mission_time", thresholds.rtol_time, thresholds.min_effect,
+                            "quality"),
+                 _success_test(base, cur, instances, targets, thresholds.success_tau),
+                 *(_rank_test(base, cur, counted, counter, 0.0, thresholds.rtol_evals, "cost")
+                   for counter in ("nfev", "ngev"))]
+        results[solver] = {test.name: test for test in tests if test is not None}
+    family = [test for tests in results.values() for test in tests.values()]
+    for side in (0, 1):
+        for test, p in zip(family, holm([None if test.p is None else test.p[side] for test in family])):
+            test.adjusted[side] = p
     return results
 
 
 def check_stochastic(seeds, thresholds):
-    """Stochastic solvers whose mission-time distribution over seeds (`stochastic_quality`) moved:
-    significant and large enough."""
+    """Stochastic solvers whose seeds moved (`seed_tests`): a Holm-adjusted p below alpha and the one-sided
+    effect beyond the test's minimum (a mission time or success rate is quality, a count is cost)."""
     findings = []
-    for solver, (p_worse, p_better, shift, shifts) in seeds.items():
-        worse = p_worse < thresholds.alpha and shift > thresholds.min_effect
-        better = p_better < thresholds.alpha and shift < -thresholds.min_effect
-        if worse or better:
-            ranked = sorted(shifts.items(), key=lambda item: item[1], reverse=worse)[:3]
-            named = ", ".join(f"{name} {value:+.2%}" for name, value in ranked)
-            p_value = p_worse if worse else p_better
-            detail = (f"median mission time over seeds {shift:+.2%} on average over {len(shifts)} instances "
-                      f"(stratified rank test p={p_value:.2g}, alpha {thresholds.alpha:g}, "
-                      f"min effect {thresholds.min_effect:.0%}); most: {named}")
-            findings.append(Finding("quality", solver, worse, f"{len(shifts)} instances", [], None, None,
-                                    shift, detail))
+    family = sum(test.p is not None for tests in seeds.values() for test in tests.values())
+    for solver, tests in seeds.items():
+        for test in tests.values():
+            for side, regression in ((0, True), (1, False)):
+                p, effect = test.adjusted[side], test.effects[side]
+                if p is None or p >= thresholds.alpha or effect <= test.min_effect:
+                    continue
+                detail = (f"{'worse' if regression else 'better'} by {effect:.2%} on average over the instances; "
+                          f"{test.describe} (p={p:.2g} after Holm over {family} tests, alpha {thresholds.alpha:g}, "
+                          f"min effect {test.min_effect:g})")
+                findings.append(Finding(test.check, solver, regression, f"{test.name}, {test.instances} instances",
+                                        [], test.before, test.after, effect if regression else -effect, detail))
     return findings
 
 
 def run_checks(base, cur, thresholds):
     """Every check's findings (status, quality, stochastic, cost, speed), and the speed ratios and seed
     statistics they were computed from (computed once, also for the summary)."""
-    ratios, seeds = speed_ratios(base, cur), stochastic_quality(base, cur)
+    ratios, seeds = speed_ratios(base, cur), seed_tests(base, cur, thresholds)
     findings = [*check_status(base, cur, thresholds), *check_quality(base, cur, thresholds),
                 *check_stochastic(seeds, thresholds), *check_cost(base, cur, thresholds),
                 *check_speed(base, ratios, thresholds)]

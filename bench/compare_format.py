@@ -19,11 +19,28 @@ def _solver_line(row, width):
     ungated = row["stochastic"] is not None and row["speed_cells"] < SOLVER_SPEED_CELLS
     ratio = "-" if row["speed_ratio"] is None else f"{row['speed_ratio']:.2f}x"
     speed = f"{ratio:>7}{'*' if ungated else ' '}"
-    seeds = f"{row['seed_shift']:+.2%} p={row['seed_p_worse']:.2g}" if "seed_shift" in row else "-"
+    seeds = _seeds(row["seeds"]) if "seeds" in row else "-"
     worse = sum(row[f"{check}_worse"] for check in CHECK_NAMES)
     verdict = "REGRESSED" if worse else "ok"
     cells = " ".join(f"{_pair(row, check):>8}" for check in COUNTED)
-    return (f"{row['solver']:<{width}} {kind:<5} {row['matched']:>5} {cells} {speed} {seeds:>20}  {verdict}")
+    return (f"{row['solver']:<{width}} {kind:<5} {row['matched']:>5} {cells} {speed} {seeds:>34}  {verdict}")
+
+
+def _p(value):
+    return "-" if value is None else f"{value:.2g}"
+
+
+def _seeds(tests):
+    """Mission-time shift (the larger one-sided effect, signed) and success rates, each with Holm's p (worse)."""
+    parts = []
+    if "mission time" in tests:
+        time = tests["mission time"]
+        shift = time["worse"] if time["worse"] >= time["better"] else -time["better"]
+        parts.append(f"{shift:+.2%} p={_p(time['p_worse'])}")
+    if "success rate" in tests:
+        success = tests["success rate"]
+        parts.append(f"{success['before']:.0%}->{success['after']:.0%} p={_p(success['p_worse'])}")
+    return " | ".join(parts) or "-"
 
 
 def _section(title, entries, line):
@@ -50,9 +67,12 @@ def render_text(comparison):
     lines = [f"roverbench compare: baseline {comparison.baseline_dir} ({c['baseline']} cells) vs current "
              f"{comparison.current_dir} ({c['current']} cells): {c['matched']} matched",
              f"thresholds: rtol-time {t.rtol_time:g}, rtol-evals {t.rtol_evals:g}, max-slowdown "
-             f"{t.max_slowdown:g}x, stochastic alpha {t.alpha:g} and min effect {t.min_effect:g}",
+             f"{t.max_slowdown:g}x; stochastic: alpha {t.alpha:g} after Holm, min effect {t.min_effect:g}, "
+             f"success within tau {t.success_tau:g} of f_L"
+             + "; missing baseline cells fail" * comparison.fail_on_missing,
              "", f"{'solver':<{width}} {'kind':<5} {'cells':>5} "
-             + " ".join(f"{name:>8}" for name in COUNTED) + f" {'speed':>7}  {'seeds shift, p':>20}  verdict",
+             + " ".join(f"{name:>8}" for name in COUNTED) + f" {'speed':>7}  {'seeds: time shift, p | success, p':>34}"
+             + "  verdict",
              f"{'':<{width}} {'':<5} {'':>5} {'(cells worse/better)':>26} {'(median)':>7}"]
     lines += [_solver_line(row, width) for row in comparison.solvers]
     lines += [_solver_line(comparison.overall, width)]
@@ -63,9 +83,15 @@ def render_text(comparison):
     lines += _section("improvements", comparison.improvements, _finding_line)
     lines += _section("missing in current (baseline only)", comparison.missing_in_current, _cell_line)
     lines += _section("new in current (not in baseline)", comparison.new_in_current, _cell_line)
-    n = len(comparison.regressions)
-    lines.append(f"verdict: REGRESSED ({n} regression{'s' * (n != 1)})" if n else "verdict: clean")
+    lines.append(_verdict(comparison))
     return "\n".join(lines)
+
+
+def _verdict(comparison):
+    n, missing = len(comparison.regressions), len(comparison.missing_in_current)
+    reasons = [f"{n} regression{'s' * (n != 1)}"] * bool(n)
+    reasons += [f"{missing} baseline cell{'s' * (missing != 1)} missing"] * bool(comparison.fail_on_missing and missing)
+    return f"verdict: REGRESSED ({', '.join(reasons)})" if reasons else "verdict: clean"
 
 
 def render_json(comparison):

@@ -8,7 +8,8 @@ from roverbench.bench.status import STATUSES
 # The runs-table columns compare reads: identity of a cell, its outcome, its cost and its timing.
 IDENTITY = ["key", "problem", "problem_params", "terrain_seed", "n", "m", "solver", "stochastic",
             "seed", "gradient", "budget"]
-OUTCOME = ["status", "mission_time", "nfev", "ngev", "wall_time", "cpu_time", "calibration"]
+OUTCOME = ["status", "mission_time", "straight_time", "best_known_n", "nfev", "ngev", "wall_time", "cpu_time",
+           "calibration"]
 REQUIRED = IDENTITY + OUTCOME
 
 

@@ -16,7 +16,7 @@ CALIBRATION = 0.05  # s: the calibration kernel time recorded by the run
 TIMES = ["wall_time", "cpu_time"]  # a single-threaded solve that gets slower takes longer on both clocks
 
 
-def make_runs(rng_seed=0):
+def make_runs(rng_seed=0, seeds=SEEDS):
     """A runs table following the store schema: 2 deterministic solvers x 6 instances, SA x 6 x 5 seeds."""
     rng = np.random.default_rng(rng_seed)
     rows = []
@@ -24,7 +24,7 @@ def make_runs(rng_seed=0):
         for n in (4, 8):
             straight = 100.0 + 10 * terrain_seed + n
             cells = [(solver, False, 0) for solver in DETERMINISTIC]
-            cells += [(STOCHASTIC, True, seed) for seed in SEEDS]
+            cells += [(STOCHASTIC, True, seed) for seed in seeds]
             for solver, stochastic, seed in cells:
                 identity = f"{solver}|gaussian|{terrain_seed}|{n}|{seed}"
                 mission = straight * (0.9 + 0.02 * rng.random())
@@ -33,6 +33,7 @@ def make_runs(rng_seed=0):
                 rows.append({
                     "key": hashlib.sha1(identity.encode()).hexdigest()[:16], "config_hash": "c0ffee",
                     "problem": "gaussian", "problem_params": json.dumps({"seed": terrain_seed}),
+                    "problem_key": f"gaussian|{terrain_seed}|{n}",
                     "terrain_seed": terrain_seed, "n": n, "m": 1000, "solver": solver,
                     "solver_family": solver.split(":")[0], "solver_params": "{}", "stochastic": stochastic,
                     "seed": seed, "gradient": "exact", "budget": 500 * n, "status": "converged", "message": "",
@@ -169,13 +170,15 @@ def test_json_stays_strict_when_a_count_rises_from_zero(stores, capsys):
     assert code == 1 and any(f["keys"] == [key] and f["change"] is None for f in findings)
 
 
-def test_doubled_evaluations_everywhere_fail_each_deterministic_cell(stores, capsys):
+def test_doubled_evaluations_everywhere_fail_each_deterministic_cell_and_the_stochastic_solver(stores, capsys):
     baseline, current = stores
     code, out = run_cli(capsys, baseline, current(lambda runs: runs.assign(nfev=runs["nfev"] * 2)), "--json")
     document = json.loads(out.out)
-    assert code == 1
-    # 12 deterministic cells; the stochastic solver's counts are not gated cell by cell.
-    assert document["overall"]["cost_worse"] == 12
+    cells = [f for f in document["regressions"] if f["keys"]]
+    [seeds] = [f for f in document["regressions"] if not f["keys"]]
+    # 12 deterministic cells one by one; the stochastic solver's counts by its seed test.
+    assert code == 1 and len(cells) == 12 and document["overall"]["cost_worse"] == 13
+    assert (seeds["check"], seeds["solver"], seeds["change"]) == ("cost", STOCHASTIC, pytest.approx(1.0))
 
 
 def test_every_wall_time_tripled_fails_speed(stores, capsys):
@@ -329,3 +332,57 @@ def test_compare_dirs_counts_matched_cells(stores):
     comparison = compare_dirs(baseline, current())
     assert comparison.counts["matched"] == 42 and comparison.exit_code == 0
     assert [row["solver"] for row in comparison.solvers] == sorted(DETERMINISTIC + [STOCHASTIC])
+
+
+def test_a_missing_baseline_cell_fails_only_with_fail_on_missing(stores, capsys):
+    baseline, current = stores
+    dropped = first_key(make_runs())
+    store = current(lambda runs: runs[runs["key"] != dropped])
+    assert run_cli(capsys, baseline, store)[0] == 0
+    code, out = run_cli(capsys, baseline, store, "--fail-on-missing")
+    assert code == 1 and "verdict: REGRESSED (1 baseline cell missing)" in out.out and dropped in out.out
+    document = json.loads(run_cli(capsys, baseline, store, "--fail-on-missing", "--json")[1].out)
+    assert document["exit_code"] == 1 and document["regressions"] == [] and document["fail_on_missing"]
+
+
+def converged_sa(runs, worse_seeds=(), factor=1.0, jitter=0.0):
+    """sa at 0.8 of the straight time on every seed (below every deterministic cell: it is f_L), each seed
+    `jitter` relative apart, and `factor` times that on `worse_seeds`."""
+    at = runs["solver"] == STOCHASTIC
+    value = 0.8 * runs["straight_time"] * (1 + jitter * runs["seed"])
+    value = value.where(~runs["seed"].isin(worse_seeds), value * factor)
+    return runs.assign(mission_time=runs["mission_time"].where(~at, value))
+
+
+def test_differences_below_the_tolerance_are_ties_not_evidence(tmp_path, capsys):
+    # Every current sa run 1e-9 above its baseline seed: ranked raw, the 6 instances would be fully separated.
+    baseline = write_store(tmp_path / "baseline", converged_sa(make_runs(), jitter=1e-10))
+    current = write_store(tmp_path / "current", converged_sa(make_runs(), SEEDS, 1 + 1e-9, jitter=1e-10))
+    code, out = run_cli(capsys, baseline, current, "--json")
+    [seeds] = [row["seeds"] for row in json.loads(out.out)["solvers"] if row["solver"] == STOCHASTIC]
+    assert code == 0 and seeds["mission time"]["p_worse"] is None
+
+
+def test_a_lower_success_rate_is_caught_below_the_min_effect(tmp_path, capsys):
+    # Seeds 0 and 1 of 5 miss f_L by 0.2 % (beyond tau 1e-3 of the 20 % gap): success 100 % -> 60 %, but the
+    # mean shift, 0.08 %, is below min effect 1 %: only the success test sees it.
+    baseline = write_store(tmp_path / "baseline", converged_sa(make_runs()))
+    current = write_store(tmp_path / "current", converged_sa(make_runs(), (0, 1), 1.002))
+    code, out = run_cli(capsys, baseline, current, "--json")
+    [finding] = json.loads(out.out)["regressions"]
+    assert code == 1 and (finding["check"], finding["solver"]) == ("quality", STOCHASTIC)
+    assert (finding["baseline"], finding["current"]) == (1.0, pytest.approx(0.6))
+    assert finding["cell"] == "success rate, 6 instances"
+    assert finding["detail"].startswith("worse by 40.00% on average over the instances; 100% -> 60% of runs")
+
+
+def test_opposite_shifts_on_two_instances_do_not_cancel_in_the_effect(stores):
+    def shifted(runs):
+        at = runs["solver"] == STOCHASTIC
+        factor = np.select([runs["terrain_seed"] == 0, runs["terrain_seed"] == 1], [1.03, 0.97], 1.0)
+        return runs.assign(mission_time=runs["mission_time"].where(~at, runs["mission_time"] * factor))
+    baseline, current = stores
+    [test] = [row["seeds"]["mission time"] for row in compare_dirs(baseline, current(shifted)).solvers
+              if row["solver"] == STOCHASTIC]
+    # +3 % on 2 of 6 instances, -3 % on 2 others: one-sided means 2 * 3 % / 6 each way, not 0.
+    assert (test["worse"], test["better"]) == (pytest.approx(0.01), pytest.approx(0.01))

@@ -137,7 +137,7 @@ def test_progress_line_counts_and_summary(tmp_path):
     assert table.splitlines()[0].startswith("medians") and table.splitlines()[3].split() == ["sqp", "2", "1", "2.000", "1.000", "0.3000"]
 
 
-@pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 32), ("full", 774)])
+@pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 72), ("full", 774), ("suite", 429), ("physics", 792)])
 def test_shipped_configs_validate(name, cells):
     # seed: 10 terrains x 13 N x 5 schemes; quick: 2 x 2 x (6 deterministic + 2 sa seeds);
     # full: 6 problems x 3 N x (24 deterministic + 3 seeds x 7 stochastic [sa, dual_annealing, DE, 4 NLopt])

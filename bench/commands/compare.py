@@ -20,17 +20,23 @@ def register(subparsers):
     parser.add_argument("--rtol-evals", type=float, default=DEFAULTS.rtol_evals,
                         help="relative nfev/ngev change that counts in a deterministic cell (default %(default)g)")
     parser.add_argument("--alpha", type=float, default=DEFAULTS.alpha,
-                        help="significance level of the stochastic solvers' rank test (default %(default)g)")
+                        help="family-wise significance level of the stochastic solvers' tests, Holm-corrected "
+                             "(default %(default)g)")
     parser.add_argument("--min-effect", type=float, default=DEFAULTS.min_effect,
-                        help="smallest relative median shift over seeds that counts (default %(default)g)")
+                        help="smallest relative shift of the mean over seeds, averaged one-sided over instances, "
+                             "that counts (default %(default)g)")
+    parser.add_argument("--success-tau", type=float, default=DEFAULTS.success_tau,
+                        help="a stochastic run succeeds when f <= f_L + tau (f0 - f_L) (default %(default)g)")
+    parser.add_argument("--fail-on-missing", action="store_true",
+                        help="fail (exit 1) when a baseline cell is missing in current")
     parser.add_argument("--json", action="store_true", help="print the comparison as JSON")
     parser.set_defaults(func=handle)
 
 
 def handle(args):
-    thresholds = Thresholds(rtol_time=args.rtol_time, rtol_evals=args.rtol_evals,
-                            max_slowdown=args.max_slowdown, alpha=args.alpha, min_effect=args.min_effect)
-    comparison = compare_dirs(args.baseline, args.current, thresholds)
+    thresholds = Thresholds(rtol_time=args.rtol_time, rtol_evals=args.rtol_evals, max_slowdown=args.max_slowdown,
+                            alpha=args.alpha, min_effect=args.min_effect, success_tau=args.success_tau)
+    comparison = compare_dirs(args.baseline, args.current, thresholds, args.fail_on_missing)
     print(render_json(comparison) if args.json else render_text(comparison))
     return comparison.exit_code
 
