@@ -6,7 +6,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: test bench microbench baseline regress clean
+.PHONY: test test-slow bench microbench baseline regress clean
 
 # constraints.txt pins the versions the committed baseline was made with: cell keys carry library
 # versions, so a drifting scipy would make every baseline cell "missing". Update both together.
@@ -17,7 +17,11 @@ $(STAMP): pyproject.toml constraints.txt
 	touch $(STAMP)
 
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -m "not slow"
+
+# The slow tests (rugged-terrain reference against 4x-budget solvers, the soak test, a Dask drill): ~15 min.
+test-slow: $(STAMP)
+	$(PY) -m pytest -q -m slow
 
 bench: $(STAMP)
 	.venv/bin/roverbench run bench/configs/seed.toml

@@ -12,7 +12,7 @@ try:
 except ImportError:         # the reference module is optional: without it the t_ref columns stay NaN
     reference_lib = None
 
-REFERENCE_COST = 1.5        # s: a 5 x 2.5 km map at 25 m cells takes 1.1-1.3 s CPU here, plus its polishes
+REFERENCE_COST = 4.0        # s: a 5 x 2.5 km map at 25 m cells takes 1.7-4.9 s CPU here, plus its polishes
 
 
 @dataclass(frozen=True)
@@ -40,9 +40,8 @@ def plan(grid):
         return known, []
     groups = {}
     for key, problem in grid.problems.items():
-        if problem.zones:       # the graph reference ignores keep-out zones: its path could cross them
-            continue
-        groups.setdefault(reference_lib.reference_key(problem), {})[key] = problem
+        if reference_lib.supports(problem):     # other vehicle models: no reference, t_ref stays NaN
+            groups.setdefault(reference_lib.reference_key(problem), {})[key] = problem
     jobs = []
     for ref_key, members in groups.items():
         record = reference_cache.load(ref_key)

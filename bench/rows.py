@@ -25,6 +25,7 @@ def run_row(cell, result, config_hash):
         "max_slope_deg": _float(ev.get("max_slope_deg")),
         "feasible": ev.get("feasible"), "y": result.get("y"),
         "t_ref": math.nan, "gap": math.nan, "best_known_n": math.nan, "gap_best": math.nan,
+        "reference_violated": False,
         "uses_reference": bool(result.get("uses_reference", False)),
         "reference_time": _float(result.get("reference_time", 0.0)),
         "calibration": _float(result.get("calibration")),

@@ -28,7 +28,7 @@ SCHEMAS = {
         ("constraint_mode", _STR), ("min_speed", _F), ("stalled", _B), ("bound_violation", _F),
         ("max_violation", _F), ("max_slope_deg", _F), ("feasible", _B), ("y", pa.list_(_F)), ("t_ref", _F),
         ("gap", _F), ("best_known_n", _F), ("gap_best", _F), ("uses_reference", _B), ("reference_time", _F),
-        ("calibration", _F),
+        ("calibration", _F), ("reference_violated", _B),
         ("started_at", pa.timestamp("us", tz="UTC"))]),
     "traces": pa.schema([("key", _STR), ("problem_key", _STR), ("n", _I), ("solver", _STR), ("seed", _I),
                          ("nfev", _I), ("ngev", _I), ("wall_time", _F), ("best_mission_time", _F)]),

@@ -1,18 +1,21 @@
-"""The continuous global reference t_ref: grid shortest path (Dijkstra), then a continuous polish.
+"""The continuous global reference t_ref: grid shortest paths (Dijkstra), then a continuous polish.
 
 At cruise torque (f_net == 0) the mission time of any path is the integral of the slowness
 1/max(v0 - g (H - H(start))/v0, v_min) over the 3D arc length, so its minimum over all paths is a
-shortest path: the 16- and 32-connected grid graphs find its basin, a free polyline (offsets along
-its normals, may turn back in x) polished with the exact gradient at K, 2K, 4K... segments (until two
-agree to REFINE_TOL) gives t_ref. error_estimate (relative) is the larger of the 16-vs-32 difference of
-the polished times at K and the last K-vs-2K difference.
+shortest path. The stencil graph grows (16-, 32-, 48-, 96-, 176-connected, ...) until its cost changes
+by less than GRAPH_TOL; its distinct corridors (reference_basins) are polished as free polylines (offsets
+along their normals, may turn back in x) with the exact gradient, the best ones refined at K, 2K, 4K...
+segments until two agree to REFINE_TOL. error_estimate (relative) is the largest of the last graph
+change, the last refinement change and the basin shortfall. Keep-out zones are cut out of the graph and
+kept out of the polish by a penalty.
 
 Otherwise the cost depends on the path's history (v depends on s), a shortest path is not exact:
-the s-free graph path only seeds a local polish of the x-monotone Problem polyline at K, 2K, ...
+the s-free corridors only seed local polishes of the x-monotone Problem polyline at K, 2K, ...
 waypoints, and the result is flagged details["exact"] = False (an upper bound, not a certificate).
 """
 import functools
 import hashlib
+import itertools
 import json
 import time
 from dataclasses import dataclass
@@ -20,16 +23,23 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
+from roverbench.problems.errors import ProblemError
 from roverbench.problems import reference_cache
-from roverbench.problems.reference_graph import grid_edges, shortest_path
-from roverbench.problems.reference_path import polish
+from roverbench.problems.reference_basins import MAX_CORRIDORS, SAME_BASIN, corridors, explore
+from roverbench.problems.reference_graph import Graph, cell_size, connectivity
+from roverbench.problems.reference_path import arc_lengths, polish
+from roverbench.problems.reference_zones import PENALTY_WEIGHTS, FreeZones, penalized
 
-METHOD_VERSION = "1"
-CONNECTIVITIES = (16, 32)
+METHOD_VERSION = "2"
+RADII = (2, 3, 4, 6, 8, 10)       # stencil radii in turn: 16-, 32-, 48-, 96-, 176-, 256-connected
+MIN_LEVELS = 3                    # the graph grows to 48-connected at least, ...
+GRAPH_TOL = 5e-4                  # ... then until its cost changes by less than this (relative)
 MIN_SEGMENTS = 64                 # first polish resolution K (segments); refined by doubling
 MAX_SEGMENTS = 1024               # ... up to this many
 REFINE_TOL = 1e-4                 # ... until K and 2K agree to this (relative)
 CELLS_PER_SEGMENT = 4             # K grows with the path: at most ~4 grid cells per segment
+ZONE_PASSES = 6                   # polish passes at most with zones (their half-planes follow the path)
+FINALIST_MARGIN = 1e-3            # basins within this of the best polished time at K are refined too
 LOCAL_OPTIONS = {"maxiter": 5000, "maxcor": 30, "ftol": 1e-15, "gtol": 1e-10}
 
 
@@ -59,9 +69,10 @@ def is_exact(vehicle):
 
 
 def reference_key(problem):
-    """Content key of the reference: terrain values, vehicle, endpoints and method; not n, nor m when exact."""
+    """Content key of the reference: terrain values, vehicle, endpoints, zones and method; not n, nor m when exact."""
     text = json.dumps({"terrain": problem.terrain.content_hash(), "vehicle": problem.vehicle.params(),
-                       "start": list(problem.start), "goal": list(problem.goal), "method": METHOD_VERSION,
+                       "start": list(problem.start), "goal": list(problem.goal), "zones": problem.zone_specs,
+                       "method": METHOD_VERSION,
                        "m": None if is_exact(problem.vehicle) else problem.m}, sort_keys=True)
     return "ref-" + hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -81,8 +92,17 @@ def slowness_model(problem):
     return slowness
 
 
+def supports(problem):
+    """Whether the continuous reference is defined for the problem's vehicle model (the seed model's
+    slowness field; the exact model's speed depends on the path's history, slope-limited on direction)."""
+    return problem.vehicle.MODEL == "seed"
+
+
 def reference(problem, cache=True):
     """The reference of the problem's terrain, vehicle and endpoints, cached by content (see module doc)."""
+    if not supports(problem):
+        raise ProblemError(f"the continuous reference supports the seed vehicle model only, not "
+                           f"{problem.vehicle.MODEL!r}")
     key = reference_key(problem)
     record = reference_cache.load(key) if cache else None
     if record is None:
@@ -91,71 +111,111 @@ def reference(problem, cache=True):
     return Reference.from_record(record)
 
 
-def segments_for(problem, path_xy):
-    """Polish resolution K for a path: MIN_SEGMENTS or ~CELLS_PER_SEGMENT grid cells per segment."""
-    cell = min(np.diff(problem.terrain.x).min(), np.diff(problem.terrain.y).min())
-    length = float(np.sum(np.hypot(*np.diff(path_xy, axis=0).T)))
-    return max(MIN_SEGMENTS, int(np.ceil(length / (CELLS_PER_SEGMENT * cell))))
+def segments_for(problem, path_xy, longest=np.inf):
+    """Polish resolution K for a path: MIN_SEGMENTS, ~CELLS_PER_SEGMENT grid cells per segment, or segments
+    of at most `longest` [m]."""
+    longest = min(longest, CELLS_PER_SEGMENT * cell_size(problem.terrain))
+    return max(MIN_SEGMENTS, int(np.ceil(arc_lengths(path_xy)[-1] / longest)))
 
 
-def compute_reference(problem):
-    """Graph shortest paths (16, 32), polish each at K, then double K until the time settles; no cache."""
-    clock = time.perf_counter()
+def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS):
+    """Grow the graph through `radii` until it converges, polish up to `limit` corridors at K, refine the
+    best ones by doubling K; no cache (see the module doc)."""
+    clock, cpu = time.perf_counter(), time.process_time()
     slowness = slowness_model(problem)
-    w_only = functools.partial(slowness, want_grad=False)
-    edges = grid_edges(problem.terrain, w_only, max(CONNECTIVITIES))
-    graphs = {c: shortest_path(problem.terrain, w_only, problem.start, problem.goal, c, edges)
-              for c in CONNECTIVITIES}
+    graph = Graph(problem.terrain, functools.partial(slowness, want_grad=False), problem.start, problem.goal,
+                  problem.zones)
+    levels, shortest, graph_error = [], [], 0.0
+    for radius in radii:
+        graph.grow(radius)
+        dist, pred = graph.distances()
+        levels.append({"radius": radius, "connectivity": connectivity(radius), "edges": graph.n_edges,
+                       "time": float(dist[0, graph.ends[1]])})
+        shortest.append((levels[-1]["time"], graph.path(pred, graph.ends[1])))
+        if len(levels) > 1:
+            graph_error = abs(levels[-2]["time"] - levels[-1]["time"]) / levels[-1]["time"]
+            if len(levels) >= MIN_LEVELS and graph_error <= GRAPH_TOL:
+                break
     graph_seconds = time.perf_counter() - clock
     exact = is_exact(problem.vehicle)
-    refine = _polish_free if exact else _polish_monotone
+    zones = FreeZones(problem.zones) if problem.zones else None
+    refine = functools.partial(_polish_free, zones=zones) if exact else _polish_monotone
     cap = MAX_SEGMENTS if exact else max(4, problem.m // 2)
-    segments = min(cap // 2, segments_for(problem, graphs[max(CONNECTIVITIES)].xy))
-    coarse = {c: refine(problem, slowness, g.xy, segments) for c, g in graphs.items()}
-    best = min(coarse, key=lambda c: coarse[c][1])
-    times = {c: coarse[c][1] for c in CONNECTIVITIES}
-    xy, t_prev = coarse[best]
-    ladder = [(segments, t_prev)]
-    while 2 * segments <= cap:
-        segments *= 2
-        xy, t_ref = refine(problem, slowness, xy, segments)
-        ladder.append((segments, t_ref))
-        refinement_error = abs(t_prev - t_ref) / t_ref
-        if refinement_error <= REFINE_TOL:
-            break
-        t_prev = t_ref
+
+    def coarse(xy):
+        segments = min(cap // 2, segments_for(problem, xy))
+        return (*refine(problem, slowness, xy, segments), segments)
+
+    candidates = corridors(graph, dist, pred)
+    if not exact:               # the s-free graph's costs say nothing of the polished times: one seed only
+        candidates = itertools.islice(candidates, 1)
+    seeds = shortest[:-1] if exact else ()
+    basins, basin_error = explore(candidates, coarse, SAME_BASIN * cell_size(problem.terrain), limit, seeds)
+    basin_seconds = time.perf_counter() - clock - graph_seconds
+    finalists = [b for b in basins if b.time <= basins[0].time * (1 + FINALIST_MARGIN)]
+    longest = np.inf if zones is None else zones.max_segment()
+    ladder, xy = min((_ladder(problem, slowness, refine, b, min(cap, segments_for(problem, b.xy, longest)), cap)
+                      for b in finalists), key=lambda r: r[0][-1][1])
     t_ref = ladder[-1][1]
-    connectivity_error = (max(times.values()) - min(times.values())) / t_ref
+    refinement_error = abs(ladder[-2][1] - t_ref) / t_ref
     details = {
         "exact": bool(exact), "method": "free-polyline" if exact else "waypoint-polyline",
-        "method_version": METHOD_VERSION,
-        "graph_time": {str(c): g.time for c, g in graphs.items()},
-        "graph_edges": {str(c): g.n_edges for c, g in graphs.items()},
-        "polished_time": {str(c): t for c, t in times.items()}, "chosen_connectivity": best,
-        "refinement": ladder, "segments": segments,
-        "connectivity_error": connectivity_error, "refinement_error": refinement_error,
-        "x_monotone": bool(np.all(np.diff(xy[:, 0]) >= 0)),
+        "method_version": METHOD_VERSION, "graph": levels, "graph_error": graph_error,
+        "basins": [[b.graph_time, b.time] for b in basins], "basin_error": basin_error,
+        "basin_spread": (basins[1].time - basins[0].time) / basins[0].time if len(basins) > 1 else 0.0,
+        "finalists": len(finalists), "refinement": ladder, "segments": ladder[-1][0],
+        "refinement_error": refinement_error, "x_monotone": bool(np.all(np.diff(xy[:, 0]) >= 0)),
+        "zones": problem.zone_specs, "max_violation": zones.max_violation(xy) if zones else 0.0,
         "straight_time": problem.straight_time,
-        "graph_seconds": graph_seconds, "total_seconds": time.perf_counter() - clock,
+        "graph_seconds": graph_seconds, "basin_seconds": basin_seconds, "total_seconds": time.perf_counter() - clock,
+        "cpu_seconds": time.process_time() - cpu,
     }
     if not exact:
         details["note"] = ("f_net != 0: speed depends on arc length, so t_ref is a best-effort local "
                            "optimum of the x-monotone polyline seeded by the s-free graph, not a global minimum")
-    return Reference(float(t_ref), xy, max(connectivity_error, refinement_error), details)
+    return Reference(float(t_ref), xy, max(graph_error, refinement_error, basin_error), details)
 
 
-def _polish_free(problem, slowness, seed_xy, segments):
-    """Free-polyline polish (two passes: the second re-spaces the vertices along the first's result)."""
-    xy, _, _ = polish(problem.terrain, slowness, seed_xy, segments)
-    xy, t, _ = polish(problem.terrain, slowness, xy, segments)
+def _ladder(problem, slowness, refine, basin, floor, cap):
+    """Refine a basin at 2K (at least `floor`), then doubling, until two agree to REFINE_TOL:
+    ([(K, time), ...], vertices)."""
+    xy, segments = basin.xy, basin.segments
+    steps = [(segments, basin.time)]
+    while 2 * segments <= cap:
+        segments = max(2 * segments, floor) if len(steps) == 1 else 2 * segments
+        xy, t = refine(problem, slowness, xy, segments)
+        steps.append((segments, t))
+        if abs(steps[-2][1] - t) / t <= REFINE_TOL:
+            break
+    return steps, xy
+
+
+def _polish_free(problem, slowness, seed_xy, segments, zones=None):
+    """Free-polyline polish in passes, each from the last one's result (re-spaced, its zone half-planes
+    re-drawn): two passes, and with zones up to ZONE_PASSES until one gains less than REFINE_TOL / 4."""
+    xy, t, _ = polish(problem.terrain, slowness, seed_xy, segments, zones=zones)
+    for _ in range(1 if zones is None else ZONE_PASSES - 1):
+        xy, t_next, _ = polish(problem.terrain, slowness, xy, segments, zones=zones)
+        t, gain = t_next, t - t_next
+        if gain <= 0.25 * REFINE_TOL * t_next:
+            break
     return xy, t
 
 
 def _polish_monotone(problem, slowness, seed_xy, segments):
     """Polish of the Problem polyline with `segments - 1` waypoints (the exact model, any torque)."""
     fine = problem.with_n(segments - 1)
-    y = polish_waypoints(fine.value_and_grad, sample_at_x(seed_xy, fine.x_nodes), fine.bounds).x
+    y = _polish_problem(fine, sample_at_x(seed_xy, fine.x_nodes))
     return fine.path_xy(y), fine.mission_time(y)
+
+
+def _polish_problem(problem, y0):
+    """L-BFGS-B on the problem from y0; with zones, rounds of rising penalty weight (reference_zones)."""
+    if not problem.zones:
+        return polish_waypoints(problem.value_and_grad, y0, problem.bounds).x
+    for weight in PENALTY_WEIGHTS:
+        y0 = polish_waypoints(penalized(problem, weight), y0, problem.bounds).x
+    return y0
 
 
 def sample_at_x(path_xy, xs):
@@ -185,14 +245,15 @@ def polish_waypoints(fg, y0, bounds, max_evals=None):
 def reference_seeded_optimum(problem, ref=None, cache=True):
     """The problem's N-waypoint optimum polished from its reference path: (y, mission time).
 
+    With zones the polish carries their penalty, and the time is inf when the point is not feasible.
     `ref` (optional) must be `reference(problem)`; passing it saves the lookup.
     """
     key = f"seeded-{problem.key}-{reference_key(problem)[4:]}"
     record = reference_cache.load(key) if cache else None
     if record is None:
         ref = reference(problem, cache=cache) if ref is None else ref
-        y = polish_waypoints(problem.value_and_grad, sample_at_x(ref.path_xy, problem.x_nodes), problem.bounds).x
-        record = {"y": y.tolist(), "mission_time": float(problem.mission_time(y))}
+        y = _polish_problem(problem, sample_at_x(ref.path_xy, problem.x_nodes))
+        record = {"y": y.tolist(), "mission_time": float(problem.mission_time(y)) if problem.feasible(y) else np.inf}
         reference_cache.store(key, record)
     return np.asarray(record["y"], dtype=float), float(record["mission_time"])
 

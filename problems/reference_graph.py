@@ -1,41 +1,39 @@
-"""Shortest path on the terrain grid: a dense stencil graph whose edges integrate the slowness field.
+"""Shortest paths on the terrain grid: a stencil graph grown by radius, whose edges integrate the slowness.
 
-At cruise torque the slowness w depends on position only, so each edge cost (the trapezoid rule on
-w over several samples, times the 3D arc length through H) is the same both ways: the graph is
-undirected, which is the directed graph with equal costs in both directions.
+At cruise torque the slowness w depends on position only, so each edge cost (the trapezoid rule on w at
+SAMPLES_PER_CELL samples per grid cell crossed, times the 3D arc length through H) is the same both ways:
+the graph is undirected. The samples of all edges with one offset (di, dj) at one fraction t form a tensor
+grid, so each costs one spline evaluation on a grid. Edges that enter a keep-out zone are left out.
 """
-from dataclasses import dataclass
 from math import gcd
 
 import numpy as np
-from scipy.sparse import coo_matrix
+from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from roverbench.problems.errors import ProblemError
+from roverbench.problems.reference_zones import FreeZones
 
-STENCIL_RADIUS = {8: 1, 16: 2, 32: 3, 48: 4}   # connectivity -> largest |offset| in grid cells
-SAMPLES_PER_CELL = 4                            # edge samples per grid cell of the longer offset
-ENDPOINT_RADIUS = 3                             # an off-node start/goal links to nodes within this box
-
-
-@dataclass(frozen=True)
-class GraphPath:
-    """A grid shortest path: its vertices (k, 2), its graph cost [s] and the graph's size."""
-
-    xy: np.ndarray
-    time: float
-    connectivity: int
-    n_edges: int
+SAMPLES_PER_CELL = 3            # edge samples per grid cell crossed (|di| + |dj| cells)
+ENDPOINT_RADIUS = 3             # an off-node start/goal links to nodes within this box
 
 
-def stencil(connectivity):
-    """Primitive offsets (di, dj) of the half plane: each undirected edge once."""
-    if connectivity not in STENCIL_RADIUS:
-        raise ProblemError(f"graph connectivity must be one of {sorted(STENCIL_RADIUS)}, got {connectivity!r}")
-    r = STENCIL_RADIUS[connectivity]
-    offsets = [(di, dj) for di in range(0, r + 1) for dj in range(-r, r + 1)
-               if (di > 0 or dj > 0) and gcd(di, dj) == 1]
-    return np.array(offsets, dtype=int)
+def stencil(radius, inner=0):
+    """Primitive offsets (di, dj) of the half plane with inner < max(|di|, |dj|) <= radius: each edge once."""
+    if not isinstance(radius, (int, np.integer)) or radius < 1:
+        raise ProblemError(f"graph stencil radius must be an integer >= 1, got {radius!r}")
+    return np.array([(di, dj) for di in range(0, radius + 1) for dj in range(-radius, radius + 1)
+                     if (di > 0 or dj > 0) and gcd(di, dj) == 1 and max(di, abs(dj)) > inner], dtype=int)
+
+
+def cell_size(terrain):
+    """The smallest grid spacing [m]."""
+    return float(min(np.diff(terrain.x).min(), np.diff(terrain.y).min()))
+
+
+def connectivity(radius):
+    """Neighbours of a node in the stencil of this radius: 8, 16, 32, 48, 80, 96, 144, 176, 224, 256, ..."""
+    return 2 * len(stencil(radius))
 
 
 def segment_costs(terrain, slowness, a, b, samples):
@@ -50,82 +48,117 @@ def segment_costs(terrain, slowness, a, b, samples):
     return np.sum(dl * 0.5 * (w[:, 1:] + w[:, :-1]), axis=1)
 
 
-def grid_edges(terrain, slowness, connectivity):
-    """All stencil edges of the grid: (tail index, head index, cost, radius) with node index i*ny + j."""
-    nx, ny = terrain.x.size, terrain.y.size
-    index = np.arange(nx * ny).reshape(nx, ny)
-    tails, heads, costs, radii = [], [], [], []
-    for di, dj in stencil(connectivity):
-        i = np.arange(max(0, -di), nx - max(0, di))
-        j = np.arange(max(0, -dj), ny - max(0, dj))
-        if i.size == 0 or j.size == 0:
-            continue
-        ii, jj = np.meshgrid(i, j, indexing="ij")
-        a = np.column_stack((terrain.x[ii.ravel()], terrain.y[jj.ravel()]))
-        b = np.column_stack((terrain.x[ii.ravel() + di], terrain.y[jj.ravel() + dj]))
-        radius = max(abs(di), abs(dj))
-        tails.append(index[ii, jj].ravel())
-        heads.append(index[ii + di, jj + dj].ravel())
-        costs.append(segment_costs(terrain, slowness, a, b, SAMPLES_PER_CELL * radius))
-        radii.append(np.full(a.shape[0], radius))
-    return tuple(np.concatenate(parts) for parts in (tails, heads, costs, radii))
+def offset_costs(terrain, slowness, di, dj):
+    """Costs (ni, nj) of every edge (i, j) -> (i + di, j + dj), with the tail ranges i and j."""
+    x, y = terrain.x, terrain.y
+    i = np.arange(max(0, -di), x.size - max(0, di))
+    j = np.arange(max(0, -dj), y.size - max(0, dj))
+    xa, xb, ya, yb = x[i], x[i + di], y[j], y[j + dj]
+    samples = SAMPLES_PER_CELL * (abs(di) + abs(dj))
+    flat2 = (np.hypot((xb - xa)[:, None], (yb - ya)[None, :]) / samples) ** 2
+    cost = np.zeros(flat2.shape)
+    h_prev = w_prev = None
+    for t in np.linspace(0.0, 1.0, samples + 1):
+        h = terrain.spline((1 - t) * xa + t * xb, (1 - t) * ya + t * yb)
+        w = slowness(h)
+        if h_prev is not None:
+            cost += np.sqrt(flat2 + (h - h_prev) ** 2) * (w + w_prev)
+        h_prev, w_prev = h, w
+    return 0.5 * cost, i, j
 
 
-def _endpoint(terrain, point):
-    """Grid index of the node at `point`, or None and the nodes around it to link it to."""
-    nx, ny = terrain.x.size, terrain.y.size
-    i = int(np.clip(np.searchsorted(terrain.x, point[0]), 0, nx - 1))
-    j = int(np.clip(np.searchsorted(terrain.y, point[1]), 0, ny - 1))
-    for ci in (i - 1, i):
-        for cj in (j - 1, j):
-            if 0 <= ci < nx and 0 <= cj < ny and terrain.x[ci] == point[0] and terrain.y[cj] == point[1]:
-                return ci * ny + cj, None
-    ii, jj = np.meshgrid(np.arange(max(0, i - ENDPOINT_RADIUS), min(nx, i + ENDPOINT_RADIUS)),
-                         np.arange(max(0, j - ENDPOINT_RADIUS), min(ny, j + ENDPOINT_RADIUS)), indexing="ij")
-    return None, (ii * ny + jj).ravel()
+class Graph:
+    """The grid graph of a terrain with start and goal linked in, grown one stencil shell at a time."""
 
+    def __init__(self, terrain, slowness, start, goal, zones=()):
+        self.terrain, self.slowness = terrain, slowness
+        self.zones = FreeZones(zones) if zones else None
+        self.n_grid = self.size = terrain.x.size * terrain.y.size
+        self.radius, self.parts, self.ends = 0, [], []
+        self.points = np.array([start, goal], dtype=float)
+        for point in self.points:
+            node, around = self._endpoint(point)
+            if node is None:
+                node, self.size = self.size, self.size + 1
+                self._add(np.full(around.size, node), around, *self._link(point, around))
+            self.ends.append(node)
+        self._matrix = None
 
-def _node_xy(terrain, nodes):
-    ny = terrain.y.size
-    return np.column_stack((terrain.x[nodes // ny], terrain.y[nodes % ny]))
+    @property
+    def n_edges(self):
+        return int(sum(part[0].size for part in self.parts))
 
+    def node_xy(self, nodes):
+        """Plane coordinates of graph nodes (the extra start/goal nodes included)."""
+        nodes = np.asarray(nodes)
+        ny = self.terrain.y.size
+        grid = np.minimum(nodes, self.n_grid - 1)
+        xy = np.column_stack((self.terrain.x[grid // ny], self.terrain.y[grid % ny]))
+        for end, point in zip(self.ends, self.points):
+            xy[nodes == end] = point
+        return xy
 
-def _link(terrain, slowness, point, nodes, extra):
-    """Edges from an off-node endpoint (graph index `extra`) to the grid nodes around it."""
-    xy = _node_xy(terrain, nodes)
-    a = np.broadcast_to(np.asarray(point, dtype=float), xy.shape)
-    cells = np.hypot(*(xy - a).T) / min(np.diff(terrain.x).min(), np.diff(terrain.y).min())
-    samples = max(2, int(np.ceil(SAMPLES_PER_CELL * cells.max())))
-    return np.full(nodes.size, extra), nodes, segment_costs(terrain, slowness, a, xy, samples)
+    def grow(self, radius):
+        """Add every stencil edge of radius up to `radius`."""
+        nx, ny = self.terrain.x.size, self.terrain.y.size
+        for di, dj in stencil(radius, self.radius):
+            if di >= nx or abs(dj) >= ny:           # longer than the grid
+                continue
+            cost, i, j = offset_costs(self.terrain, self.slowness, di, dj)
+            tails = (i[:, None] * ny + j[None, :]).ravel()
+            heads = tails + di * ny + dj
+            ends = () if self.zones is None else (self.node_xy(tails), self.node_xy(heads))
+            self._add(tails, heads, cost.ravel(), *ends)
+        self.radius = max(self.radius, radius)
 
+    def distances(self):
+        """Dijkstra from the start and from the goal: (dist, pred), arrays (2, size)."""
+        if self._matrix is None:
+            t, h, c = (np.concatenate(p) for p in zip(*self.parts))
+            self._matrix = csr_matrix((c, (t, h)), shape=(self.size, self.size))
+        dist, pred = dijkstra(self._matrix, directed=False, indices=self.ends, return_predecessors=True)
+        if not np.isfinite(dist[0, self.ends[1]]):
+            raise ProblemError("no graph path from start to goal")
+        return dist, pred
 
-def shortest_path(terrain, slowness, start, goal, connectivity=32, edges=None):
-    """Dijkstra from start to goal on the stencil graph; `edges` from `grid_edges` (any larger stencil) is reused."""
-    radius = STENCIL_RADIUS.get(connectivity)
-    if radius is None:
-        raise ProblemError(f"graph connectivity must be one of {sorted(STENCIL_RADIUS)}, got {connectivity!r}")
-    tails, heads, costs, radii = grid_edges(terrain, slowness, connectivity) if edges is None else edges
-    keep = radii <= radius
-    parts = [(tails[keep], heads[keep], costs[keep])]
-    n_grid = size = terrain.x.size * terrain.y.size
-    ends = []
-    for point in (start, goal):
-        node, around = _endpoint(terrain, point)
-        if node is None:
-            node, size = size, size + 1
-            parts.append(_link(terrain, slowness, point, around, node))
-        ends.append(node)
-    t, h, c = (np.concatenate(p) for p in zip(*parts))
-    graph = coo_matrix((c, (t, h)), shape=(size, size)).tocsr()
-    dist, pred = dijkstra(graph, directed=False, indices=ends[0], return_predecessors=True)
-    if not np.isfinite(dist[ends[1]]):
-        raise ProblemError("no graph path from start to goal")
-    chain = [ends[1]]
-    while chain[-1] != ends[0]:
-        chain.append(pred[chain[-1]])
-    chain = np.array(chain[::-1])
-    xy = np.empty((chain.size, 2))
-    on_grid = chain < n_grid
-    xy[on_grid] = _node_xy(terrain, chain[on_grid])
-    xy[0], xy[-1] = start, goal
-    return GraphPath(xy, float(dist[ends[1]]), connectivity, int(c.size))
+    def path(self, pred, via):
+        """Vertices (k, 2) of the best path start -> via -> goal from both predecessor trees."""
+        chains = []
+        for k in (0, 1):
+            chain = [via]
+            while chain[-1] != self.ends[k]:
+                chain.append(pred[k, chain[-1]])
+            chains.append(chain)
+        into, out = chains[0][::-1], chains[1]
+        while len(into) > 1 and len(out) > 1 and into[-2] == out[1]:     # a spur out to `via` and back
+            into.pop()
+            out.pop(0)
+        return self.node_xy(np.array(into + out[1:]))
+
+    def _add(self, tails, heads, costs, a=None, b=None):
+        if self.zones is not None and a is not None:
+            keep = ~self.zones.crossing(a, b)
+            tails, heads, costs = tails[keep], heads[keep], costs[keep]
+        self.parts.append((tails, heads, costs))
+        self._matrix = None
+
+    def _endpoint(self, point):
+        """Grid index of the node at `point`, or None and the nodes around it to link it to."""
+        x, y = self.terrain.x, self.terrain.y
+        i = int(np.clip(np.searchsorted(x, point[0]), 0, x.size - 1))
+        j = int(np.clip(np.searchsorted(y, point[1]), 0, y.size - 1))
+        for ci in (i - 1, i):
+            for cj in (j - 1, j):
+                if 0 <= ci < x.size and 0 <= cj < y.size and x[ci] == point[0] and y[cj] == point[1]:
+                    return ci * y.size + cj, None
+        ii, jj = np.meshgrid(np.arange(max(0, i - ENDPOINT_RADIUS), min(x.size, i + ENDPOINT_RADIUS)),
+                             np.arange(max(0, j - ENDPOINT_RADIUS), min(y.size, j + ENDPOINT_RADIUS)), indexing="ij")
+        return None, (ii * y.size + jj).ravel()
+
+    def _link(self, point, nodes):
+        """(costs, a, b) of the edges from an off-node endpoint to the grid nodes around it."""
+        xy = self.node_xy(nodes)
+        a = np.broadcast_to(np.asarray(point, dtype=float), xy.shape)
+        cells = np.hypot(*(xy - a).T) / cell_size(self.terrain)
+        samples = max(2, int(np.ceil(SAMPLES_PER_CELL * 2 * cells.max())))
+        return segment_costs(self.terrain, self.slowness, a, xy, samples), a, xy

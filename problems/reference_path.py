@@ -47,11 +47,21 @@ def path_time(terrain, slowness, vertices, per_segment=PER_SEGMENT, want_grad=Fa
     return total, grad
 
 
-def resample(xy, segments):
-    """The polyline xy (k, 2) re-cut into `segments` pieces of equal plane length (segments + 1 vertices)."""
+def arc_lengths(xy):
+    """Plane arc length at each vertex of the polyline xy (k, 2), from 0."""
+    return np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))))
+
+
+def resample(xy, segments, pins=()):
+    """The polyline xy (k, 2) re-cut into `segments` pieces of equal plane length (segments + 1 vertices);
+    with pins (arc lengths along it), of equal length between consecutive pins, with a vertex at each pin."""
     xy = np.asarray(xy, dtype=float)
-    arc = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))))
-    at = np.linspace(0.0, arc[-1], segments + 1)
+    arc = arc_lengths(xy)
+    marks = np.unique(np.concatenate(([0.0], np.clip(pins, 0.0, arc[-1]), [arc[-1]])))
+    counts = np.maximum(1, np.round(segments * np.diff(marks) / arc[-1])).astype(int)
+    counts[np.argmax(counts)] += segments - counts.sum()
+    at = np.concatenate([np.linspace(a, b, n, endpoint=False) for a, b, n in zip(marks[:-1], marks[1:], counts)]
+                        + [arc[-1:]])
     return np.column_stack((np.interp(at, arc, xy[:, 0]), np.interp(at, arc, xy[:, 1])))
 
 
@@ -66,20 +76,22 @@ def _normals(base, window):
 
 
 def _offset_bounds(terrain, base, normals):
-    """Per-vertex interval of offsets a keeping base + a * normal inside the map."""
+    """Per-vertex interval (lo, hi) of offsets a keeping base + a * normal inside the map."""
     lo, hi = np.full(len(base), -np.inf), np.full(len(base), np.inf)
     for d, (low, high) in enumerate(((terrain.x0, terrain.x1), (terrain.y0, terrain.y1))):
         n = normals[:, d]
         moving = np.abs(n) > 1e-12
         ends = np.sort(np.stack(((low - base[moving, d]) / n[moving], (high - base[moving, d]) / n[moving])), axis=0)
         lo[moving], hi[moving] = np.maximum(lo[moving], ends[0]), np.minimum(hi[moving], ends[1])
-    return list(zip(lo, hi))
+    return lo, hi
 
 
-def polish(terrain, slowness, seed_xy, segments, per_segment=PER_SEGMENT):
+def polish(terrain, slowness, seed_xy, segments, per_segment=PER_SEGMENT, zones=None):
     """Resample seed_xy into `segments` equal pieces, then L-BFGS-B on each interior vertex's offset
-    along the path normal (ends fixed, inside the map): (vertices, time, scipy result)."""
-    base = resample(seed_xy, segments)
+    along the path normal (ends fixed, inside the map, and with `zones`, a FreeZones, outside them, with a
+    vertex next to each polygon corner it passes): (vertices, time, scipy result)."""
+    pins = () if zones is None else zones.corner_pins(seed_xy, 2 * arc_lengths(seed_xy)[-1] / segments)
+    base = resample(seed_xy, segments, pins)
     normals = _normals(base, max(1, segments // 32))
     vertices = base.copy()
 
@@ -88,7 +100,12 @@ def polish(terrain, slowness, seed_xy, segments, per_segment=PER_SEGMENT):
         value, grad = path_time(terrain, slowness, vertices, per_segment, want_grad=True)
         return value, np.sum(grad[1:-1] * normals, axis=1)
 
-    result = minimize(fg, np.zeros(segments - 1), jac=True, method="L-BFGS-B",
-                      bounds=_offset_bounds(terrain, base[1:-1], normals), options=POLISH_OPTIONS)
+    lo, hi = _offset_bounds(terrain, base[1:-1], normals)
+    if zones is not None:
+        zone_lo, zone_hi = zones.offset_bounds(base, normals)
+        lo = np.maximum(lo, zone_lo)
+        hi = np.maximum(lo, np.minimum(hi, zone_hi))     # an empty interval (rare) pins the vertex
+    result = minimize(fg, np.clip(0.0, lo, hi), jac=True, method="L-BFGS-B", bounds=list(zip(lo, hi)),
+                      options=POLISH_OPTIONS)
     vertices[1:-1] = base[1:-1] + result.x[:, None] * normals
     return vertices, path_time(terrain, slowness, vertices, per_segment), result

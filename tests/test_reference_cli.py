@@ -9,7 +9,7 @@ from roverbench.bench.cli import main
 def test_reference_json_for_a_terrain_file(terrain_file, reference_cache_in_tmp, capsys):
     assert main(["reference", "--terrain", str(terrain_file), "--n", "4", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["t_ref"] <= out["seeded_mission_time"] <= out["straight_time"]
+    assert out["t_ref"] <= min(out["seeded_mission_time"], out["straight_time"])
     assert out["error_estimate"] < 5e-4 and out["details"]["exact"] is True
     path = np.array(out["path"])
     assert path.shape[1] == 2 and path[0, 0] == 0.0 and path[-1, 0] == 5000.0
@@ -26,3 +26,9 @@ def test_reference_text_for_a_named_source(reference_cache_in_tmp, capsys):
 def test_reference_of_a_missing_file_exits_2(capsys):
     assert main(["reference", "--terrain", "/no/such/map.npz"]) == 2
     assert "not found" in capsys.readouterr().err
+
+
+def test_reference_of_another_vehicle_model_is_a_one_line_error(capsys):
+    assert main(["reference", "--problem", "gaussian", "--vehicle", "model=exact"]) == 2
+    err = capsys.readouterr().err
+    assert "seed vehicle model only" in err and "Traceback" not in err

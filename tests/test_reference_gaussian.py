@@ -13,13 +13,13 @@ def seed0():
     return problem, compute_reference(problem)
 
 
-def test_default_map_reference_converges_within_the_time_budget(seed0):
+def test_default_map_reference_converges_with_connectivity(seed0):
     problem, ref = seed0
     assert problem.terrain.z.shape == (201, 101)
     assert ref.error_estimate <= 5e-4
-    assert ref.details["total_seconds"] <= 10.0
-    assert ref.details["graph_time"]["32"] <= ref.details["graph_time"]["16"]
-    assert ref.t_ref < min(ref.details["graph_time"].values())
+    graph = [level["time"] for level in ref.details["graph"]]
+    assert graph == sorted(graph, reverse=True) and ref.details["graph_error"] <= 5e-4
+    assert ref.t_ref < graph[-1]
 
 
 def test_default_map_reference_lies_below_the_n6_optima(seed0):

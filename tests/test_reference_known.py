@@ -41,7 +41,8 @@ def test_flat_ground_is_the_straight_line_exactly():
     problem = problems.Problem(grid_terrain(lambda X, Y: 150.0 + 0 * X), 6)
     ref = compute_reference(problem)
     assert ref.t_ref == pytest.approx(LX / V0, rel=1e-12)
-    assert ref.details["graph_time"]["32"] == pytest.approx(LX / V0, rel=1e-12)
+    assert all(level["time"] == pytest.approx(LX / V0, rel=1e-12) for level in ref.details["graph"])
+    assert [level["connectivity"] for level in ref.details["graph"]] == [16, 32, 48]     # converged at once
     assert np.allclose(ref.path_xy[:, 1], LY / 2, atol=1e-9)
     assert ref.error_estimate < 1e-12
 

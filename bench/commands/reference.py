@@ -1,36 +1,75 @@
-"""`roverbench reference`: the continuous global reference t_ref of a terrain, its path and error estimate."""
+"""`roverbench reference`: the continuous global reference t_ref of a terrain, its path and error estimate;
+`--check STORE`: the references a results store proves wrong (exit code 1 when there is one)."""
 import time
+from pathlib import Path
 
+import pandas as pd
+
+from roverbench.bench.annotate import FLAG, violations
 from roverbench.bench.commands.common import add_problem_args, print_result, problem_from_args
+from roverbench.bench.store import SCHEMAS
 from roverbench.problems.reference import reference, reference_seeded_optimum
 
 
 def register(sub):
-    parser = sub.add_parser("reference", help="continuous global reference (grid shortest path + polish)")
+    parser = sub.add_parser("reference", help="continuous global reference (grid shortest path + polish)",
+                            description="The continuous global reference t_ref of a problem's terrain, or with "
+                                        "--check STORE the references a results store proves wrong.")
     add_problem_args(parser, n_required=False)
+    parser._mutually_exclusive_groups[-1].required = False     # --check needs no problem (checked in run)
+    parser.add_argument("--check", metavar="STORE", help="list the problems of a results store with a feasible "
+                        "point below their t_ref; exit code 1 when there is one")
     parser.add_argument("--no-cache", action="store_true", help="recompute, ignoring the reference cache")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=run)
 
 
 def run(args):
+    if args.check:
+        return check(args.check, args.json)
+    if not (args.terrain or args.problem):
+        raise ValueError("reference needs --terrain FILE, --problem NAME or --check STORE")
     problem = problem_from_args(args, n=args.n or 1)
-    if problem.zones:
-        raise ValueError("the continuous reference does not handle keep-out zones yet (its graph would cross "
-                         "them); run it without --zones")
     clock = time.perf_counter()
     ref = reference(problem, cache=not args.no_cache)
+    details = ref.details
     result = {"t_ref": ref.t_ref, "error_estimate": ref.error_estimate,
               "straight_time": problem.straight_time,
               "improvement_pct": 100.0 * (problem.straight_time - ref.t_ref) / problem.straight_time,
-              "exact": ref.details["exact"], "x_monotone": ref.details["x_monotone"],
-              "graph_time_16": ref.details["graph_time"]["16"], "graph_time_32": ref.details["graph_time"]["32"],
-              "compute_seconds": ref.details["total_seconds"], "seconds": time.perf_counter() - clock}
+              "exact": details["exact"], "x_monotone": details["x_monotone"],
+              "connectivity": [level["connectivity"] for level in details["graph"]],
+              "graph_time": [level["time"] for level in details["graph"]],
+              "basin_times": [t for _, t in details["basins"]],
+              "zones": len(problem.zones), "max_violation": details["max_violation"],
+              "compute_seconds": details["total_seconds"], "seconds": time.perf_counter() - clock}
     if args.n:
         y, t = reference_seeded_optimum(problem, ref, cache=not args.no_cache)
         result.update({"n": problem.n, "seeded_mission_time": t, "seeded_y": [round(v, 3) for v in y]})
     if args.json:
-        result["details"] = ref.details
+        result["details"] = details
     result["path"] = [[round(float(x), 2), round(float(y), 2)] for x, y in ref.path_xy]
     print_result(result, args.json)
     return 0
+
+
+def check(store, as_json):
+    """Print the store's violated references (per problem, and the rows flagged for sharing one); 1 if any."""
+    path = Path(store) / "runs"
+    if not path.is_dir():
+        raise FileNotFoundError(f"results store {store}: not found (no runs/ directory)")
+    runs = pd.read_parquet(path, schema=SCHEMAS["runs"])        # parts predating a column read it as nulls
+    found = violations(runs)
+    flagged = runs[runs[FLAG].fillna(False).astype(bool)]
+    shared = sorted(set(flagged.problem_key) - set(found.problem_key))
+    if as_json:
+        print_result({"violations": found.to_dict("records"), "flagged_problems": shared}, True)
+    elif found.empty and not shared:
+        print(f"no violations: {runs.t_ref.notna().sum()} of {len(runs)} rows have a t_ref, none is beaten")
+    else:
+        for row in found.itertuples():
+            print(f"{row.problem_key} ({row.problem}, N = {row.n}): t_ref {row.t_ref:.6g} s, but {row.solver} "
+                  f"seed {row.seed} found {row.mission_time:.6g} s ({100 * row.below:.4g} % below)")
+        for key in shared:
+            print(f"{key}: shares a violated reference")
+        print(f"{len(found)} problems with a feasible point below t_ref, {len(shared)} more sharing their reference")
+    return 1 if len(found) or shared else 0
