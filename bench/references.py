@@ -40,8 +40,7 @@ def plan(grid):
         return known, []
     groups = {}
     for key, problem in grid.problems.items():
-        if reference_lib.supports(problem):     # other vehicle models: no reference, t_ref stays NaN
-            groups.setdefault(reference_lib.reference_key(problem), {})[key] = problem
+        groups.setdefault(reference_lib.reference_key(problem), {})[key] = problem
     jobs = []
     for ref_key, members in groups.items():
         record = reference_cache.load(ref_key)

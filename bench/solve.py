@@ -38,6 +38,7 @@ class Outcome:
     constraint_mode: str = ""    # "native" | "penalty" when the problem has constraints
     uses_reference: bool = False
     reference_time: float = 0.0  # s of computing the reference a uses_reference plugin received
+    objective_time: float = 0.0  # s inside the counted objective's calls, part of wall_time
     trace: list = field(default_factory=list)
     iterates: list | None = None
 
@@ -70,9 +71,16 @@ def _reference_for(plugin, problem):
     from roverbench.problems.reference import reference
 
     ref = reference(problem)
-    path = np.array(ref.path_xy, dtype=float)
-    path.setflags(write=False)
-    return solvers.ReferencePath(path, float(ref.t_ref), float(ref.details.get("total_seconds", np.nan)))
+    path, *corridors = (_read_only(xy) for xy in (ref.path_xy, *ref.details.get("corridors", ())))
+    return solvers.ReferencePath(path, float(ref.t_ref), float(ref.details.get("total_seconds", np.nan)),
+                                 tuple(corridors))
+
+
+def _read_only(xy):
+    """A float copy of xy that cannot be written to."""
+    xy = np.array(xy, dtype=float)
+    xy.setflags(write=False)
+    return xy
 
 
 def _final_point(problem, result, objective):
@@ -118,7 +126,7 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
                    plugin_success=None if result is None else bool(result.success), exhausted=objective.exhausted,
                    y=None if y is None else y.tolist(), evaluation=evaluation,
                    nfev=objective.nfev, ngev=objective.ngev, nit=None if result is None else result.nit,
-                   wall_time=wall, cpu_time=cpu, budget=budget,
+                   wall_time=wall, cpu_time=cpu, objective_time=objective.objective_time, budget=budget,
                    solver_name=solvers.canonical_name(plugin, options), solver_family=plugin.family,
                    solver_options=options, solver_version=plugin.version, stochastic=plugin.stochastic,
                    uses_reference=plugin.uses_reference, **_constraint_counts(plugin, objective),

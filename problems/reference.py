@@ -9,9 +9,15 @@ segments until two agree to REFINE_TOL. error_estimate (relative) is the largest
 change, the last refinement change and the basin shortfall. Keep-out zones are cut out of the graph and
 kept out of the polish by a penalty.
 
-Otherwise the cost depends on the path's history (v depends on s), a shortest path is not exact:
-the s-free corridors only seed local polishes of the x-monotone Problem polyline at K, 2K, ...
-waypoints, and the result is flagged details["exact"] = False (an upper bound, not a certificate).
+The slope-limited model's interval time depends on the step's grade only (not on the path's history), so
+its graph is exact too: directed (uphill costs more), with the edges steeper than theta_max left out. Its
+objective has a kink, so no free-polyline polish: the graph's best path is the reference, unless a polish
+of the Problem polyline (waypoints, slope and zone constraints by penalty) from it does better.
+
+Otherwise (seed model off cruise torque, the exact model) the cost depends on the path's history (v
+depends on s), a shortest path is not exact: the graph of the s-free slowness (the speed at s = 0 as a
+function of height) only seeds local polishes of the x-monotone Problem polyline at K, 2K, ... waypoints,
+and the result is flagged details["exact"] = False (an upper bound, not a certificate).
 """
 import functools
 import hashlib
@@ -23,14 +29,14 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
-from roverbench.problems.errors import ProblemError
 from roverbench.problems import reference_cache
+from roverbench.problems.edge_costs import SlopeLimitedCost, SlownessCost
 from roverbench.problems.reference_basins import MAX_CORRIDORS, SAME_BASIN, corridors, explore
 from roverbench.problems.reference_graph import Graph, cell_size, connectivity
 from roverbench.problems.reference_path import arc_lengths, polish
 from roverbench.problems.reference_zones import PENALTY_WEIGHTS, FreeZones, penalized
 
-METHOD_VERSION = "2"
+METHOD_VERSION = "3"
 RADII = (2, 3, 4, 6, 8, 10)       # stencil radii in turn: 16-, 32-, 48-, 96-, 176-, 256-connected
 MIN_LEVELS = 3                    # the graph grows to 48-connected at least, ...
 GRAPH_TOL = 5e-4                  # ... then until its cost changes by less than this (relative)
@@ -40,6 +46,7 @@ REFINE_TOL = 1e-4                 # ... until K and 2K agree to this (relative)
 CELLS_PER_SEGMENT = 4             # K grows with the path: at most ~4 grid cells per segment
 ZONE_PASSES = 6                   # polish passes at most with zones (their half-planes follow the path)
 FINALIST_MARGIN = 1e-3            # basins within this of the best polished time at K are refined too
+MAX_STARTS = 8                    # polished corridors kept in the record (multistart's reference starts)
 LOCAL_OPTIONS = {"maxiter": 5000, "maxcor": 30, "ftol": 1e-15, "gtol": 1e-10}
 
 
@@ -63,46 +70,56 @@ class Reference:
                    float(record["error_estimate"]), dict(record["details"]))
 
 
+def free_polish(vehicle):
+    """True for the seed model at cruise torque (f_net == 0): a certified shortest path, polished as a free polyline."""
+    return vehicle.MODEL == "seed" and abs(vehicle.f_net) <= 1e-9 * vehicle.m * vehicle.g
+
+
 def is_exact(vehicle):
-    """True at cruise torque (f_net == 0), where the reference is a certified shortest path."""
-    return abs(vehicle.f_net) <= 1e-9 * vehicle.m * vehicle.g
+    """True where the graph's edge costs are the model's own (cruise-torque seed model, slope-limited)."""
+    return free_polish(vehicle) or vehicle.MODEL == "slope-limited"
 
 
 def reference_key(problem):
-    """Content key of the reference: terrain values, vehicle, endpoints, zones and method; not n, nor m when exact."""
+    """Content key of the reference: terrain values, vehicle, endpoints, zones and method; not n, nor m for a
+    free polish (the others polish the m-sample Problem polyline)."""
     text = json.dumps({"terrain": problem.terrain.content_hash(), "vehicle": problem.vehicle.params(),
                        "start": list(problem.start), "goal": list(problem.goal), "zones": problem.zone_specs,
                        "method": METHOD_VERSION,
-                       "m": None if is_exact(problem.vehicle) else problem.m}, sort_keys=True)
+                       "m": None if free_polish(problem.vehicle) else problem.m}, sort_keys=True)
     return "ref-" + hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def slowness_model(problem):
-    """w(h) = 1/max(v, v_min) with v the speed at s = 0 (all of it at cruise), and dw/dh (unless
-    want_grad=False: the graph build needs w only, at millions of points)."""
+    """w(h) = 1/max(v, v_min) with v the speed at s = 0 as a function of height (all of it at cruise, seed
+    model: v0 - g dh / v0; exact model: sqrt(v0^2 - 2 g dh), energy without drag's change), and dw/dh
+    (unless want_grad=False: the graph build needs w only, at millions of points)."""
     vehicle = problem.vehicle
     h0 = float(problem.terrain.height(*problem.start))
+    floor = vehicle.v_min
 
     def slowness(h, want_grad=True):
+        if vehicle.MODEL == "exact":
+            u = vehicle.v0 ** 2 - 2.0 * vehicle.g * (h - h0)
+            w = 1.0 / np.sqrt(np.maximum(u, floor * floor))
+            return w if not want_grad else (w, np.where(u > floor * floor, vehicle.g * w ** 3, 0.0))
         speed = vehicle.speed(0.0, h - h0)
-        w = 1.0 / np.maximum(speed, vehicle.v_min)
+        w = 1.0 / np.maximum(speed, floor)
         if not want_grad:
             return w
-        return w, np.where(speed > vehicle.v_min, vehicle.climb * w * w, 0.0)
+        return w, np.where(speed > floor, vehicle.climb * w * w, 0.0)
     return slowness
 
 
-def supports(problem):
-    """Whether the continuous reference is defined for the problem's vehicle model (the seed model's
-    slowness field; the exact model's speed depends on the path's history, slope-limited on direction)."""
-    return problem.vehicle.MODEL == "seed"
+def edge_cost(problem):
+    """The graph's interval cost model for the problem's vehicle (problems.edge_costs)."""
+    if problem.vehicle.MODEL == "slope-limited":
+        return SlopeLimitedCost(problem.vehicle)
+    return SlownessCost(functools.partial(slowness_model(problem), want_grad=False))
 
 
 def reference(problem, cache=True):
     """The reference of the problem's terrain, vehicle and endpoints, cached by content (see module doc)."""
-    if not supports(problem):
-        raise ProblemError(f"the continuous reference supports the seed vehicle model only, not "
-                           f"{problem.vehicle.MODEL!r}")
     key = reference_key(problem)
     record = reference_cache.load(key) if cache else None
     if record is None:
@@ -123,8 +140,7 @@ def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS):
     best ones by doubling K; no cache (see the module doc)."""
     clock, cpu = time.perf_counter(), time.process_time()
     slowness = slowness_model(problem)
-    graph = Graph(problem.terrain, functools.partial(slowness, want_grad=False), problem.start, problem.goal,
-                  problem.zones)
+    graph = Graph(problem.terrain, edge_cost(problem), problem.start, problem.goal, problem.zones)
     levels, shortest, graph_error = [], [], 0.0
     for radius in radii:
         graph.grow(radius)
@@ -137,32 +153,35 @@ def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS):
             if len(levels) >= MIN_LEVELS and graph_error <= GRAPH_TOL:
                 break
     graph_seconds = time.perf_counter() - clock
-    exact = is_exact(problem.vehicle)
+    free = free_polish(problem.vehicle)
     zones = FreeZones(problem.zones) if problem.zones else None
-    refine = functools.partial(_polish_free, zones=zones) if exact else _polish_monotone
-    cap = MAX_SEGMENTS if exact else max(4, problem.m // 2)
+    refine = functools.partial(_polish_free, zones=zones) if free else _polish_monotone
+    cap = MAX_SEGMENTS if free else max(4, problem.m // 2)
 
     def coarse(xy):
         segments = min(cap // 2, segments_for(problem, xy))
         return (*refine(problem, slowness, xy, segments), segments)
 
     candidates = corridors(graph, dist, pred)
-    if not exact:               # the s-free graph's costs say nothing of the polished times: one seed only
+    if not free:                # a waypoint polish is local and costly: the graph's best corridor only
         candidates = itertools.islice(candidates, 1)
-    seeds = shortest[:-1] if exact else ()
+    seeds = shortest[:-1] if free else ()
     basins, basin_error = explore(candidates, coarse, SAME_BASIN * cell_size(problem.terrain), limit, seeds)
     basin_seconds = time.perf_counter() - clock - graph_seconds
     finalists = [b for b in basins if b.time <= basins[0].time * (1 + FINALIST_MARGIN)]
     longest = np.inf if zones is None else zones.max_segment()
     ladder, xy = min((_ladder(problem, slowness, refine, b, min(cap, segments_for(problem, b.xy, longest)), cap)
                       for b in finalists), key=lambda r: r[0][-1][1])
-    t_ref = ladder[-1][1]
-    refinement_error = abs(ladder[-2][1] - t_ref) / t_ref
+    t_ref, method = ladder[-1][1], "free-polyline" if free else "waypoint-polyline"
+    refinement_error = abs(ladder[-2][1] - t_ref) / t_ref if np.isfinite(t_ref) else 0.0
+    if is_exact(problem.vehicle) and not free and levels[-1]["time"] <= t_ref:   # slope-limited: the graph path
+        t_ref, xy, method, refinement_error = levels[-1]["time"], shortest[-1][1], "graph", 0.0
     details = {
-        "exact": bool(exact), "method": "free-polyline" if exact else "waypoint-polyline",
+        "exact": is_exact(problem.vehicle), "method": method, "model": problem.vehicle.MODEL,
         "method_version": METHOD_VERSION, "graph": levels, "graph_error": graph_error,
         "basins": [[b.graph_time, b.time] for b in basins], "basin_error": basin_error,
         "basin_spread": (basins[1].time - basins[0].time) / basins[0].time if len(basins) > 1 else 0.0,
+        "corridors": [b.xy.tolist() for b in basins[:MAX_STARTS]],
         "finalists": len(finalists), "refinement": ladder, "segments": ladder[-1][0],
         "refinement_error": refinement_error, "x_monotone": bool(np.all(np.diff(xy[:, 0]) >= 0)),
         "zones": problem.zone_specs, "max_violation": zones.max_violation(xy) if zones else 0.0,
@@ -170,9 +189,9 @@ def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS):
         "graph_seconds": graph_seconds, "basin_seconds": basin_seconds, "total_seconds": time.perf_counter() - clock,
         "cpu_seconds": time.process_time() - cpu,
     }
-    if not exact:
-        details["note"] = ("f_net != 0: speed depends on arc length, so t_ref is a best-effort local "
-                           "optimum of the x-monotone polyline seeded by the s-free graph, not a global minimum")
+    if not details["exact"]:
+        details["note"] = ("the speed depends on arc length, so t_ref is a best-effort local optimum of the "
+                           "x-monotone polyline seeded by the s-free graph, not a global minimum")
     return Reference(float(t_ref), xy, max(graph_error, refinement_error, basin_error), details)
 
 
@@ -185,7 +204,7 @@ def _ladder(problem, slowness, refine, basin, floor, cap):
         segments = max(2 * segments, floor) if len(steps) == 1 else 2 * segments
         xy, t = refine(problem, slowness, xy, segments)
         steps.append((segments, t))
-        if abs(steps[-2][1] - t) / t <= REFINE_TOL:
+        if not np.isfinite(t) or abs(steps[-2][1] - t) / t <= REFINE_TOL:
             break
     return steps, xy
 
@@ -203,10 +222,10 @@ def _polish_free(problem, slowness, seed_xy, segments, zones=None):
 
 
 def _polish_monotone(problem, slowness, seed_xy, segments):
-    """Polish of the Problem polyline with `segments - 1` waypoints (the exact model, any torque)."""
+    """Polish of the Problem polyline with `segments - 1` waypoints (vertices, time; inf when infeasible)."""
     fine = problem.with_n(segments - 1)
     y = _polish_problem(fine, sample_at_x(seed_xy, fine.x_nodes))
-    return fine.path_xy(y), fine.mission_time(y)
+    return fine.path_xy(y), fine.mission_time(y) if fine.feasible(y) else np.inf
 
 
 def _polish_problem(problem, y0):

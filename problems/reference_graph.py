@@ -1,9 +1,10 @@
-"""Shortest paths on the terrain grid: a stencil graph grown by radius, whose edges integrate the slowness.
+"""Shortest paths on the terrain grid: a stencil graph grown by radius, whose edges integrate a path-free cost.
 
-At cruise torque the slowness w depends on position only, so each edge cost (the trapezoid rule on w at
-SAMPLES_PER_CELL samples per grid cell crossed, times the 3D arc length through H) is the same both ways:
-the graph is undirected. The samples of all edges with one offset (di, dj) at one fraction t form a tensor
-grid, so each costs one spline evaluation on a grid. Edges that enter a keep-out zone are left out.
+Each edge cost sums an interval cost (problems.edge_costs) over SAMPLES_PER_CELL samples per grid cell
+crossed. A slowness w(h) (cruise torque) costs the same both ways: the graph is undirected; the
+slope-limited model's costs differ uphill and downhill: the graph is directed, and its impassable (too
+steep) edges are left out. The samples of all edges with one offset (di, dj) at one fraction t form a
+tensor grid, so each costs one spline evaluation on a grid. Edges that enter a keep-out zone are left out.
 """
 from math import gcd
 
@@ -36,42 +37,43 @@ def connectivity(radius):
     return 2 * len(stencil(radius))
 
 
-def segment_costs(terrain, slowness, a, b, samples):
-    """Time along straight segments a[e] -> b[e] (arrays (E, 2)), trapezoid on slowness at samples+1 points."""
+def segment_costs(terrain, cost, a, b, samples):
+    """(forward, backward) times along straight segments a[e] -> b[e] (arrays (E, 2)) from samples+1 points."""
     t = np.linspace(0.0, 1.0, samples + 1)
     px = a[:, :1] + t * (b[:, :1] - a[:, :1])
     py = a[:, 1:] + t * (b[:, 1:] - a[:, 1:])
     h = terrain.height(px, py)
-    w = slowness(h)
     flat = np.hypot(b[:, 0] - a[:, 0], b[:, 1] - a[:, 1])[:, None] / samples
-    dl = np.sqrt(flat ** 2 + np.diff(h, axis=1) ** 2)
-    return np.sum(dl * 0.5 * (w[:, 1:] + w[:, :-1]), axis=1)
+    forward, backward = cost.intervals(flat, cost.sample(h[:, :-1]), cost.sample(h[:, 1:]))
+    return np.sum(forward, axis=1), np.sum(backward, axis=1)
 
 
-def offset_costs(terrain, slowness, di, dj):
-    """Costs (ni, nj) of every edge (i, j) -> (i + di, j + dj), with the tail ranges i and j."""
+def offset_costs(terrain, cost, di, dj):
+    """(forward, backward) costs (ni, nj) of every edge (i, j) -> (i + di, j + dj), with the tail ranges i, j."""
     x, y = terrain.x, terrain.y
     i = np.arange(max(0, -di), x.size - max(0, di))
     j = np.arange(max(0, -dj), y.size - max(0, dj))
     xa, xb, ya, yb = x[i], x[i + di], y[j], y[j + dj]
     samples = SAMPLES_PER_CELL * (abs(di) + abs(dj))
-    flat2 = (np.hypot((xb - xa)[:, None], (yb - ya)[None, :]) / samples) ** 2
-    cost = np.zeros(flat2.shape)
-    h_prev = w_prev = None
+    flat = np.hypot((xb - xa)[:, None], (yb - ya)[None, :]) / samples
+    forward, backward = np.zeros(flat.shape), np.zeros(flat.shape if cost.directed else 0)
+    previous = None
     for t in np.linspace(0.0, 1.0, samples + 1):
-        h = terrain.spline((1 - t) * xa + t * xb, (1 - t) * ya + t * yb)
-        w = slowness(h)
-        if h_prev is not None:
-            cost += np.sqrt(flat2 + (h - h_prev) ** 2) * (w + w_prev)
-        h_prev, w_prev = h, w
-    return 0.5 * cost, i, j
+        here = cost.sample(terrain.spline((1 - t) * xa + t * xb, (1 - t) * ya + t * yb))
+        if previous is not None:
+            step = cost.intervals(flat, previous, here)
+            forward += step[0]
+            if cost.directed:
+                backward += step[1]
+        previous = here
+    return forward, backward if cost.directed else forward, i, j
 
 
 class Graph:
     """The grid graph of a terrain with start and goal linked in, grown one stencil shell at a time."""
 
-    def __init__(self, terrain, slowness, start, goal, zones=()):
-        self.terrain, self.slowness = terrain, slowness
+    def __init__(self, terrain, cost, start, goal, zones=()):
+        self.terrain, self.cost = terrain, cost
         self.zones = FreeZones(zones) if zones else None
         self.n_grid = self.size = terrain.x.size * terrain.y.size
         self.radius, self.parts, self.ends = 0, [], []
@@ -104,19 +106,24 @@ class Graph:
         for di, dj in stencil(radius, self.radius):
             if di >= nx or abs(dj) >= ny:           # longer than the grid
                 continue
-            cost, i, j = offset_costs(self.terrain, self.slowness, di, dj)
+            forward, backward, i, j = offset_costs(self.terrain, self.cost, di, dj)
             tails = (i[:, None] * ny + j[None, :]).ravel()
             heads = tails + di * ny + dj
             ends = () if self.zones is None else (self.node_xy(tails), self.node_xy(heads))
-            self._add(tails, heads, cost.ravel(), *ends)
+            self._add(tails, heads, (forward.ravel(), backward.ravel()), *ends)
         self.radius = max(self.radius, radius)
 
     def distances(self):
-        """Dijkstra from the start and from the goal: (dist, pred), arrays (2, size)."""
+        """Dijkstra from the start and to the goal: (dist, pred), arrays (2, size); pred[1] leads to the goal."""
         if self._matrix is None:
             t, h, c = (np.concatenate(p) for p in zip(*self.parts))
             self._matrix = csr_matrix((c, (t, h)), shape=(self.size, self.size))
-        dist, pred = dijkstra(self._matrix, directed=False, indices=self.ends, return_predecessors=True)
+        if self.cost.directed:
+            runs = [dijkstra(m, directed=True, indices=end, return_predecessors=True)
+                    for m, end in ((self._matrix, self.ends[0]), (self._matrix.T.tocsr(), self.ends[1]))]
+            dist, pred = (np.vstack(part) for part in zip(*runs))
+        else:
+            dist, pred = dijkstra(self._matrix, directed=False, indices=self.ends, return_predecessors=True)
         if not np.isfinite(dist[0, self.ends[1]]):
             raise ProblemError("no graph path from start to goal")
         return dist, pred
@@ -136,10 +143,14 @@ class Graph:
         return self.node_xy(np.array(into + out[1:]))
 
     def _add(self, tails, heads, costs, a=None, b=None):
-        if self.zones is not None and a is not None:
-            keep = ~self.zones.crossing(a, b)
-            tails, heads, costs = tails[keep], heads[keep], costs[keep]
-        self.parts.append((tails, heads, costs))
+        """Add edges with (forward, backward) costs: one undirected edge, or one each way when directed;
+        impassable (inf) ones and, with zones, those crossing a zone are left out."""
+        keep = np.ones(tails.size, dtype=bool) if self.zones is None or a is None else ~self.zones.crossing(a, b)
+        pairs = ((tails, heads, costs[0]), (heads, tails, costs[1])) if self.cost.directed else ((tails, heads,
+                                                                                                 costs[0]),)
+        for t, h, c in pairs:
+            passable = keep & np.isfinite(c)
+            self.parts.append((t[passable], h[passable], c[passable]))
         self._matrix = None
 
     def _endpoint(self, point):
@@ -161,4 +172,4 @@ class Graph:
         a = np.broadcast_to(np.asarray(point, dtype=float), xy.shape)
         cells = np.hypot(*(xy - a).T) / cell_size(self.terrain)
         samples = max(2, int(np.ceil(SAMPLES_PER_CELL * 2 * cells.max())))
-        return segment_costs(self.terrain, self.slowness, a, xy, samples), a, xy
+        return segment_costs(self.terrain, self.cost, a, xy, samples), a, xy

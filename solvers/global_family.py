@@ -1,5 +1,8 @@
 """The `global` family: `multistart` (any local plugin from k deterministic starts) and `reference-polish`.
 
+multistart's starts: the straight line; with its reference start on, the reference path and the
+reference's other polished corridors (distinct basins, best first; at most k/2 in all); then detours.
+
 Both declare uses_reference (multistart when its reference start is on): the harness hands them the
 continuous reference (objective.reference, problems.reference, cached per terrain) and charges its compute
 cost to their rows (reference_time); the report shows such solvers in their own category.
@@ -11,15 +14,32 @@ from roverbench.problems.reference import METHOD_VERSION, polish_waypoints, samp
 from .plugin import BudgetExhausted, Plugin, SolverError, SolverResult
 from .registry import resolve
 
-VERSION = f"1/reference-{METHOD_VERSION}"
+VERSION = f"2/reference-{METHOD_VERSION}"
 BUMP_AMPLITUDES = (0.3, 0.6)          # fractions of the half map height of the detour starts
 
 
-def _reference_start(objective):
-    """The reference path sampled at the waypoints' x (inside the bounds)."""
+SAME_START = 1.0                      # m: a corridor start this close (max norm) to an earlier start is dropped
+
+
+def _reference_start(objective, path_xy=None):
+    """The reference path (or another polyline) sampled at the waypoints' x (inside the bounds)."""
     if getattr(objective, "reference", None) is None:
         raise SolverError("this solver needs the harness's reference (declare uses_reference)")
-    return np.clip(sample_at_x(objective.reference.path_xy, objective.description.x_nodes), *objective.bounds)
+    path_xy = objective.reference.path_xy if path_xy is None else path_xy
+    return np.clip(sample_at_x(path_xy, objective.description.x_nodes), *objective.bounds)
+
+
+def reference_starts(objective, count):
+    """Up to `count` starts from the reference: its path, then its other corridors (best first), each
+    sampled at the waypoints and dropped when within SAME_START of an earlier one."""
+    starts = []
+    for k, xy in enumerate((None, *objective.reference.corridors) if count > 0 else ()):
+        y = _reference_start(objective, xy)
+        if all(np.max(np.abs(y - other)) > SAME_START for _, other in starts):
+            starts.append(("reference path" if xy is None else f"reference corridor {k}", y))
+        if len(starts) == count:
+            break
+    return starts
 
 
 def detour_starts(objective, count):
@@ -88,7 +108,7 @@ def _multistart(objective, options, seed):
     local, local_options = resolve(options["local"])
     starts = [("straight line", objective.x0)]
     if options["reference"]:
-        starts.append(("reference path", _reference_start(objective)))
+        starts += reference_starts(objective, options["k"] // 2)       # half the starts at most
     starts += [(f"detour {i + 1}", y) for i, y in enumerate(detour_starts(objective, options["k"] - len(starts)))]
     best, best_label, nit, converged, exhausted = (None, np.inf), "", 0, 0, False
     for i, (label, x0) in enumerate(starts):
@@ -136,7 +156,7 @@ PLUGINS = [
     Plugin("multistart", "global", _multistart, uses_gradient=True, handles_bounds=True,
            options={"local": "L-BFGS-B", "k": 8, "reference": True}, version=VERSION, evals_per_n=4000,
            specialize=_check_multistart,
-           doc="local plugin from k deterministic starts (straight line, reference path, detours), budget shared"),
+           doc="local plugin from k deterministic starts (straight line, reference corridors, detours), budget shared"),
     Plugin("reference-polish", "global", _reference_polish, uses_gradient=True, handles_bounds=True,
            uses_reference=True, version=VERSION,
            doc="L-BFGS-B from the continuous reference path (the reference's cost: reference_time)"),

@@ -37,6 +37,7 @@ class ReferencePath:
     path_xy: np.ndarray                 # (k, 2) polyline from start to goal [m]
     t_ref: float                        # its mission time [s]
     seconds: float                      # what computing it cost (charged to the plugin's rows)
+    corridors: tuple = ()               # polished distinct corridors (k_i, 2), best first (the reference's basins)
 
 
 @dataclass(frozen=True)

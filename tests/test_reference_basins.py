@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from roverbench import problems
+from roverbench.problems.edge_costs import SlownessCost
 from roverbench.problems.reference import slowness_model
 from roverbench.problems.reference_basins import SAFETY, corridors, explore, via_nodes
 from roverbench.problems.reference_graph import Graph
@@ -53,7 +54,7 @@ def test_a_hill_on_the_line_gives_two_mirror_corridors_of_equal_cost():
     terrain = problems.Terrain(x, y, 150 + 8 * np.exp(-((X - 1000) ** 2 + (Y - 500) ** 2) / (2 * 250.0 ** 2)))
     problem = problems.Problem(terrain, 6)
     slowness = slowness_model(problem)
-    graph = Graph(terrain, lambda h: slowness(h)[0], problem.start, problem.goal)
+    graph = Graph(terrain, SlownessCost(lambda h: slowness(h)[0]), problem.start, problem.goal)
     graph.grow(4)
     dist, pred = graph.distances()
     costs, nodes = via_nodes(graph, dist)

@@ -16,11 +16,14 @@ def test_reference_json_for_a_terrain_file(terrain_file, reference_cache_in_tmp,
     assert len(out["seeded_y"]) == 4
 
 
-def test_reference_text_for_a_named_source(reference_cache_in_tmp, capsys):
+def test_reference_text_is_a_summary_and_the_path_only_on_request(reference_cache_in_tmp, capsys):
     args = ["reference", "--problem", "gaussian", "--seed", "1", "--param", "size_x=1000", "--param", "size_y=500"]
     assert main(args) == 0
     lines = dict(line.split(None, 1) for line in capsys.readouterr().out.splitlines())
-    assert {"t_ref", "error_estimate", "straight_time", "path"} <= set(lines)
+    assert {"t_ref", "error_estimate", "straight_time", "vertices", "model"} <= set(lines) and "path" not in lines
+    assert main(args + ["--path"]) == 0
+    lines = dict(line.split(None, 1) for line in capsys.readouterr().out.splitlines())
+    assert lines["path"].count("[") == int(lines["vertices"])
 
 
 def test_reference_of_a_missing_file_exits_2(capsys):
@@ -28,7 +31,10 @@ def test_reference_of_a_missing_file_exits_2(capsys):
     assert "not found" in capsys.readouterr().err
 
 
-def test_reference_of_another_vehicle_model_is_a_one_line_error(capsys):
-    assert main(["reference", "--problem", "gaussian", "--vehicle", "model=exact"]) == 2
-    err = capsys.readouterr().err
-    assert "seed vehicle model only" in err and "Traceback" not in err
+def test_reference_of_the_slope_limited_model_is_its_exact_graph(reference_cache_in_tmp, capsys):
+    args = ["reference", "--problem", "gaussian", "--param", "size_x=1000", "--param", "size_y=500",
+            "--vehicle", "model=slope-limited", "--json"]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["model"] == "slope-limited" and out["exact"] is True
+    assert out["t_ref"] <= out["straight_time"] * (1 + 1e-9)

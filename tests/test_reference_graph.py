@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from roverbench import problems
+from roverbench.problems.edge_costs import SlownessCost
 from roverbench.problems.reference import slowness_model
 from roverbench.problems.reference_graph import Graph, connectivity, offset_costs, segment_costs, stencil
 from roverbench.problems.reference_path import path_time, polish, resample
@@ -15,7 +16,7 @@ def small_problem(seed=4, **kwargs):
 
 def cruise(problem):
     slowness = slowness_model(problem)
-    return lambda h: slowness(h)[0]
+    return SlownessCost(lambda h: slowness(h)[0])
 
 
 def graph_of(problem, radius):
@@ -39,7 +40,7 @@ def test_bad_stencil_radius_is_a_problem_error():
 
 def test_flat_edge_costs_are_plane_lengths_over_v0():
     terrain = problems.Terrain(np.linspace(0, 100, 5), np.linspace(0, 100, 5), np.full((5, 5), 7.0))
-    graph = Graph(terrain, lambda h: 0 * h + 0.1, (0.0, 50.0), (100.0, 50.0))
+    graph = Graph(terrain, SlownessCost(lambda h: 0 * h + 0.1), (0.0, 50.0), (100.0, 50.0))
     graph.grow(3)
     tails, heads, costs = (np.concatenate(p) for p in zip(*graph.parts))
     a, b = graph.node_xy(tails), graph.node_xy(heads)
@@ -54,18 +55,19 @@ def test_tensor_grid_edge_costs_equal_the_pointwise_trapezoid():
     w = cruise(problem)
     terrain = problem.terrain
     for di, dj in [(1, 0), (2, -1), (3, 2), (7, -5)]:
-        cost, i, j = offset_costs(terrain, w, di, dj)
+        cost, back, i, j = offset_costs(terrain, w, di, dj)
+        assert np.array_equal(cost, back)
         ii, jj = np.meshgrid(i, j, indexing="ij")
         a = np.column_stack((terrain.x[ii.ravel()], terrain.y[jj.ravel()]))
         b = np.column_stack((terrain.x[ii.ravel() + di], terrain.y[jj.ravel() + dj]))
-        assert np.allclose(cost.ravel(), segment_costs(terrain, w, a, b, 3 * (abs(di) + abs(dj))), rtol=1e-12)
+        assert np.allclose(cost.ravel(), segment_costs(terrain, w, a, b, 3 * (abs(di) + abs(dj)))[0], rtol=1e-12)
 
 
 def test_edge_cost_is_the_same_both_ways():
     problem = small_problem()
     a, b = np.array([[100.0, 200.0], [1000.0, 300.0]]), np.array([[175.0, 250.0], [1100.0, 250.0]])
-    forth = segment_costs(problem.terrain, cruise(problem), a, b, 12)
-    back = segment_costs(problem.terrain, cruise(problem), b, a, 12)
+    forth = segment_costs(problem.terrain, cruise(problem), a, b, 12)[0]
+    back = segment_costs(problem.terrain, cruise(problem), b, a, 12)[0]
     assert np.allclose(forth, back, rtol=1e-13)
 
 

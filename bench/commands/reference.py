@@ -20,7 +20,8 @@ def register(sub):
     parser.add_argument("--check", metavar="STORE", help="list the problems of a results store with a feasible "
                         "point below their t_ref; exit code 1 when there is one")
     parser.add_argument("--no-cache", action="store_true", help="recompute, ignoring the reference cache")
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--path", action="store_true", help="also print the reference path's vertices (x, y) [m]")
+    parser.add_argument("--json", action="store_true", help="print one JSON object (everything, path included)")
     parser.set_defaults(func=run)
 
 
@@ -36,18 +37,21 @@ def run(args):
     result = {"t_ref": ref.t_ref, "error_estimate": ref.error_estimate,
               "straight_time": problem.straight_time,
               "improvement_pct": 100.0 * (problem.straight_time - ref.t_ref) / problem.straight_time,
-              "exact": details["exact"], "x_monotone": details["x_monotone"],
+              "model": problem.vehicle.MODEL, "exact": details["exact"], "method": details["method"],
+              "x_monotone": details["x_monotone"],
               "connectivity": [level["connectivity"] for level in details["graph"]],
               "graph_time": [level["time"] for level in details["graph"]],
               "basin_times": [t for _, t in details["basins"]],
               "zones": len(problem.zones), "max_violation": details["max_violation"],
-              "compute_seconds": details["total_seconds"], "seconds": time.perf_counter() - clock}
+              "vertices": len(ref.path_xy), "compute_seconds": details["total_seconds"],
+              "seconds": time.perf_counter() - clock}
     if args.n:
         y, t = reference_seeded_optimum(problem, ref, cache=not args.no_cache)
         result.update({"n": problem.n, "seeded_mission_time": t, "seeded_y": [round(v, 3) for v in y]})
     if args.json:
-        result["details"] = details
-    result["path"] = [[round(float(x), 2), round(float(y), 2)] for x, y in ref.path_xy]
+        result["details"] = {k: v for k, v in details.items() if k != "corridors"}
+    if args.json or args.path:
+        result["path"] = [[round(float(x), 2), round(float(y), 2)] for x, y in ref.path_xy]
     print_result(result, args.json)
     return 0
 
