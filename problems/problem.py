@@ -12,6 +12,7 @@ from roverbench.problems.kernel_exact import exact_time_and_gradient, exact_time
 from roverbench.problems.kernel_slope import slope_limited_and_gradient, slope_limited_value
 from roverbench.problems.slopes import (SLOPE_TOLERANCE_DEG, max_slope_deg, node_weights, slope_constraints,
                                         slope_jacobian)
+from roverbench.problems.speed_profile import speeds
 from roverbench.problems.vehicle import make_vehicle
 from roverbench.problems.zones import FEASIBLE_VIOLATION, ZoneConstraints, parse_zones
 
@@ -208,6 +209,16 @@ class Problem:
     def _tan_max(self):
         """tan(theta_max) of the slope limit."""
         return math.tan(math.radians(self._slope_limit))
+
+    def speeds(self, y):
+        """The vehicle's speed [m/s] along the path through y: at the m samples, or per sample interval for
+        slope-limited (problems.speed_profile)."""
+        rows = self._samples(y)
+        return speeds(self.vehicle, self._dx, rows[0], rows[1])
+
+    def max_speed_deviation(self, y):
+        """max |v / v0 - 1| along the path through y (how far the speed strays from the paper's v ~ v0)."""
+        return float(np.max(np.abs(self.speeds(y) / self.vehicle.v0 - 1.0)))
 
     def max_slope_deg(self, y):
         """The steepest grade angle |atan(dh_k / l_k)| over the sample intervals [deg]."""

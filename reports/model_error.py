@@ -30,15 +30,17 @@ def model_differences(runs):
 
 
 def under_model(row, vehicle):
-    """The stored path of `row` evaluated with another vehicle: (mission time, feasible, why-not)."""
+    """The stored path of `row` evaluated with another vehicle: (mission time, feasible, max |v/v0 - 1|, why-not)."""
     problem, why = rebuild_problem(row, vehicle=vehicle)
     if problem is None:
-        return np.nan, False, why
+        return np.nan, False, np.nan, why
     try:
-        ev = problem.evaluate(np.asarray(row["y"], float))
+        y = np.asarray(row["y"], float)
+        ev = problem.evaluate(y)
+        deviation = problem.max_speed_deviation(y)
     except Exception as exc:  # the path could not be evaluated under that model; say why on the page
-        return np.nan, False, f"{type(exc).__name__}: {exc}"
-    return float(ev["mission_time"]), bool(ev.get("feasible", True)), ""
+        return np.nan, False, np.nan, f"{type(exc).__name__}: {exc}"
+    return float(ev["mission_time"]), bool(ev.get("feasible", True)), deviation, ""
 
 
 def rows_for(best, models, rtol):
@@ -53,6 +55,10 @@ def rows_for(best, models, rtol):
         for model in models:
             rec[f"best_{model}"] = by[model]["mission_time"] if model in by else np.nan
             row[f"Best {model} [s]"] = seconds(rec[f"best_{model}"])
+        if base in by:
+            _, _, own, _ = under_model(by[base], params_of(by[base]["problem_params"]).get("vehicle"))
+            rec[f"{base}_path_max_dv_{base}"] = own
+            row[f"{base} path: max |v/v0 − 1| under {base}"] = _fraction(own)
         for model in models[1:]:
             diff = (rec[f"best_{model}"] - rec[f"best_{base}"]) / rec[f"best_{base}"]
             rec[f"diff_{model}_pct"] = diff * 100
@@ -60,20 +66,27 @@ def rows_for(best, models, rtol):
             if base not in by or model not in by:
                 continue
             vehicle = params_of(by[model]["problem_params"]).get("vehicle")
-            time, ok, why = under_model(by[base], vehicle)
+            time, ok, deviation, why = under_model(by[base], vehicle)
             if why:
                 notes.append(f"{label} N = {n}: the {base} path could not be evaluated under {model} ({why})")
             error = (by[base]["mission_time"] - time) / time
             differs = ok and rec[f"best_{model}"] < time * (1 - rtol)
             rec.update({f"{base}_path_under_{model}": time, f"{base}_path_feasible_under_{model}": ok,
-                        f"{base}_error_vs_{model}_pct": error * 100, f"{model}_optimum_differs": differs})
+                        f"{base}_error_vs_{model}_pct": error * 100, f"{base}_path_max_dv_{model}": deviation,
+                        f"{model}_optimum_differs": differs})
             row[f"{base} path under {model} [s]"] = seconds(time) + ("" if ok or why else " (infeasible)")
             row[f"{base} time error vs {model} [%]"] = percent(error)
+            row[f"max |v/v0 − 1| under {model}"] = _fraction(deviation)
             row[f"{model} optimum elsewhere"] = (f"yes, {percent((time - rec[f'best_{model}']) / time)} % faster"
                                                  if differs else "no" if ok else "–")
         raw.append(rec)
         shown.append(row)
     return pd.DataFrame(raw), pd.DataFrame(shown), notes
+
+
+def _fraction(value):
+    """A speed deviation for the page: two decimals, – when unknown."""
+    return "–" if not np.isfinite(value) else f"{value:.2f}"
 
 
 def artifacts(store, options, out):
@@ -89,6 +102,7 @@ def artifacts(store, options, out):
                      f"its time there, the error of the {models[0]} time on that same path "
                      f"((t_{models[0]} − t) / t), "
                      f"and whether the other model's own best path is faster than it by more than "
-                     f"{options.reach_rtol * 100:g} % (its optimum is a different path). The largest |v/v0 − 1| "
-                     "along a path is not shown: the problem library does not expose speed profiles.",
+                     f"{options.reach_rtol * 100:g} % (its optimum is a different path). max |v/v0 − 1|: how far "
+                     f"the speed strays from v0 along the best {models[0]} path under each model (the paper "
+                     "claims the v ≈ v0 linearization holds within 10 %, i.e. 0.10).",
                      write_table(raw, out, NAME, shown), "; ".join(notes), to_html(shown))]

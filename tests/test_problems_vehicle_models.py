@@ -369,3 +369,23 @@ def test_toml_vehicle_tables_build_the_models():
     assert models == [("exact", None), ("seed", None), ("slope-limited", 20.0)]
     with pytest.raises(config_lib.ConfigError, match=r"problems\[0\]\.vehicle.*unknown vehicle model 'warp'"):
         config_lib.parse(text.replace('"exact"', '"warp"'))
+
+
+@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("seed", [0, 3])
+def test_speed_profile_integrates_to_the_kernels_mission_time(model, seed):
+    """The numpy speeds (problems.speed_profile) against the compiled kernel: the trapezoid on 1/v (seed,
+    exact) or the interval sum ds / v (slope-limited) is the mission time, and v at s = 0 is v0."""
+    p = problems.make("gaussian", n=6, seed=seed, relief=20.0, vehicle={"model": model})
+    y = p.straight_line() + np.random.default_rng(seed).uniform(-300, 300, p.n)
+    rows = p._samples(y)
+    x = np.linspace(p.start[0], p.goal[0], p.m)
+    ds = np.sqrt(np.diff(x) ** 2 + np.diff(rows[0]) ** 2 + np.diff(rows[1]) ** 2)
+    v = p.speeds(y)
+    if model == "slope-limited":
+        assert v.shape == (p.m - 1,) and np.all(v <= V0 * (1 + 1e-12))
+        assert np.sum(ds / v) == pytest.approx(p.mission_time(y), rel=1e-11)
+    else:
+        assert v.shape == (p.m,) and v[0] == pytest.approx(V0, rel=1e-14)
+        assert np.sum(ds * (1 / v[:-1] + 1 / v[1:]) / 2) == pytest.approx(p.mission_time(y), rel=1e-11)
+        assert v.min() == pytest.approx(max(p.evaluate(y)["min_speed"], V_MIN), rel=1e-11)   # min_speed: unfloored

@@ -139,7 +139,10 @@ def test_model_error_on_the_real_problem_library(tmp_path):
     raw.to_parquet(path / "runs" / "part-0.parquet", index=False)
     artifacts(load_store(path), Options(), tmp_path)
     # the stored seed path, evaluated by the problem library under the exact model
-    assert pd.read_csv(tmp_path / "model_error.csv")["seed_path_under_exact"].tolist() == [pytest.approx(exact)]
+    table = pd.read_csv(tmp_path / "model_error.csv")
+    assert table["seed_path_under_exact"].tolist() == [pytest.approx(exact)]
+    problem = roverbench.make("gaussian", n=4, seed=0, vehicle={"model": "exact"})
+    assert table["seed_path_max_dv_exact"].tolist() == [pytest.approx(np.max(np.abs(problem.speeds(y) / 10.0 - 1)))]
 
 
 def test_store_where_every_cell_failed(tmp_path, monkeypatch):

@@ -98,8 +98,9 @@ def test_model_error_evaluates_the_seed_path_under_the_other_models(tmp_path, mo
     assert raw.loc[6, "exact_optimum_differs"] and not raw.loc[6, "slope-limited_optimum_differs"]
     assert ("gaussian", 6, {"seed": 0, "vehicle": {"model": "exact"}, "m": 1000}) in calls
     md = (tmp_path / "model_error.md").read_text()
-    assert "| gaussian seed 0 | 6 | 518.50 | 537.50 | 556.50 | 3.66 | 600.00 | -13.58 | yes, 10.42 % faster | 7.33 |" \
-        " 650.00 (infeasible) | -20.23 | – |" in md
+    assert "| gaussian seed 0 | 6 | 518.50 | 537.50 | 556.50 | 0.10 | 3.66 | 600.00 | -13.58 | 0.30 |" \
+        " yes, 10.42 % faster | 7.33 | 650.00 (infeasible) | -20.23 | 0.20 | – |" in md
+    assert raw.loc[6, ["seed_path_max_dv_seed", "seed_path_max_dv_exact"]].tolist() == [0.1, 0.3]
     assert art.title == "Model error: seed vs exact vs slope-limited"
     [line] = [f for f in findings(store, Options())[1] if f.startswith("Vehicle models")][:1]
     assert line == ("Vehicle models: the best exact mission time differs from the best seed one by a median of 3.7 % "

@@ -129,7 +129,8 @@ class FakeTerrain:
 
 
 class FakeProblem:
-    """The part of problems.Problem the report uses: terrain, start, goal, x_nodes, straight_line(), evaluate()."""
+    """The part of problems.Problem the report uses: terrain, start, goal, x_nodes, straight_line(), evaluate(),
+    max_speed_deviation()."""
     def __init__(self, n, vehicle=None):
         self.n, self.terrain, self.vehicle = n, FakeTerrain(), vehicle or {}
         self.start, self.goal = (0.0, 1250.0), (5000.0, 1250.0)
@@ -143,6 +144,10 @@ class FakeProblem:
         model = self.vehicle.get("model", "seed")
         return {"mission_time": {"exact": 600.0, "slope-limited": 650.0}.get(model, 500.0),
                 "feasible": model != "slope-limited"}
+
+    def max_speed_deviation(self, y):
+        """0.1 under seed, 0.3 under exact, 0.2 under slope-limited."""
+        return {"exact": 0.3, "slope-limited": 0.2}.get(self.vehicle.get("model", "seed"), 0.1)
 
 
 def install_fake_problems(monkeypatch, calls=None):
