@@ -17,6 +17,7 @@ def run_row(cell, result, config_hash):
         "mission_time": mission_time, "straight_time": cell.straight_time,
         "improvement": _float(ev.get("improvement")), "improvement_pct": _float(ev.get("improvement_pct")),
         "wall_time": _float(result.get("wall_time")), "cpu_time": _float(result.get("cpu_time")),
+        "objective_time": _float(result.get("objective_time")),
         "nfev": result.get("nfev"), "ngev": result.get("ngev"), "nit": result.get("nit"),
         "ncev": result.get("ncev"), "ncgev": result.get("ncgev"),
         "constraint_mode": str(result.get("constraint_mode") or ""),

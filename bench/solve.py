@@ -48,7 +48,7 @@ def _run_plugin(plugin, options, objective, seed):
     try:
         result = plugin.solve(objective, dict(options), seed)
     except solvers.BudgetExhausted as exc:
-        return None, False, f"stopped by the harness: {exc}; best feasible point returned"
+        return None, False, f"stopped by the harness: {exc}"
     except Exception as exc:  # a plugin failure is a result, never a crash of the caller
         return None, True, f"{type(exc).__name__}: {exc}"
     if not isinstance(result, solvers.SolverResult):
@@ -85,10 +85,13 @@ def _read_only(xy):
 
 def _final_point(problem, result, objective):
     """(y, its evaluation, note): the plugin's point, or the best feasible evaluated point when that one is
-    better (never worse than start); (None, {}, "") when there is neither."""
+    better (never worse than start); without a plugin point (the budget stopped it) the best feasible
+    evaluated point, else the start point (then the cell is infeasible)."""
     best_y, best_value = objective.best()
     if result is None:
-        return (None, {}, "") if best_y is None else (best_y, problem.evaluate(best_y), "")
+        if best_y is None:
+            return objective.x0, problem.evaluate(objective.x0), "; no feasible point evaluated"
+        return best_y, problem.evaluate(best_y), "; best feasible point returned"
     evaluation = problem.evaluate(result.y)
     final_value = evaluation["mission_time"]
     if best_y is not None and best_value < final_value:

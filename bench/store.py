@@ -4,6 +4,8 @@ A batch is one part name written to traces/ and iterates/ first and to runs/ las
 its batch, and on open the rows of traces/iterates parts whose key is not in the same-named runs part
 are dropped (left by a kill between the writes, or by a removal). Temporary files start with '.', which
 pyarrow's dataset reader skips, so `pd.read_parquet(DIR / "runs")` always sees committed parts only.
+A cell that runs again keeps its old rows until its new row commits; the old rows of all such cells go in one
+pass over the store, at the next read or at close (a kill before that leaves both rows: open() keeps the newest).
 """
 import fcntl
 import json
@@ -24,11 +26,11 @@ SCHEMAS = {
         ("seed", _I), ("gradient", _STR), ("budget", _I), ("status", _STR), ("message", _STR),
         ("plugin_success", _B),
         ("mission_time", _F), ("straight_time", _F), ("improvement", _F), ("improvement_pct", _F),
-        ("wall_time", _F), ("cpu_time", _F), ("nfev", _I), ("ngev", _I), ("nit", _I), ("ncev", _I), ("ncgev", _I),
-        ("constraint_mode", _STR), ("min_speed", _F), ("stalled", _B), ("bound_violation", _F),
-        ("max_violation", _F), ("max_slope_deg", _F), ("feasible", _B), ("y", pa.list_(_F)), ("t_ref", _F),
-        ("gap", _F), ("best_known_n", _F), ("gap_best", _F), ("uses_reference", _B), ("reference_time", _F),
-        ("calibration", _F), ("reference_violated", _B),
+        ("wall_time", _F), ("cpu_time", _F), ("objective_time", _F), ("nfev", _I), ("ngev", _I), ("nit", _I),
+        ("ncev", _I), ("ncgev", _I), ("constraint_mode", _STR), ("min_speed", _F), ("stalled", _B),
+        ("bound_violation", _F), ("max_violation", _F), ("max_slope_deg", _F), ("feasible", _B), ("y", pa.list_(_F)),
+        ("t_ref", _F), ("gap", _F), ("best_known_n", _F), ("gap_best", _F), ("uses_reference", _B),
+        ("reference_time", _F), ("calibration", _F), ("reference_violated", _B),
         ("started_at", pa.timestamp("us", tz="UTC"))]),
     "traces": pa.schema([("key", _STR), ("problem_key", _STR), ("n", _I), ("solver", _STR), ("seed", _I),
                          ("nfev", _I), ("ngev", _I), ("wall_time", _F), ("best_mission_time", _F)]),
@@ -48,7 +50,8 @@ class Store:
         self.root = Path(root)
         self._lock = None
         self._counter = 0
-        self._superseded = set()
+        self._superseded = set()        # cells that run again, not yet committed
+        self._replaced = {}             # rerun cell key -> the part holding its new row (older rows still on disk)
 
     def open(self):
         """Create or reuse the store; refuse a non-empty directory that is not a store."""
@@ -69,6 +72,8 @@ class Store:
         return self
 
     def close(self):
+        """Drop the rows of rerun cells that newer rows replace, then release the store."""
+        self._settle()
         if self._lock is not None:
             os.close(self._lock)
             self._lock = None
@@ -80,6 +85,7 @@ class Store:
     def read(self, table_name, columns=None):
         """One table as a pyarrow Table (empty with the schema when there are no parts); columns a part
         predates read as nulls."""
+        self._settle()
         parts = self.parts(table_name)
         if not parts:
             schema = SCHEMAS[table_name]
@@ -103,29 +109,25 @@ class Store:
         for table, rows in (("traces", traces), ("iterates", iterates), ("runs", runs)):
             if rows or table == "runs":
                 _write_atomic(self.root / table / name, pa.Table.from_pylist(list(rows), schema=SCHEMAS[table]))
-        rerun = self._superseded & {row["key"] for row in runs}
-        if rerun:
-            self._superseded -= rerun
-            self.remove(rerun, keep=name)
+        rerun = {row["key"] for row in runs} & (self._superseded | self._replaced.keys())   # the newest row wins
+        self._superseded -= rerun
+        self._replaced.update(dict.fromkeys(rerun, name))
 
     def supersede(self, keys):
-        """These cells run again: each one's old rows are dropped once its new row is committed (so an
-        interrupted rerun loses nothing it has not replaced; open() resolves a kill in between)."""
+        """These cells run again: each one's old rows stay until its new row is committed, and go with the
+        others' in one pass at the next read or close (so an interrupted rerun loses nothing it has not
+        replaced, and a kill before the pass leaves rows open() resolves to the newest)."""
         self._superseded = set(keys)
 
-    def remove(self, keys, keep=None):
-        """Drop every row of the given cell keys, except in the part named `keep` (runs first, so a kill
-        leaves only droppable orphans)."""
+    def remove(self, keys):
+        """Drop every row of the given cell keys."""
         keys = set(keys)
-        if not keys:
-            return
-        for table in TABLES:
-            for part in self.parts(table):
-                if part.name != keep:
-                    self._filter_part(part, lambda t: [k not in keys for k in t.column("key").to_pylist()])
+        if keys:
+            self._drop(lambda part, key: key not in keys)
 
     def rewrite_runs(self, update):
         """Replace each runs part by update(pyarrow Table), unless it returns None (atomic per part)."""
+        self._settle()
         for part in self.parts("runs"):
             new = update(_conform(pq.read_table(part), SCHEMAS["runs"]))
             if new is not None:
@@ -152,7 +154,7 @@ class Store:
             keys = pq.read_table(part, columns=["key"]).column("key").to_pylist()
             stale = newer.intersection(keys)
             if stale:
-                self._filter_part(part, lambda t: [k not in stale for k in t.column("key").to_pylist()])
+                self._filter_part(part, lambda key: key not in stale)
             newer.update(keys)
         for table in ("traces", "iterates"):
             for part in self.parts(table):
@@ -161,15 +163,30 @@ class Store:
                     part.unlink()
                     continue
                 committed = set(pq.read_table(runs_part, columns=["key"]).column("key").to_pylist())
-                self._filter_part(part, lambda t: [k in committed for k in t.column("key").to_pylist()])
+                self._filter_part(part, committed.__contains__)
+
+    def _settle(self):
+        """Drop the old rows of the rerun cells committed since the last pass: one pass over the store."""
+        if self._replaced:
+            replaced = self._replaced
+            self._drop(lambda part, key: replaced.get(key, part) == part)
+            self._replaced = {}
+
+    def _drop(self, keep):
+        """Keep the rows for which keep(part name, key) holds, runs first (a kill in between leaves only traces
+        and iterates rows that open() drops)."""
+        for table in TABLES:
+            for part in self.parts(table):
+                self._filter_part(part, lambda key: keep(part.name, key))
 
     def _filter_part(self, part, keep):
-        table = pq.read_table(part)
-        mask = keep(table)
+        """Rewrite (or delete) a part to the rows whose key keep(key) accepts; reads only the keys unless some
+        row goes and some stays."""
+        mask = [keep(key) for key in pq.read_table(part, columns=["key"]).column("key").to_pylist()]
         if all(mask):
             return
         if any(mask):
-            _write_atomic(part, table.filter(pa.array(mask)))
+            _write_atomic(part, pq.read_table(part).filter(pa.array(mask)))
         else:
             part.unlink()
 

@@ -2,7 +2,7 @@
 from dataclasses import asdict
 from pathlib import Path
 
-from . import class_sections, convergence, ecdf, model_error, profiles
+from . import class_sections, convergence, ecdf, model_error, overhead, profiles
 from .artifact import Options
 from .best_known import best_known_check
 from .fig_gap import fig_gap
@@ -17,7 +17,7 @@ from .tables import status_table, table2
 TABLES = (table2, best_known_check, status_table)
 FIGURES = (fig2, fig3, fig4, fig5, fig_gap, convergence.figure, profiles.figure, profiles.data_figure,
            ecdf.figure)
-OPTIONAL = (*class_sections.NAMES, model_error.NAME)   # written only when the store has what they show
+OPTIONAL = (*class_sections.NAMES, model_error.NAME, overhead.NAME)   # written only when the store has what they show
 EXTENSIONS = ("png", "svg", "csv", "md")
 
 
@@ -38,6 +38,7 @@ def build_report(store_dir, out_dir=None, options=None):
     artifacts = [make(store, options, out) for make in TABLES]
     artifacts += class_sections.artifacts(store, options, colors, out) + model_error.artifacts(store, options, out)
     artifacts += [make(store, options, colors, out) for make in FIGURES]
+    artifacts += overhead.artifacts(store, options, colors, out)
     written = {a.name for a in artifacts if not a.skipped}
     for name in [a.name for a in artifacts] + list(OPTIONAL):
         if name not in written:

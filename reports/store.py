@@ -20,9 +20,9 @@ LEGACY_STATUSES = {"ok": "converged", "failed": "budget"}   # what older stores 
 FAILED_STATUSES = ("infeasible", "error", "timeout")         # no usable answer: marked × on the figures
 REQUIRED = ("solver", "n", "status", "mission_time")
 NUMERIC = ("terrain_seed", "m", "seed", "budget", "straight_time", "improvement", "improvement_pct",
-           "wall_time", "cpu_time", "nfev", "ngev", "nit", "ncev", "ncgev", "min_speed", "bound_violation",
-           "max_violation", "max_slope_deg", "t_ref", "gap", "best_known_n", "gap_best", "calibration",
-           "reference_time")
+           "wall_time", "cpu_time", "objective_time", "nfev", "ngev", "nit", "ncev", "ncgev", "min_speed",
+           "bound_violation", "max_violation", "max_slope_deg", "t_ref", "gap", "best_known_n", "gap_best",
+           "calibration", "reference_time")
 FLAGS = ("stochastic", "plugin_success", "uses_reference", "reference_violated")   # False when the store lacks them
 TEXT_DEFAULTS = {"problem": "problem", "problem_key": "", "problem_params": "{}", "solver_family": "",
                  "gradient": "exact", "message": "", "solver_params": "{}", "constraint_mode": ""}

@@ -15,14 +15,17 @@ from the best point while the budget (3000 N) lasts; each anneal stops early to 
 budget to its quench, and what the last quench leaves goes to quenches from the best point with fresh
 steps. The budget ends every run; success means the last anneal settled and its quench reached xtol,
 and the message says which phase the budget cut. Seeded: the same seed gives the same run.
+Where the harness's compiled counted objective covers the problem (no constraints; the seed and exact
+vehicle models) the run is compiled (annealing_compiled.py, numba's generator); elsewhere it runs here.
 """
 import numpy as np
 
+from . import annealing_compiled
 from .penalty import constraints_of
 from .plugin import BudgetExhausted, Plugin, SolverError, SolverResult
 
-DEFAULTS = {"t0": 0.3, "cooling": 0.95, "step": 0.1, "cycles": 3, "adjust": 2, "ftol": 1e-4, "patience": 4,
-            "penalty": 1.0, "growth": 1.1, "quench": True, "xtol": 1e-6, "reserve": 0.05, "block": 0.4}
+DEFAULTS = {"t0": 0.1, "cooling": 0.95, "step": 0.1, "cycles": 3, "adjust": 2, "ftol": 1e-4, "patience": 4,
+            "penalty": 1.0, "growth": 1.1, "quench": True, "xtol": 1e-6, "reserve": 0.05, "block": 0.7}
 
 
 MAX_WEIGHT = 1e12      # the penalty weight stops growing here (it only has to dominate f / f(x0) ~ 1)
@@ -116,6 +119,9 @@ def _quench(run, options):
 
 
 def _solve(objective, options, seed):
+    handle = objective.compiled() if hasattr(objective, "compiled") else None
+    if handle is not None:
+        return _compiled(handle, objective, options, seed)
     run = _Anneal(objective, options, seed)
     stop_at = objective.max_evals - int(options["reserve"] * objective.max_evals) if options["quench"] else np.inf
     anneals = settled = requenches = 0
@@ -143,6 +149,17 @@ def _solve(objective, options, seed):
     return SolverResult(*run.best, cut == "requench" and last_settled, message, run.stages)
 
 
+def _compiled(handle, objective, options, seed):
+    """The same run, compiled on the harness's handle."""
+    y, value, counts, nit = annealing_compiled.solve(handle, objective, options, seed, MAX_WEIGHT)
+    anneals, settled, last_settled, stages, cut, requenches = counts
+    if not anneals:
+        raise BudgetExhausted("the budget refused the start point")
+    phase = annealing_compiled.PHASES[cut]
+    message = _ending(anneals, settled, bool(last_settled), stages, phase, requenches)
+    return SolverResult(y, value, phase == "requench" and bool(last_settled), message, nit)
+
+
 def _ending(anneals, settled, last_settled, stages, cut, requenches):
     """How the run ended, in words: the budget ends every run; which phase did it cut?"""
     done = f"{anneals} anneals, {settled} settled below ftol; "
@@ -165,5 +182,5 @@ def _check(options):
 
 
 PLUGINS = [Plugin("sa", "roverbench", _solve, uses_gradient=False, handles_bounds=True, handles_constraints=True,
-                  stochastic=True, options=DEFAULTS, version="2", evals_per_n=3000, specialize=_check,
+                  stochastic=True, options=DEFAULTS, version="3", evals_per_n=3000, specialize=_check,
                   doc="paper: simulannealbnd -> ours, penalty-based annealing, T = t0 * 0.95^k")]

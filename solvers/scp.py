@@ -4,7 +4,8 @@ Each step solves, in coordinates scaled by the bound width, the convex QP
     min_d  g.d + 1/2 d'Bd   s.t.  max(-r, lo - y) <= d <= min(r, hi - y)
 (linearized objective, a damped-BFGS model B kept positive definite, bounds and a box trust region of
 radius r as constraints). The ratio of actual to predicted decrease accepts the step and adapts r.
-The QP is built once per solve with cvxpy Parameters (DPP), so each step only re-solves it (Clarabel).
+The QP is built once per solve with cvxpy Parameters (DPP), so each step only re-solves it (Clarabel); cvxpy is
+imported on first use, so listing the plugins or running grids without scp costs nothing.
 Stops (Table 1): projected gradient below gtol, radius below xtol, maxiter steps, or the budget.
 With keep-out constraints it is SL1QP: the QP gains the elastic rows c + J d <= s, s >= 0 and mu * sum(s), steps
 are judged on the merit f + mu * sum max(0, c), B models the Lagrangian (the QP's multipliers), and the
@@ -12,7 +13,6 @@ gradient test is the Lagrangian's at a feasible point; mu grows when the model i
 """
 from importlib.metadata import version
 
-import cvxpy as cp
 import numpy as np
 
 from roverbench.problems.zones import FEASIBLE_VIOLATION
@@ -29,6 +29,7 @@ class _Subproblem:
     m keep-out constraints also by their values c, scaled Jacobian J and penalty weight mu (elastic rows)."""
 
     def __init__(self, n, m, solver):
+        import cvxpy as cp
         self.solver = solver
         self.d = cp.Variable(n)
         self.g, self.lower, self.upper = cp.Parameter(n), cp.Parameter(n), cp.Parameter(n)
@@ -131,6 +132,7 @@ def _solve(objective, options, seed):
 
 
 def _check(options):
+    import cvxpy as cp
     if options["qp"] not in cp.installed_solvers():
         raise SolverError(f"scp qp={options['qp']!r} is not installed; have {', '.join(cp.installed_solvers())}")
     if not (0 < options["radius"] <= 1 and 0 < options["eta"] < 0.25):

@@ -1,12 +1,13 @@
 """The parquet store: batches commit atomically, interrupted writes are repaired, rows are removed by key."""
 import math
+import shutil
 
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
 from roverbench.bench.annotate import annotate
-from roverbench.bench.store import SCHEMAS, Store, StoreError
+from roverbench.bench.store import SCHEMAS, TABLES, Store, StoreError
 
 
 def _row(key, problem_key="p", mission_time=500.0, status="converged"):
@@ -54,9 +55,73 @@ def test_a_rerun_cell_keeps_its_old_row_until_its_new_row_commits(tmp_path):
     store.write([_row("a", mission_time=500.0), _row("b", mission_time=501.0)], traces=[_trace("a")])
     store.supersede({"a", "b"})
     store.write([_row("a", mission_time=490.0)], traces=[_trace("a", nfev=7)])
+    runs = store.read("runs").to_pandas().set_index("key")
+    assert runs.index.is_unique and runs.mission_time.to_dict() == {"a": 490.0, "b": 501.0}   # b not rerun yet
+    assert store.read("traces").column("nfev").to_pylist() == [7]
+    store.close()
+    assert sorted(pd.read_parquet(tmp_path / "runs").key) == ["a", "b"]
+
+
+def test_a_cell_committed_twice_in_a_rerun_keeps_its_newest_row(tmp_path):
+    store = Store(tmp_path).open()
+    store.write([_row("a", mission_time=500.0)], traces=[_trace("a", nfev=1)])
+    store.supersede({"a"})
+    store.write([_row("a", mission_time=490.0)], traces=[_trace("a", nfev=2)])
+    store.write([_row("a", mission_time=480.0)], traces=[_trace("a", nfev=3)])
+    store.close()
+    assert pd.read_parquet(tmp_path / "runs").mission_time.tolist() == [480.0]
+    assert pd.read_parquet(tmp_path / "traces").nfev.tolist() == [3]
+
+
+def test_a_forced_rerun_rewrites_the_old_parts_once_not_per_batch(tmp_path):
+    store = Store(tmp_path).open()
+    for key in "abcd":
+        store.write([_row(key, mission_time=500.0)], traces=[_trace(key)])
+    old = {p: p.stat().st_mtime_ns for table in TABLES for p in store.parts(table)}
+    store.supersede(set("abcd"))
+    for key in "abc":
+        store.write([_row(key, mission_time=490.0)], traces=[_trace(key, nfev=2)])
+        assert {p: p.stat().st_mtime_ns for p in old} == old       # the batches leave the old parts alone
+    store.close()
+    assert [p.exists() for p in old].count(True) == 2                # d's runs and traces parts, untouched
     runs = pd.read_parquet(tmp_path / "runs").set_index("key")
-    assert runs.mission_time.to_dict() == {"a": 490.0, "b": 501.0}     # b not rerun yet: its row survives
-    assert pd.read_parquet(tmp_path / "traces").nfev.tolist() == [7]
+    assert runs.mission_time.to_dict() == {"a": 490.0, "b": 490.0, "c": 490.0, "d": 500.0}
+    assert sorted(pd.read_parquet(tmp_path / "traces").nfev) == [1, 2, 2, 2]
+
+
+def _reopened(path, copy):
+    """The store at `path` as open() repairs a copy of it (a kill of its writer at this moment)."""
+    shutil.copytree(path, copy)
+    store = Store(copy).open()
+    runs, traces = store.read("runs").to_pandas(), store.read("traces").to_pandas()
+    store.close()
+    return runs.set_index("key"), traces
+
+
+def test_a_forced_rerun_killed_at_any_moment_keeps_one_row_per_cell(tmp_path, monkeypatch):
+    """Kills after each batch and after each part the final pass rewrites: open() sees every cell once, its newest
+    committed row, and the traces of that row only."""
+    root = tmp_path / "store"
+    store = Store(root).open()
+    store.write([_row("a", mission_time=500.0), _row("b", mission_time=501.0)], traces=[_trace("a"), _trace("b")])
+    store.write([_row("c", mission_time=502.0)], traces=[_trace("c")])
+    store.supersede({"a", "b", "c"})
+    snapshots = []
+
+    def snapshot():
+        snapshots.append(_reopened(root, tmp_path / f"kill{len(snapshots)}"))
+
+    for key in "ac":
+        store.write([_row(key, mission_time=400.0)], traces=[_trace(key, nfev=9)])
+        snapshot()
+    filter_part = store._filter_part
+    monkeypatch.setattr(store, "_filter_part", lambda part, keep: (filter_part(part, keep), snapshot()))
+    store.close()
+    assert len(snapshots) > 4
+    for i, (runs, traces) in enumerate(snapshots):
+        assert runs.index.is_unique and runs.mission_time.to_dict() == {"a": 400.0, "b": 501.0, "c": 502.0 if i == 0
+                                                                         else 400.0}
+        assert sorted(zip(traces.key, traces.nfev)) == [(k, 9 if runs.mission_time[k] == 400.0 else 1) for k in "abc"]
 
 
 def test_open_keeps_the_newest_row_of_a_cell_written_twice(tmp_path):

@@ -1,7 +1,12 @@
 """The counted objective: what costs an evaluation, the budget, the best feasible point, the trace."""
+import time
+
+import numba
 import numpy as np
 import pytest
 
+from roverbench import problems
+from roverbench.bench.compiled_objective import counted_value
 from roverbench.bench.objective import CountedObjective, ObjectiveError
 from roverbench.solvers import BudgetExhausted
 
@@ -145,3 +150,85 @@ def test_f_batch_evaluates_what_the_budget_allows_and_says_so(problem):
         objective.f_batch(ys)
     with pytest.raises(ObjectiveError, match="shape"):
         objective.f_batch(objective.x0)
+
+
+@numba.njit
+def _count_rows(handle, ys):
+    """counted_value on each row from numba, as a compiled plugin calls it."""
+    out = np.empty(len(ys))
+    for i in range(len(ys)):
+        out[i] = counted_value(handle, ys[i])
+    return out
+
+
+def _python_values(objective, ys):
+    values = []
+    for y in ys:
+        try:
+            values.append(objective.f(y))
+        except BudgetExhausted:
+            values.append(np.nan)
+    return np.array(values)
+
+
+def _sequence(objective):
+    """Improvements, repeats, the start point, a point off the map and more points than the budget allows."""
+    rng = np.random.default_rng(4)
+    ys = objective.x0 + rng.normal(0.0, 60.0, (40, objective.n))
+    ys[3], ys[9] = ys[2], objective.x0
+    ys[12, 0] = objective.bounds[1][0] + 5.0
+    return ys
+
+
+@pytest.mark.parametrize("vehicle", [None, {"model": "exact"}])
+def test_compiled_counting_matches_the_python_objective(problem, vehicle):
+    problem = problem if vehicle is None else problems.make("gaussian", n=3, m=200, seed=0, vehicle=vehicle)
+    python, compiled = started(problem, budget=30), started(problem, budget=30)
+    ys = _sequence(python)
+    expected = _python_values(python, ys)
+    np.testing.assert_array_equal(_count_rows(compiled.compiled(), ys), expected)
+    assert (compiled.nfev, compiled.exhausted) == (python.nfev, python.exhausted) == (30, True)
+    assert compiled.best()[1] == python.best()[1]
+    np.testing.assert_array_equal(compiled.best()[0], python.best()[0])
+    assert [t[:2] + t[3:] for t in compiled.trace] == [t[:2] + t[3:] for t in python.trace]
+    assert len(python.trace) > 2 and np.all(np.diff([t[2] for t in compiled.trace]) > 0)
+
+
+def test_compiled_and_python_calls_share_one_count(problem):
+    objective = started(problem, budget=30)
+    ys = _sequence(objective)
+    _count_rows(objective.compiled(), ys[:5])
+    objective.fg(ys[4])                                 # the last compiled value: only the gradient counts
+    assert (objective.nfev, objective.ngev) == (6, 1)
+    handle = objective.compiled()
+    _count_rows(handle, ys[5:8])
+    assert objective.nfev == 9 and objective.trace[-1][0] <= 9
+    assert np.isnan(_count_rows(handle, ys[8:9])[0]) and objective.nfev == 9    # retired by the Python call
+    assert not objective.exhausted
+
+
+def test_compiled_refuses_beyond_the_budget_and_bad_points(problem):
+    objective = started(problem, budget=3)
+    handle = objective.compiled()
+    values = _count_rows(handle, objective.x0 + np.arange(1.0, 5.0)[:, None])
+    assert np.isfinite(values[:2]).all() and np.isnan(values[2:]).all()
+    assert objective.nfev == 3 and objective.exhausted
+    with pytest.raises(ObjectiveError, match="bad point"):
+        _count_rows(objective.compiled(), np.full((1, problem.n), np.nan))
+
+
+def test_compiled_is_offered_only_where_it_counts_the_same(problem):
+    assert started(problem).compiled() is not None
+    assert started(problem, record_iterates=True).compiled() is None
+    assert started(problem.with_zones([{"circle": [2500.0, 1250.0, 100.0]}])).compiled() is None
+    slope = problems.make("gaussian", n=3, m=200, seed=0, vehicle={"model": "slope-limited"})
+    assert started(slope).compiled() is None
+
+
+def test_objective_time_covers_the_counted_calls_only(problem):
+    objective = started(problem, budget=100)
+    before = objective.objective_time
+    objective.f(objective.x0 + 1.0)
+    objective.fg(objective.x0 + 2.0)
+    _count_rows(objective.compiled(), objective.x0 + np.arange(3.0, 10.0)[:, None])
+    assert 0 < before < objective.objective_time < time.perf_counter() - objective._clock

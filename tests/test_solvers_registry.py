@@ -1,4 +1,6 @@
 """Plugin discovery (built-in modules and entry points) and the variant-name syntax."""
+import subprocess
+import sys
 import textwrap
 
 import pytest
@@ -133,3 +135,10 @@ def test_a_plugin_taking_a_registered_name_is_skipped_with_both_origins_named(th
         plugins = solvers.available()
     assert plugins["sqp"].family == "scipy" and "third-party-cd" in plugins
     assert solvers.origin("third-party-cd").startswith("rb-thirdparty 1.0")
+
+
+def test_discovery_imports_no_cvxpy_until_scp_is_resolved():
+    """Grids without scp pay nothing for cvxpy (0.3 s of import): it loads when scp is configured."""
+    code = ("import sys\nfrom roverbench import solvers\nassert 'scp' in solvers.available()\n"
+            "assert 'cvxpy' not in sys.modules\nsolvers.resolve('scp')\nassert 'cvxpy' in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True)

@@ -93,3 +93,20 @@ def test_nlopt_is_stopped_cleanly_when_the_harness_budget_runs_out_first(problem
     out = solve_one(problem, name, gradient="fd", budget=10)   # NLopt counts calls, the harness n + 1 per gradient
     assert out.status == "budget" and "stopped by the harness" in out.message
     assert out.nfev == 10 and out.evaluation["mission_time"] <= problem.straight_time
+
+
+def test_a_budget_spent_without_a_feasible_point_is_infeasible_not_an_error(plugin_as):
+    """A 30 degree plane under slope-limited (theta_max 25): every x-monotone path is too steep, so the
+    plugin's evaluations never find a feasible point; the cell is the start point, judged infeasible."""
+    from roverbench import problems
+    x, y = np.linspace(0, 5000, 11), np.linspace(0, 2500, 6)
+    terrain = problems.Terrain(x, y, np.tan(np.radians(30)) * x[:, None] + 0 * y[None, :])
+    steep = problems.Problem(terrain, 3, vehicle={"model": "slope-limited"})
+
+    def wander(objective, options, seed):
+        while True:
+            objective.f(objective.x0 + np.random.default_rng(seed).uniform(-100, 100, objective.n))
+    plugin_as(wander)
+    out = solve_one(steep, "t-plugin", budget=20)
+    assert out.status == "infeasible" and out.nfev == 20 and out.exhausted
+    assert out.y == steep.straight_line().tolist() and "no feasible point evaluated" in out.message

@@ -1,0 +1,126 @@
+"""The counted objective for compiled (numba) plugins: `counted_value(handle, y)`, with the count, budget, best
+point, trace and objective time in arrays the harness allocates (CountedObjective.compiled) and reads back.
+
+It counts exactly as CountedObjective.f does: the start point's value is free, every other value counts one,
+the budget refuses (NaN, `exhausted` set) instead of raising, a bad point or value raises ObjectiveError, and
+only in-bounds improvements enter the best point and the trace, timed on perf_counter's clock.
+It covers problems without constraints under the `seed` and `exact` vehicle models (MODELS).
+"""
+import collections
+import time
+
+import numba
+import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+from roverbench.problems.kernel import mission_time_value
+from roverbench.problems.kernel_exact import exact_time_value
+
+MODELS = {"seed": 0, "exact": 1}        # vehicle model -> the `model` code counted_value dispatches on
+NFEV, MAX_EVALS, EXHAUSTED, NGEV, NTRACE, LIVE, HAS_START = range(7)         # handle.counts
+START_CLOCK, SECONDS, BEST, LAST, START_VALUE = range(5)                     # handle.values
+
+
+class ObjectiveError(ValueError):
+    """A plugin asked for a non-finite point, or the objective came out non-finite."""
+
+
+Handle = collections.namedtuple("Handle", ["counts", "values", "x0", "best_y", "last_y", "lo", "hi",
+                                           "trace_nfev", "trace_time", "trace_value", "kernel", "physics",
+                                           "model"])
+Handle.__doc__ = """What a compiled plugin passes to counted_value: the harness's arrays and the kernel's data."""
+
+
+@intrinsic
+def _monotonic(typingctx):
+    """clock_gettime(CLOCK_MONOTONIC) in seconds: the clock of time.perf_counter on Linux."""
+    def codegen(context, builder, signature, args):
+        i64 = ir.IntType(64)
+        timespec = ir.LiteralStructType([i64, i64])
+        fnty = ir.FunctionType(ir.IntType(32), [ir.IntType(32), timespec.as_pointer()])
+        clock_gettime = cgutils.get_or_insert_function(builder.module, fnty, "clock_gettime")
+        spec = cgutils.alloca_once(builder, timespec)
+        builder.call(clock_gettime, [ir.Constant(ir.IntType(32), time.CLOCK_MONOTONIC), spec])
+        seconds = builder.sitofp(builder.load(cgutils.gep_inbounds(builder, spec, 0, 0)), ir.DoubleType())
+        nanos = builder.sitofp(builder.load(cgutils.gep_inbounds(builder, spec, 0, 1)), ir.DoubleType())
+        return builder.fadd(seconds, builder.fmul(nanos, ir.Constant(ir.DoubleType(), 1e-9)))
+    return types.float64(), codegen
+
+
+@numba.njit(cache=True)
+def clock():
+    """Seconds on time.perf_counter's clock, callable from numba."""
+    return _monotonic()
+
+
+@numba.njit(cache=True)
+def _kernel_value(h, y):
+    """The vehicle model's value kernel at y, called exactly as Problem.mission_time calls it."""
+    k, p = h.kernel, h.physics
+    if h.model == 0:
+        return mission_time_value(y, k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8], p[0], p[1], p[2], p[3])[0]
+    return exact_time_value(y, k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8], p[0], p[1], p[2], p[3], p[4])[0]
+
+
+@numba.njit(cache=True)
+def _same(a, b):
+    for i in range(a.size):
+        if a[i] != b[i]:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def _inside(y, lo, hi):
+    for i in range(y.size):
+        if not lo[i] <= y[i] <= hi[i]:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def counted_value(h, y):
+    """Mission time at y, counted by the harness; NaN when refused (budget spent, or the handle retired)."""
+    entered = clock()
+    counts, values = h.counts, h.values
+    if y.size != h.x0.size or not np.isfinite(y).all():
+        raise ObjectiveError("the solver asked for the objective at a bad point (wrong size or not finite)")
+    if counts[HAS_START] and _same(y, h.x0):
+        values[SECONDS] += clock() - entered
+        return values[START_VALUE]
+    if not counts[LIVE] or counts[NFEV] >= counts[MAX_EVALS]:
+        counts[EXHAUSTED] |= counts[LIVE]
+        return np.nan
+    value = _kernel_value(h, y)
+    if not np.isfinite(value):
+        raise ObjectiveError("the objective returned a non-finite value")
+    counts[NFEV] += 1
+    if value < values[BEST] and _inside(y, h.lo, h.hi):
+        h.best_y[:] = y
+        values[BEST] = value
+        k = counts[NTRACE]
+        h.trace_nfev[k], h.trace_time[k], h.trace_value[k] = counts[NFEV], clock() - values[START_CLOCK], value
+        counts[NTRACE] = k + 1
+    h.last_y[:] = y
+    values[LAST] = value
+    values[SECONDS] += clock() - entered
+    return value
+
+
+def handle_for(problem, max_evals):
+    """A retired handle of problem's kernel data and empty harness arrays, or None when MODELS do not cover it."""
+    model = MODELS.get(problem.vehicle.MODEL)
+    if model is None or problem.n_constraints:
+        return None
+    breaks, coef = problem._columns
+    kernel = (float(problem.start[1]), float(problem.goal[1]), problem._seg, problem._alpha, float(problem._dx),
+              coef, breaks, float(problem.terrain.y0), float(problem.terrain.y1))
+    physics = np.zeros(5)
+    physics[:len(problem._physics)] = problem._physics
+    lo, hi = (np.array(b, dtype=float) for b in problem.bounds)
+    n = problem.n
+    return Handle(np.zeros(7, np.int64), np.zeros(5), np.empty(n), np.empty(n), np.empty(n), lo, hi,
+                  np.empty(max_evals, np.int64), np.empty(max_evals), np.empty(max_evals), kernel, physics, model)
