@@ -1,4 +1,4 @@
-"""`roverbench` command line: one subcommand per module under `bench/commands/`."""
+"""`roverbench` command line: one subcommand per module under `bench/commands/`, imported only when it is used."""
 import argparse
 import importlib
 import os
@@ -6,7 +6,17 @@ import sys
 
 from roverbench import __version__
 
-COMMANDS = ["eval", "problems", "solvers", "solve", "run", "report", "compare", "reference", "check_plugin"]
+COMMANDS = {        # subcommand -> its one-line help; bench/commands/<name>.py adds its arguments when it is used
+    "eval": "mission time of a path given by its waypoints",
+    "problems": "list terrain sources and vehicle models with their parameters",
+    "solvers": "list the solver plugins (built-in and entry points)",
+    "solve": "run one solver on one problem",
+    "run": "run a benchmark grid (TOML config) into a results store",
+    "report": "write the figures, tables and index.html of a results store",
+    "compare": "compare two results stores and fail on regressions",
+    "reference": "continuous global reference (grid shortest path + polish)",
+    "check-plugin": "run the plugin conformance checks on one solver",
+}
 
 
 class _DefaultsHelp(argparse.HelpFormatter):
@@ -19,22 +29,32 @@ class _DefaultsHelp(argparse.HelpFormatter):
         return f"{text} (default: %(default)s)"
 
 
+class _Subcommand(argparse.ArgumentParser):
+    """A subcommand's parser that imports its module and adds its arguments on first use (parsing or help)."""
+
+    module = None       # the bench/commands module that adds the arguments, until it is loaded
+
+    def _load(self):
+        if self.module is not None:
+            module, self.module = self.module, None
+            importlib.import_module(f"roverbench.bench.commands.{module}").add_arguments(self)
+
+    def parse_known_args(self, args=None, namespace=None):
+        self._load()
+        return super().parse_known_args(args, namespace)
+
+    def format_help(self):
+        self._load()
+        return super().format_help()
+
+
 def build_parser():
     parser = argparse.ArgumentParser(prog="roverbench", description=__doc__.split(":")[0])
     parser.add_argument("--version", action="version", version=f"roverbench {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
-    for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"roverbench.bench.commands.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"roverbench.bench.commands.{name}":
-                raise
-            continue
-        module.register(sub)
-    for action in sub._choices_actions:      # every subcommand: a description and its defaults in --help
-        command = sub.choices[action.dest]
-        command.formatter_class = _DefaultsHelp
-        command.description = command.description or action.help
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Subcommand)
+    for name, text in COMMANDS.items():   # a description (the module may set a longer one) and defaults in --help
+        command = sub.add_parser(name, help=text, description=text, formatter_class=_DefaultsHelp)
+        command.module = name.replace("-", "_")
     return parser
 
 

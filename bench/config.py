@@ -5,10 +5,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from roverbench import problems as problems_lib
+from roverbench.bench import memory
 from roverbench.bench.objective import GRADIENTS
 
 TOP_KEYS = {"name", "description", "n", "m", "solvers", "repetitions", "gradient", "budget",
-            "timeout", "workers", "problems", "iterates", "reference"}
+            "timeout", "memory", "workers", "problems", "iterates", "reference"}
 ITERATE_KEYS = {"solver", "n", "terrain_seed", "seed"}
 POSE_KEYS = ("vehicle", "start_y", "goal_y", "zones")   # [[problems]] keys passed to problems.make beside the source's
 
@@ -40,6 +41,7 @@ class Config:
     budgets: tuple          # Budget rules, one grid axis
     timeout: float
     workers: int
+    memory: int | None = None   # bytes a cell may allocate; None: each worker machine's default share
     reference: bool = True  # compute t_ref (continuous reference) for every problem
     iterates: dict | None = field(default=None)   # filter: key -> tuple of values; {} = every cell
 
@@ -76,6 +78,7 @@ def parse(text, default_name="config"):
         gradients=_gradients(raw.get("gradient", "exact")),
         budgets=_budgets(raw.get("budget", DEFAULT_BUDGET)),
         timeout=_positive(raw.get("timeout", 60.0), "timeout"),
+        memory=_memory(raw.get("memory")),
         workers=_int(raw.get("workers", 2), "workers", minimum=1),
         reference=_bool(raw.get("reference", True), "reference"),
         iterates=_iterates(raw.get("iterates")),
@@ -98,6 +101,15 @@ def _positive(value, key):
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
         raise ConfigError(f"config key '{key}': expected a positive number, got {value!r}")
     return float(value)
+
+
+def _memory(value):
+    if value is None:
+        return None
+    try:
+        return memory.parse(value)
+    except ValueError as exc:
+        raise ConfigError(f"config key 'memory': {exc}") from None
 
 
 def _axis(value, key):

@@ -1,10 +1,13 @@
 """Local executor: long-lived worker processes fed one cell at a time over pipes, with hard per-cell timeouts.
 
-The parent sends a cell, waits on every worker's pipe until the nearest deadline, and on a deadline kills
-the worker (SIGKILL) and starts a fresh one; a worker that dies mid-cell gets the cell once more, then the
-cell is an "error". Workers are spawned (not forked) after the thread variables are set to 1, so numpy and
-numba import single-threaded in them; `start()` may be called early so that their imports overlap the
-parent's validation. Each worker exits when its parent disappears.
+Each worker first checks its environment fingerprint against the client's (one that differs ends the run:
+the code changed under it), warms up and reports ready. The parent sends a cell, waits on every worker's
+pipe until the nearest deadline, and on a deadline kills the worker (SIGKILL) and starts a fresh one; a
+worker that ran out of its memory limit is replaced too; a worker that dies mid-cell gets the cell once
+more, then the cell is an "error" (or, killed by SIGKILL from outside both times, an environment failure,
+not stored). Workers are spawned (not forked) after the thread variables are set to 1, so numpy and numba
+import single-threaded in them; `start()` may be called early so that their imports overlap the parent's
+validation. Each worker exits when its parent disappears.
 """
 import multiprocessing
 import os
@@ -15,11 +18,16 @@ import time
 from collections import deque
 from multiprocessing.connection import wait
 
+from roverbench.bench import fingerprint, memory
 from roverbench.bench.worker import THREAD_VARS, WorkerState, failure
 
 STARTUP_LIMIT = 120.0       # s for a worker to import, warm up and calibrate
 WARMUP_LIMIT = 10.0         # s at most per warm-up solve
 MAX_START_FAILURES = 3      # per worker slot, before the run gives up
+
+
+class ExecutorError(ValueError):
+    """The executor cannot run the grid: an unreachable scheduler, or workers whose environment differs."""
 
 
 def limit_threads():
@@ -29,14 +37,15 @@ def limit_threads():
 
 
 class LocalExecutor:
-    """start() spawns the workers; run(jobs, warmup) yields (job, result) as jobs finish, and None
-    about every `tick` seconds; close() stops the workers."""
+    """start() spawns the workers; run(jobs, warmup, environment) yields (job, result) as jobs finish, and
+    None about every `tick` seconds; close() stops the workers. `memory` is each cell's limit in bytes (None:
+    the machine's default share)."""
 
-    def __init__(self, workers, timeout, tick=0.5):
-        self.workers, self.timeout, self.tick = workers, timeout, tick
+    def __init__(self, workers, timeout, memory=None, tick=0.5):
+        self.workers, self.timeout, self.memory, self.tick = workers, timeout, memory, tick
         self.slots = workers
         self._context = multiprocessing.get_context("spawn")
-        self._workers, self._warmup = [], None
+        self._workers, self._hello = [], None
 
     def start(self):
         limit_threads()
@@ -47,12 +56,12 @@ class LocalExecutor:
             slot.stop()
         self._workers = []
 
-    def run(self, jobs, warmup):
+    def run(self, jobs, warmup, environment):
         if not self._workers:
             self.start()
-        self._warmup = list(warmup)
+        self._hello = (environment.fingerprint, list(warmup), self.memory)
         for slot in self._workers:
-            slot.send(self._warmup)
+            slot.send(self._hello)
         slots, pending = self._workers, deque(jobs)
         retried, start_failures = set(), 0
         last_tick = time.monotonic()
@@ -71,14 +80,23 @@ class LocalExecutor:
                     slots[i] = self._spawn()
                     if job is None:
                         continue
-                    if job.key in retried:
-                        yield job, failure("error", f"worker process died (exit code {code}) while running the cell",
-                                           started_at=slot.started_at, calibration=slot.calibration)
-                    else:
+                    if job.key not in retried:
                         retried.add(job.key)
                         pending.appendleft(job)
+                    elif code == -signal.SIGKILL:
+                        yield job, failure("error", "worker process killed by SIGKILL from outside twice while "
+                                           "running the cell (the OOM killer or an operator)", environment=True)
+                    else:
+                        yield job, failure("error", f"worker process died (exit code {code}) while running the cell",
+                                           started_at=slot.started_at, calibration=slot.calibration)
+                elif message is not None and message[0] == "refused":
+                    raise ExecutorError(f"a worker's environment differs from this process's: "
+                                        f"{environment.mismatch(message[1])}")
                 elif message is not None and message[0] == "result":
                     job, slot.job = slot.job, None
+                    if message[1].get("replace_worker"):
+                        slot.kill()
+                        slots[i] = self._spawn()
                     yield job, message[1]
             now = time.monotonic()
             for i, slot in enumerate(slots):
@@ -100,9 +118,9 @@ class LocalExecutor:
         """A worker failed before it was ready: the next workers start cold (no warm-up solves, which may be
         what kills them: the cells then record the failure); give up only when even cold workers keep failing."""
         failures += 1
-        if self._warmup:
+        if self._hello[1]:
             print(f"roverbench: a worker {what} while warming up; starting workers without warm-up", file=sys.stderr)
-            self._warmup = []
+            self._hello = (self._hello[0], [], self._hello[2])
         if failures > MAX_START_FAILURES * self.workers:
             raise RuntimeError(f"worker processes keep failing before they start (last: {what})")
         return failures
@@ -114,8 +132,8 @@ class LocalExecutor:
         process.start()
         child.close()
         slot = _Slot(process, parent)
-        if self._warmup is not None:
-            slot.send(self._warmup)
+        if self._hello is not None:
+            slot.send(self._hello)
         return slot
 
 
@@ -168,16 +186,23 @@ class _Slot:
 
 
 def _worker_main(conn, warmup_limit):
-    """Worker loop: import, receive the warm-up cells, warm up, report ready (with the calibration
+    """Worker loop: import, receive the client's fingerprint, the warm-up cells and the memory limit; refuse
+    (sending its own fingerprint) if the environment differs, else warm up, report ready (with the calibration
     time), then run jobs until told to stop."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _exit_with_parent()
     state = WorkerState()
     state.import_all()
     try:
-        warmup = conn.recv()
-        if warmup is None:
+        hello = conn.recv()
+        if hello is None:
             return
+        expected, warmup, memory_limit = hello
+        actual = fingerprint.compute()
+        if actual != expected:
+            conn.send(("refused", actual))
+            return
+        state.memory = memory.resolve(memory_limit)
         state.warm_up(warmup, limit=warmup_limit)
         conn.send(("ready", state.calibration))
         while (job := conn.recv()) is not None:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from roverbench.bench import calibration
 from roverbench.bench import config as config_lib
+from roverbench.bench import fingerprint
 from roverbench.bench import grid as grid_lib
 from roverbench.bench import meta as meta_lib
 from roverbench.bench import references
@@ -26,7 +27,7 @@ FLUSH_ROWS = 100        # ... or when it has this many rows
 
 
 class RunError(ValueError):
-    """Bad run options (executor, workers, scheduler)."""
+    """Bad run options (executor, workers, scheduler, connect timeout)."""
 
 
 @dataclass
@@ -40,6 +41,7 @@ class RunReport:
     slots: int
     references: int = 0
     reference_time: float = 0.0
+    not_stored: tuple = ()      # (cell, message) of the cells the environment failed: no row, retried next run
 
     @property
     def overhead(self):
@@ -47,40 +49,46 @@ class RunReport:
         return self.slots * self.wall_time / self.job_time if self.job_time > 0 else math.nan
 
 
-def run(config_path, out=None, workers=None, executor="local", scheduler=None, force=False,
-        stream=None, out_stream=None):
+def run(config_path, out=None, workers=None, executor="local", scheduler=None, force=False, keep_errors=False,
+        retry_timeouts=False, connect_timeout=10.0, stream=None, out_stream=None):
     """Run the config's grid into the store at `out` (default results/<name>); returns a RunReport.
 
-    The wall time runs from here to the last committed row: it includes validation, worker start-up
-    and warm-up (the workers start right after the config parses, so their imports overlap the rest
-    of the validation)."""
+    A rerun runs the missing cells and retries the `error` rows (not with keep_errors) and the `timeout` rows
+    (with retry_timeouts); force reruns every cell. The wall time runs from here to the last committed row:
+    it includes validation, worker start-up and warm-up (the workers start right after the config parses,
+    so their imports overlap the rest of the validation)."""
     start = time.monotonic()
     stream, out_stream = stream or sys.stderr, out_stream or sys.stdout
     config = config_lib.load(config_path)
     workers = config.workers if workers is None else workers
-    _check_options(workers, executor, scheduler)
-    pool = _executor(executor, workers, config.timeout, scheduler)
+    _check_options(workers, executor, scheduler, connect_timeout)
+    pool = _executor(executor, workers, config, scheduler, connect_timeout)
     pool.start()
     try:
         grid = grid_lib.expand(config)
+        environment = fingerprint.Environment(fingerprint.compute(), plugins=_plugin_names(grid))
         store = Store(Path(out) if out else Path("results") / config.name).open()
         try:
-            todo = _cells_to_run(store, grid, force)
+            todo = _cells_to_run(store, grid, force, keep_errors, retry_timeouts)
             known, ref_jobs = references.plan(grid) if config.reference else (references.Known(), [])
             meta = _start_meta(store, config, config_path, executor, scheduler, workers, len(grid.cells), len(todo))
             meta["grad_cost"] = calibration.grad_cost(next(iter(grid.problems.values())))
             store.write_meta(meta)
-            report, calibrations = _execute(store, grid, config, todo, ref_jobs, known, pool, stream, start)
+            report, calibrations = _execute(store, grid, config, todo, ref_jobs, known, pool, environment, stream,
+                                            start)
             annotate(store, known.t_ref, known.seeded)
             keys = {c.key for c in grid.cells}
             summary_columns = ["key", "solver", "status", "improvement", "improvement_pct", "wall_time"]
             rows = [r for r in store.read("runs", columns=summary_columns).to_pylist() if r["key"] in keys]
             print(summary_table(rows), file=out_stream)
             print(_overhead_line(report), file=out_stream)
+            if report.not_stored:
+                print(_not_stored_line(report.not_stored), file=stream)
             meta.update(finished_at=_now(), wall_time=report.wall_time, job_time=report.job_time,
                         overhead=report.overhead, slots=report.slots, parent_cpu_time=time.process_time(),
                         references=report.references, reference_time=report.reference_time,
-                        calibration=statistics.median(calibrations) if calibrations else None)
+                        calibration=statistics.median(calibrations) if calibrations else None,
+                        not_stored=len(report.not_stored))
             store.write_meta(meta)
             return report
         finally:
@@ -89,21 +97,36 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
         pool.close()
 
 
-def _check_options(workers, executor, scheduler):
+def _check_options(workers, executor, scheduler, connect_timeout):
     if executor not in EXECUTORS:
         raise RunError(f"--executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise RunError(f"--workers must be an integer >= 1, got {workers!r}")
     if scheduler is not None and executor != "dask":
         raise RunError("--scheduler needs --executor dask")
+    if isinstance(connect_timeout, bool) or not isinstance(connect_timeout, (int, float)) or not connect_timeout > 0:
+        raise RunError(f"--connect-timeout must be a positive number of seconds, got {connect_timeout!r}")
 
 
-def _cells_to_run(store, grid, force):
-    """Cells missing from the store (all with force; also those lacking requested iterates); the stored
-    rows of cells that run again are superseded as their new rows commit, so every cell keeps one row."""
-    done, with_iterates = store.keys("runs"), store.keys("iterates")
-    todo = [c for c in grid.cells
-            if force or c.key not in done or (c.record_iterates and c.key not in with_iterates)]
+def _plugin_names(grid):
+    """The grid's plugin names, in grid order (a worker's difference names them first)."""
+    from roverbench import solvers
+
+    labels = dict.fromkeys(c.solver for c in grid.cells)
+    return tuple(dict.fromkeys(solvers.resolve(label)[0].name for label in labels))
+
+
+def _cells_to_run(store, grid, force, keep_errors, retry_timeouts):
+    """Cells missing from the store (all with force; also those lacking requested iterates), and those whose
+    stored status is `error` (unless keep_errors) or `timeout` (with retry_timeouts); the stored rows of cells
+    that run again are superseded as their new rows commit, so every cell keeps one row."""
+    stored = store.read("runs", columns=["key", "status"]).to_pylist()
+    done = {row["key"] for row in stored}
+    retry = {status for status, wanted in (("error", not keep_errors), ("timeout", retry_timeouts)) if wanted}
+    again = {row["key"] for row in stored if row["status"] in retry}
+    with_iterates = store.keys("iterates")
+    todo = [c for c in grid.cells if force or c.key not in done or c.key in again
+            or (c.record_iterates and c.key not in with_iterates)]
     store.supersede({c.key for c in todo} & done)
     return todo
 
@@ -118,19 +141,21 @@ def _warmup(cells):
     return list(chosen.values())
 
 
-def _executor(name, workers, timeout, scheduler):
+def _executor(name, workers, config, scheduler, connect_timeout):
     if name == "dask":
         from roverbench.bench.cluster import DaskExecutor
-        return DaskExecutor(workers, timeout, scheduler=scheduler)
+        return DaskExecutor(workers, config.timeout, scheduler=scheduler, connect_timeout=connect_timeout,
+                            memory=config.memory)
     from roverbench.bench.executors import LocalExecutor
-    return LocalExecutor(workers, timeout)
+    return LocalExecutor(workers, config.timeout, memory=config.memory)
 
 
-def _execute(store, grid, config, todo, ref_jobs, known, executor, stream, start):
-    """Run reference jobs and cells (longest first), committing rows every FLUSH_SECONDS / FLUSH_ROWS."""
+def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, stream, start):
+    """Run reference jobs and cells (longest first), committing rows every FLUSH_SECONDS / FLUSH_ROWS; a cell
+    the environment failed gets no row."""
     jobs = sorted([*ref_jobs, *todo], key=lambda j: -j.cost)
     progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream)
-    batch, calibrations = ([], [], []), []
+    batch, calibrations, not_stored = ([], [], []), [], []
     job_time, reference_time, last_flush = 0.0, 0.0, time.monotonic()
 
     def flush():
@@ -141,7 +166,7 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, stream, start
         last_flush = time.monotonic()
 
     try:
-        for event in executor.run(jobs, _warmup(todo)) if jobs else ():
+        for event in executor.run(jobs, _warmup(todo), environment) if jobs else ():
             if event is not None:
                 job, result = event
                 job_time += _seconds(result.get("wall_time"))
@@ -151,6 +176,10 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, stream, start
                         print(f"roverbench: warning: reference {job.key} failed ({result.get('status')}: "
                               f"{result.get('message')}); its t_ref and gap stay NaN", file=stream)
                     progress.update(job)
+                    continue
+                if result.get("environment"):
+                    not_stored.append((job, " ".join(str(result.get("message")).split())))
+                    progress.update(job, "error")
                     continue
                 batch[0].append(run_row(job, result, config.hash))
                 batch[1].extend(trace_rows(job, result))
@@ -167,7 +196,8 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, stream, start
         progress.finish()
     calibrations = [c for c in calibrations if c is not None and math.isfinite(c)]
     return RunReport(store=store.root, cells=len(grid.cells), ran=len(todo), wall_time=wall, job_time=job_time,
-                     slots=executor.slots, references=len(ref_jobs), reference_time=reference_time), calibrations
+                     slots=executor.slots, references=len(ref_jobs), reference_time=reference_time,
+                     not_stored=tuple(not_stored)), calibrations
 
 
 def _seconds(value):
@@ -182,6 +212,12 @@ def _overhead_line(report):
     return (f"ran {report.ran} of {report.cells} cells{refs} in {report.wall_time:.1f} s on {report.slots} workers; "
             f"harness overhead = workers x wall / sum of job times = {report.slots} x {report.wall_time:.1f} s / "
             f"{report.job_time:.1f} s = {report.overhead:.3f}")
+
+
+def _not_stored_line(not_stored):
+    cell, message = not_stored[0]
+    return (f"roverbench: warning: {len(not_stored)} cells not stored: the environment failed them, not the "
+            f"solver (first: {cell.solver_name} n={cell.n} seed={cell.seed}: {message}); rerunning retries them")
 
 
 def _start_meta(store, config, config_path, executor, scheduler, workers, cells, todo):

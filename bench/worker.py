@@ -1,4 +1,8 @@
-"""Worker side of every executor: cache problems, warm up before any clock, run one cell into a result dict."""
+"""Worker side of every executor: cache problems, warm up before any clock, run one cell into a result dict.
+
+A result whose failure is the environment's rather than the solver's (the solver unknown here, an import
+that fails, a problem rebuilt with another key) carries `environment: True`: the run does not store it. A
+cell that ran out of its memory limit carries `replace_worker: True`: its worker is replaced after it."""
 import contextlib
 import json
 import math
@@ -6,18 +10,28 @@ import signal
 import threading
 import time
 
+from roverbench.bench import memory
+
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS",
                "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
 WARMUP_BUDGET = 30          # evaluations per solver in the warm-up solve
+ENVIRONMENT_ERRORS = ("ImportError:", "ModuleNotFoundError:")   # a plugin's failure that is the machine's
+START_TOPIC = "roverbench-cell-start"   # Dask event: a cell task finished its warm-up and starts the cell
+
+
+class EnvironmentFailure(Exception):
+    """The worker cannot run the cell as the client defined it: not the solver's failure."""
 
 
 class WorkerState:
-    """Per-process state: terrains built once (by recipe), warm-up done once, the calibration time."""
+    """Per-process state: terrains built once (by recipe), warm-up done once, the calibration time, and the
+    memory limit of a solve (bytes; None: no limit)."""
 
     def __init__(self):
         self._bases, self._problems = {}, {}
         self._warm = set()
         self.calibration = math.nan
+        self.memory = None
 
     def problem(self, cell):
         """The cell's Problem: its terrain built from the recipe once per worker, re-posed once per N."""
@@ -32,7 +46,8 @@ class WorkerState:
             base = self._bases[cell.recipe] = problems.make(source, n=cell.n, m=m, **json.loads(params))
         problem = base if base.n == cell.n else base.with_n(cell.n)
         if problem.key != cell.problem_key:
-            raise RuntimeError(f"problem rebuilt in the worker has key {problem.key}, expected {cell.problem_key}")
+            raise EnvironmentFailure(f"problem rebuilt in the worker has key {problem.key}, expected "
+                                     f"{cell.problem_key}")
         self._problems[(cell.recipe, cell.n)] = problem
         return problem
 
@@ -43,11 +58,22 @@ class WorkerState:
 
         solvers.available()
 
+    def prepare(self, cells):
+        """Build the cells' problems, evaluate each once (numba kernels compiled or loaded), then time the
+        calibration kernel once."""
+        from roverbench.bench import calibration
+
+        for cell in cells:
+            problem = self.problem(cell)
+            problem.mission_time(problem.straight_line())
+        if math.isnan(self.calibration):
+            self.calibration = calibration.measure()
+        return self.calibration
+
     def warm_up(self, cells, limit=None):
         """Compile and import what the cells use (one short solve per solver and gradient mode not yet
-        warm, at most `limit` s in the main thread; failures are ignored, the cells themselves will show
-        them), then time the calibration kernel once."""
-        from roverbench.bench import calibration
+        warm, at most `limit` s in the main thread, under the memory limit; failures are ignored, the cells
+        themselves will show them), then time the calibration kernel once."""
         from roverbench.bench.solve import solve_one
 
         for cell in cells:
@@ -55,31 +81,53 @@ class WorkerState:
                 continue
             self._warm.add((cell.solver, cell.gradient))
             try:
-                with _time_limit(limit):
+                with _time_limit(limit), memory.limit(self.memory):
                     solve_one(self.problem(cell), cell.solver, seed=0, budget=WARMUP_BUDGET, gradient=cell.gradient)
             except Exception:  # noqa: BLE001 - warm-up only; the real cell records any failure
                 pass
-        if math.isnan(self.calibration):
-            self.calibration = calibration.measure()
-        return self.calibration
+        return self.prepare([])
 
     def run(self, cell):
         """Run one cell (or reference job); never raises: failures come back as status "error"."""
         started = time.time()
         try:
-            from roverbench.bench import references
-            from roverbench.bench.solve import solve_one
-
-            if isinstance(cell, references.ReferenceJob):
-                return references.compute(cell, self.problem)
-            problem = self.problem(cell)
-            out = solve_one(problem, cell.solver, seed=cell.seed, budget=cell.budget,
-                            gradient=cell.gradient, record_iterates=cell.record_iterates)
-            result = _from_outcome(out)
+            result = self._run(cell)
+        except EnvironmentFailure as exc:
+            result = failure("error", str(exc), environment=True)
         except Exception as exc:  # noqa: BLE001 - a cell's failure is a result, the grid goes on
             result = failure("error", f"{type(exc).__name__}: {exc}")
         result["started_at"] = started
         result["calibration"] = self.calibration
+        return result
+
+    def _run(self, cell):
+        from roverbench import solvers
+        from roverbench.bench import references
+        from roverbench.bench.solve import solve_one
+
+        if isinstance(cell, references.ReferenceJob):
+            return references.compute(cell, self.problem)
+        try:
+            plugin, _ = solvers.resolve(cell.solver)
+        except solvers.SolverError as exc:
+            raise EnvironmentFailure(f"solver {cell.solver!r} cannot be resolved in the worker: {exc}") from None
+        if str(plugin.version) != cell.solver_version:
+            raise EnvironmentFailure(f"solver {cell.solver!r} is version {plugin.version} in the worker, "
+                                     f"{cell.solver_version} in the client")
+        problem = self.problem(cell)
+        with memory.limit(self.memory):
+            try:
+                result = _from_outcome(solve_one(problem, cell.solver, seed=cell.seed, budget=cell.budget,
+                                                 gradient=cell.gradient, record_iterates=cell.record_iterates))
+            except MemoryError as exc:
+                result = failure("error", f"MemoryError: {exc}")
+        if result["status"] != "error":
+            return result
+        if self.memory is not None and result["message"].startswith("MemoryError"):
+            result.update(message=f"memory limit: the cell exceeded its {memory.describe(self.memory)} memory "
+                                  f"limit ({result['message']})", replace_worker=True)
+        elif result["message"].startswith(ENVIRONMENT_ERRORS):
+            result["environment"] = True
         return result
 
 
@@ -93,7 +141,8 @@ def failure(status, message, wall_time=math.nan, **extra):
 def _from_outcome(out):
     return {"status": out.status, "message": out.message, "plugin_success": out.plugin_success, "y": out.y,
             "evaluation": out.evaluation, "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit,
-            "wall_time": out.wall_time, "cpu_time": out.cpu_time, "uses_reference": out.uses_reference,
+            "wall_time": out.wall_time, "cpu_time": out.cpu_time, "objective_time": out.objective_time,
+            "uses_reference": out.uses_reference,
             "ncev": out.ncev, "ncgev": out.ncgev, "constraint_mode": out.constraint_mode,
             "reference_time": out.reference_time, "trace": out.trace, "iterates": out.iterates or []}
 
@@ -123,12 +172,38 @@ def _time_limit(seconds):
 _STATE = None
 
 
-def dask_task(cell, warmup_cells):
-    """Entry point of a Dask task: one WorkerState per worker process, warmed up for a solver on the
-    first task that uses it (tasks run in threads, so a hanging warm-up cannot be interrupted: it is
-    confined to the cells of its own solver)."""
+def _dask_state():
     global _STATE
     if _STATE is None:
         _STATE = WorkerState()
-    _STATE.warm_up([w for w in warmup_cells if (w.solver, w.gradient) == (cell.solver, cell.gradient)])
-    return _STATE.run(cell)
+    return _STATE
+
+
+def dask_check(expected, cells, memory_limit):
+    """First task on a Dask worker: its fingerprint and nanny; when the fingerprint is the client's, also the
+    cells' problems built and the calibration timed (the client compares, so old code here cannot lie)."""
+    from distributed import get_worker
+
+    from roverbench.bench import fingerprint
+
+    state = _dask_state()
+    state.import_all()
+    actual = fingerprint.compute()
+    if actual == expected:
+        state.memory = memory.resolve(memory_limit)
+        state.prepare(cells)
+    return {"fingerprint": actual, "nanny": get_worker().nanny}
+
+
+def dask_cell(cell, warmup):
+    """A cell task: warm up its solver (the first time this worker sees it, unless warmup is None), tell the
+    client the cell starts (its deadline runs from there), then run it. Tasks run in threads, so a hanging
+    warm-up cannot be interrupted here: the client replaces the worker."""
+    from distributed import get_worker
+
+    state = _dask_state()
+    if warmup is not None:
+        state.warm_up([warmup])
+    worker = get_worker()
+    worker.log_event(START_TOPIC, worker.get_current_task())
+    return state.run(cell)

@@ -38,6 +38,7 @@ BAD = [
     ("bad param value", GOOD.replace("seed = [0, 1]", "seed = [0, -1]"), "problems[0] (seed=-1)"),
     ("bad gradient", 'gradient = "central"\n' + GOOD, "gradient"),
     ("bad timeout", "timeout = -1\n" + GOOD, "timeout"),
+    ("bad memory limit", 'memory = "lots"\n' + GOOD, "config key 'memory'"),
     ("bad budget", 'budget = "lots"\n' + GOOD, "budget"),
     ("zero budget per waypoint", 'budget = "0*N"\n' + GOOD, "budget"),
     ("the old budget word", 'budget = "default"\n' + GOOD, "budget"),

@@ -1,9 +1,10 @@
-"""The local and the Dask executor (a LocalCluster) give identical deterministic columns for one config."""
+"""Local and Dask executors give identical deterministic columns; Dask timeouts, warm-ups and memory limits."""
 import io
 
 import numpy as np
 import pytest
-from test_harness_support import plugins, runs, write_config  # noqa: F401 - plugins is a fixture
+from test_harness_support import runs, write_config
+from test_reliability_support import grid_config, hostile  # noqa: F401 - hostile is a fixture
 
 from roverbench.bench.run import run
 
@@ -27,11 +28,17 @@ def test_local_and_dask_agree(tmp_path):
 
 
 @pytest.mark.slow
-def test_dask_timeouts_are_best_effort_but_recorded(tmp_path, plugins):
-    # a hanging cell becomes a timeout row, its worker is restarted, and the sqp cells still run
-    config = write_config(tmp_path / "hang.toml", ["t-hang", "sqp"], n=[3, 4], timeout=2.0)
+def test_dask_timeouts_are_recorded_on_time_warm_ups_do_not_count_and_memory_is_capped(tmp_path, hostile):
+    """Two cells hang at once: each is recorded at its deadline while both workers restart in the background;
+    a 1.5 s warm-up does not count against a 1.5 s timeout (the deadline runs from the task's start event);
+    a cell past its memory limit is an error row and the grid goes on."""
+    timeout = 1.5
+    config = grid_config(tmp_path / "hang.toml", ["t-stall", "t-stall[tag=1]", "t-slowstart", "t-hog", "sqp"],
+                         timeout=timeout, memory="256MiB")
     run(config, out=tmp_path / "store", executor="dask", workers=2, stream=io.StringIO(), out_stream=io.StringIO())
-    rows = runs(tmp_path / "store")
-    assert rows.groupby("solver").status.agg(lambda s: sorted(set(s))).to_dict() == {
-        "t-hang": ["timeout"], "sqp": ["converged"]}
-    assert (rows[rows.solver == "t-hang"].wall_time >= 2.0).all()
+    rows = runs(tmp_path / "store").set_index("solver")
+    assert rows.status.to_dict() == {"t-stall": "timeout", "t-stall[tag=1]": "timeout", "t-slowstart": "converged",
+                                     "t-hog": "error", "sqp": "converged"}
+    late = rows.wall_time[rows.status == "timeout"] - timeout
+    assert ((late >= 0) & (late < 0.5)).all(), late
+    assert rows.message["t-hog"].startswith("memory limit: the cell exceeded its 256 MiB memory limit")

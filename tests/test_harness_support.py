@@ -53,17 +53,23 @@ PLUGINS = textwrap.dedent('''
 ''')
 
 
-def install_plugins(root, monkeypatch):
-    """Make the throwaway package importable here and in spawned workers (PYTHONPATH), and discovered."""
+def install_plugin_package(root, monkeypatch, module, source, entry):
+    """Make a one-module plugin distribution importable here and in spawned or Dask workers (PYTHONPATH), and
+    discovered through its entry point `entry`."""
     root.mkdir(parents=True, exist_ok=True)
-    (root / "rbtestplugins.py").write_text(PLUGINS)
-    info = root / "rbtestplugins-0.1.dist-info"
+    (root / f"{module}.py").write_text(source)
+    info = root / f"{module}-0.1.dist-info"
     info.mkdir(exist_ok=True)
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: rbtestplugins\nVersion: 0.1\n")
-    (info / "entry_points.txt").write_text("[roverbench.solvers]\nfaults = rbtestplugins:PLUGINS\n")
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {module}\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(f"[roverbench.solvers]\n{entry} = {module}:PLUGINS\n")
     monkeypatch.syspath_prepend(str(root))
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join(filter(None, [str(root), os.environ.get("PYTHONPATH")])))
     solvers.refresh()
+
+
+def install_plugins(root, monkeypatch):
+    """The throwaway fault plugins, installed (install_plugin_package)."""
+    install_plugin_package(root, monkeypatch, "rbtestplugins", PLUGINS, "faults")
 
 
 @pytest.fixture

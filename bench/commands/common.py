@@ -2,10 +2,6 @@
 import json
 import math
 
-import numpy as np
-
-from roverbench import problems
-
 
 def add_problem_args(parser, n_required=True):
     """--terrain FILE.npz | --problem NAME [--seed S] [--param KEY=VALUE ...], --vehicle KEY=VALUE ..., --start-y,
@@ -39,17 +35,19 @@ def parse_value(text):
 
 def key_values(items, flag):
     """{KEY: value} of repeated `flag KEY=VALUE` arguments (values as parse_value reads them)."""
+    from roverbench.problems import ProblemError
     pairs = {}
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
-            raise problems.ProblemError(f"{flag} expects KEY=VALUE, got {item!r}")
+            raise ProblemError(f"{flag} expects KEY=VALUE, got {item!r}")
         pairs[key] = parse_value(value)
     return pairs
 
 
 def problem_from_args(args, n):
     """Build the Problem the arguments name."""
+    from roverbench import problems
     params = key_values(args.param, "--param")
     if args.seed is not None:
         params["seed"] = args.seed
@@ -68,17 +66,19 @@ def read_zones(path):
     """The zone list of a --zones JSON file (None without one); a file that is not such JSON is named."""
     if path is None:
         return None
+    from roverbench.problems import ProblemError
     try:
         with open(path) as handle:
             return json.load(handle)
     except OSError as exc:
-        raise problems.ProblemError(f"--zones {path}: cannot be read ({exc.strerror})") from None
+        raise ProblemError(f"--zones {path}: cannot be read ({exc.strerror})") from None
     except json.JSONDecodeError as exc:
-        raise problems.ProblemError(f"--zones {path}: not JSON ({exc.msg} at line {exc.lineno})") from None
+        raise ProblemError(f"--zones {path}: not JSON ({exc.msg} at line {exc.lineno})") from None
 
 
 def to_jsonable(value):
     """Plain JSON data: numpy scalars and arrays as Python values, NaN and inf as null, other objects as text."""
+    import numpy as np
     if isinstance(value, dict):
         return {k: to_jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple, np.ndarray)):

@@ -1,31 +1,26 @@
 """`roverbench compare BASELINE CURRENT`: the regression gate (exit 0 clean, 1 regressed, 2 bad input)."""
-from roverbench.bench.compare import compare_dirs
-from roverbench.bench.compare_checks import Thresholds
-from roverbench.bench.compare_format import render_json, render_text
-
-DEFAULTS = Thresholds()
 
 
-def register(subparsers):
-    parser = subparsers.add_parser(
-        "compare", help="compare two results stores and fail on regressions",
-        description="Match the cells of two stores by content key and report, per solver and overall, "
-                    "quality, status, cost and speed regressions, improvements and missing cells.")
+def add_arguments(parser):
+    from roverbench.bench.compare_checks import Thresholds     # the defaults shown in --help (imports pandas)
+    defaults = Thresholds()
+    parser.description = ("Match the cells of two stores by content key and report, per solver and overall, quality, "
+                          "status, cost and speed regressions, improvements and missing cells.")
     parser.add_argument("baseline", metavar="BASELINE_DIR")
     parser.add_argument("current", metavar="CURRENT_DIR")
-    parser.add_argument("--rtol-time", type=float, default=DEFAULTS.rtol_time,
+    parser.add_argument("--rtol-time", type=float, default=defaults.rtol_time,
                         help="relative mission-time change that counts in a deterministic cell (default %(default)g)")
-    parser.add_argument("--max-slowdown", type=float, default=DEFAULTS.max_slowdown,
+    parser.add_argument("--max-slowdown", type=float, default=defaults.max_slowdown,
                         help="fail when the median calibrated wall-time ratio exceeds this (default %(default)g)")
-    parser.add_argument("--rtol-evals", type=float, default=DEFAULTS.rtol_evals,
+    parser.add_argument("--rtol-evals", type=float, default=defaults.rtol_evals,
                         help="relative nfev/ngev change that counts in a deterministic cell (default %(default)g)")
-    parser.add_argument("--alpha", type=float, default=DEFAULTS.alpha,
+    parser.add_argument("--alpha", type=float, default=defaults.alpha,
                         help="family-wise significance level of the stochastic solvers' tests, Holm-corrected "
                              "(default %(default)g)")
-    parser.add_argument("--min-effect", type=float, default=DEFAULTS.min_effect,
+    parser.add_argument("--min-effect", type=float, default=defaults.min_effect,
                         help="smallest relative shift of the mean over seeds, averaged one-sided over instances, "
                              "that counts (default %(default)g)")
-    parser.add_argument("--success-tau", type=float, default=DEFAULTS.success_tau,
+    parser.add_argument("--success-tau", type=float, default=defaults.success_tau,
                         help="a stochastic run succeeds when f <= f_L + tau (f0 - f_L) (default %(default)g)")
     parser.add_argument("--fail-on-missing", action="store_true",
                         help="fail (exit 1) when a baseline cell is missing in current")
@@ -34,6 +29,9 @@ def register(subparsers):
 
 
 def handle(args):
+    from roverbench.bench.compare import compare_dirs
+    from roverbench.bench.compare_checks import Thresholds
+    from roverbench.bench.compare_format import render_json, render_text
     thresholds = Thresholds(rtol_time=args.rtol_time, rtol_evals=args.rtol_evals, max_slowdown=args.max_slowdown,
                             alpha=args.alpha, min_effect=args.min_effect, success_tau=args.success_tau)
     comparison = compare_dirs(args.baseline, args.current, thresholds, args.fail_on_missing)

@@ -1,12 +1,8 @@
 """`roverbench eval`: the mission time (and gradient) of one path."""
-import numpy as np
-
-from roverbench import problems
 from roverbench.bench.commands.common import add_problem_args, print_result, problem_from_args
 
 
-def register(sub):
-    parser = sub.add_parser("eval", help="mission time of a path given by its waypoints")
+def add_arguments(parser):
     add_problem_args(parser, n_required=False)
     parser.add_argument("--y", required=True, metavar="Y1,Y2,...", help="waypoint y values [m]")
     parser.add_argument("--grad", action="store_true", help="also print the exact gradient")
@@ -16,6 +12,9 @@ def register(sub):
 
 def parse_y(text):
     """Comma-separated floats; NaN and bad numbers are named."""
+    import numpy as np
+
+    from roverbench import problems
     try:
         y = np.array([float(v) for v in text.split(",")])
     except ValueError:

@@ -1,16 +1,14 @@
 """`roverbench problems`: the registered terrain sources and the vehicle models, with their parameters."""
 from dataclasses import fields
 
-from roverbench import problems
-from roverbench.problems.vehicle import VEHICLES
 
-
-def register(sub):
-    parser = sub.add_parser("problems", help="list terrain sources and vehicle models with their parameters")
+def add_arguments(parser):
     parser.set_defaults(func=run)
 
 
 def run(args):
+    from roverbench import problems
+    from roverbench.problems.vehicle import VEHICLES
     for name, source in sorted(problems.sources().items()):
         print(f"{name}: {source.doc}")
         for key, default in source.params.items():

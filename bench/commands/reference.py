@@ -11,10 +11,9 @@ from roverbench.bench.store import SCHEMAS
 from roverbench.problems.reference import reference, reference_seeded_optimum
 
 
-def register(sub):
-    parser = sub.add_parser("reference", help="continuous global reference (grid shortest path + polish)",
-                            description="The continuous global reference t_ref of a problem's terrain, or with "
-                                        "--check STORE the references a results store proves wrong.")
+def add_arguments(parser):
+    parser.description = ("The continuous global reference t_ref of a problem's terrain, or with --check STORE the "
+                          "references a results store proves wrong.")
     add_problem_args(parser, n_required=False)
     parser._mutually_exclusive_groups[-1].required = False     # --check needs no problem (checked in run)
     parser.add_argument("--check", metavar="STORE", help="list the problems of a results store with a feasible "

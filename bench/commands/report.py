@@ -6,10 +6,9 @@ CHECKED = {"--paths-n": "paths_n", "--iterations-n": "iterations_n", "--iteratio
            "--terrain-seed": "terrain_seed"}   # flags checked against the store (given: error; default: warning)
 
 
-def register(subparsers):
-    """Add the `report` subcommand."""
-    p = subparsers.add_parser("report", help="write the figures, tables and index.html of a results store",
-                              description=__doc__.split(": ", 1)[1])
+def add_arguments(p):
+    """The `report` subcommand's arguments."""
+    p.description = __doc__.split(": ", 1)[1]
     p.add_argument("store", type=Path, metavar="DIR", help="results store (runs/, traces/, iterates/, meta.json)")
     p.add_argument("--out", type=Path, metavar="REPORT_DIR", help="output directory (default DIR/report)")
     p.add_argument("--paths-n", type=int, help="N of fig2_paths, table2, convergence, best-known check (default 6)")

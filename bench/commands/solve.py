@@ -1,11 +1,9 @@
 """`roverbench solve`: one solve of one problem by one solver, and its result."""
 from roverbench.bench.commands.common import add_problem_args, print_result, problem_from_args
-from roverbench.bench.objective import GRADIENTS
-from roverbench.bench.solve import solve_one
 
 
-def register(sub):
-    parser = sub.add_parser("solve", help="run one solver on one problem")
+def add_arguments(parser):
+    from roverbench.bench.objective import GRADIENTS      # the --gradient choices (imports the problem library)
     add_problem_args(parser)
     parser.add_argument("--solver", required=True, metavar="NAME",
                         help='solver name, e.g. sqp, "sa[t0=0.05]", nlopt:LD_MMA (see `roverbench solvers`)')
@@ -18,6 +16,7 @@ def register(sub):
 
 
 def run(args):
+    from roverbench.bench.solve import solve_one
     problem = problem_from_args(args, n=args.n)
     out = solve_one(problem, args.solver, seed=args.solver_seed, budget=args.budget, gradient=args.gradient)
     evaluation = out.evaluation

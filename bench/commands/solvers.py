@@ -1,17 +1,15 @@
 """`roverbench solvers`: every registered solver plugin and its metadata."""
 import json
 
-from roverbench import solvers
 
-
-def register(sub):
-    parser = sub.add_parser("solvers", help="list the solver plugins (built-in and entry points)")
+def add_arguments(parser):
     parser.add_argument("--json", action="store_true", help="print one JSON list")
     parser.set_defaults(func=run)
 
 
 def describe(plugin):
     """The plugin's metadata as a JSON-able dict."""
+    from roverbench import solvers
     return {"name": plugin.name, "family": plugin.family, "uses_gradient": plugin.uses_gradient,
             "handles_bounds": plugin.handles_bounds, "handles_constraints": plugin.handles_constraints,
             "constraint_mode": "native" if plugin.handles_constraints else "penalty",
@@ -22,6 +20,7 @@ def describe(plugin):
 
 
 def run(args):
+    from roverbench import solvers
     rows = [describe(p) for _, p in sorted(solvers.available().items(), key=lambda item: item[0].lower())]
     if args.json:
         print(json.dumps(rows))
