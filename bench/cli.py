@@ -3,6 +3,7 @@ import argparse
 import importlib
 import os
 import sys
+import time
 
 from roverbench import __version__
 
@@ -59,8 +60,10 @@ def build_parser():
 
 
 def main(argv=None):
+    started = time.monotonic()          # before any heavy import: `run` times the whole command from here
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.started = started
     try:
         return args.func(args) or 0
     except (ValueError, FileNotFoundError) as exc:

@@ -24,6 +24,7 @@ from roverbench.bench.worker import THREAD_VARS, WorkerState, failure
 STARTUP_LIMIT = 120.0       # s for a worker to import, warm up and calibrate
 WARMUP_LIMIT = 10.0         # s at most per warm-up solve
 MAX_START_FAILURES = 3      # per worker slot, before the run gives up
+STOP_GRACE = 2.0            # s for the idle workers to exit on request, together, before they are killed
 
 
 class ExecutorError(ValueError):
@@ -52,8 +53,13 @@ class LocalExecutor:
         self._workers = [self._spawn() for _ in range(self.workers)]
 
     def close(self):
-        for slot in self._workers:
-            slot.stop()
+        """Stop the workers together: ask every idle one to exit, give them STOP_GRACE s in all, kill the rest."""
+        asked = [slot.ask_to_stop() for slot in self._workers]
+        deadline = time.monotonic() + STOP_GRACE
+        for slot, waiting in zip(self._workers, asked):
+            if waiting:
+                slot.process.join(max(0.0, deadline - time.monotonic()))
+            slot.kill()
         self._workers = []
 
     def run(self, jobs, warmup, environment):
@@ -174,15 +180,15 @@ class _Slot:
         self.process.join(5)
         self.conn.close()
 
-    def stop(self):
-        """Ask an idle worker to exit (a busy or starting one is killed)."""
+    def ask_to_stop(self):
+        """Tell an idle worker to exit: True when told (a busy or starting one is to be killed)."""
         if self.ready and self.job is None:
             try:
                 self.conn.send(None)
-                self.process.join(2)
+                return True
             except (OSError, ValueError):
                 pass
-        self.kill()
+        return False
 
 
 def _worker_main(conn, warmup_limit):

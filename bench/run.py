@@ -50,14 +50,15 @@ class RunReport:
 
 
 def run(config_path, out=None, workers=None, executor="local", scheduler=None, force=False, keep_errors=False,
-        retry_timeouts=False, connect_timeout=10.0, stream=None, out_stream=None):
+        retry_timeouts=False, connect_timeout=10.0, stream=None, out_stream=None, started=None):
     """Run the config's grid into the store at `out` (default results/<name>); returns a RunReport.
 
     A rerun runs the missing cells and retries the `error` rows (not with keep_errors) and the `timeout` rows
     (with retry_timeouts); force reruns every cell. The wall time runs from here to the last committed row:
     it includes validation, worker start-up and warm-up (the workers start right after the config parses,
-    so their imports overlap the rest of the validation)."""
-    start = time.monotonic()
+    so their imports overlap the rest of the validation); `started` (time.monotonic()) moves its start earlier,
+    to the command's own (the CLI passes it, so the imports before this call count too)."""
+    start = time.monotonic() if started is None else started
     stream, out_stream = stream or sys.stderr, out_stream or sys.stdout
     config = config_lib.load(config_path)
     workers = config.workers if workers is None else workers

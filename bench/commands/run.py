@@ -25,5 +25,6 @@ def handler(args):
 
     report = run(args.config, out=args.out, workers=args.workers, executor=args.executor,
                  scheduler=args.scheduler, force=args.force, keep_errors=args.keep_errors,
-                 retry_timeouts=args.retry_timeouts, connect_timeout=args.connect_timeout)
+                 retry_timeouts=args.retry_timeouts, connect_timeout=args.connect_timeout,
+                 started=getattr(args, "started", None))
     return 1 if report.not_stored else 0
