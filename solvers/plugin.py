@@ -28,6 +28,7 @@ class Objective(Protocol):
     def f_batch(self, ys) -> np.ndarray: ...        # as many rows as the budget allows, in order
     def grad(self, y) -> np.ndarray: ...
     def fg(self, y) -> tuple: ...
+    def compiled(self) -> object: ...               # a handle for bench.compiled_objective.counted_value, or None
 
 
 @dataclass(frozen=True)
