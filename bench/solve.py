@@ -3,6 +3,7 @@
 The status comes from bench/status.py's rule (what the harness observed); the plugin's own success flag
 and message are kept in `plugin_success` and `message` and decide nothing."""
 import time
+import warnings
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -83,6 +84,14 @@ def _read_only(xy):
     return xy
 
 
+def _warnings_note(caught):
+    """The warnings a solve raised, for its message: how many distinct ones, and the first."""
+    if not caught:
+        return ""
+    first = caught[0]
+    return f"; {len(caught)} warning(s), first: {first.category.__name__}: {str(first.message).splitlines()[0]}"
+
+
 def _final_point(problem, result, objective):
     """(y, its evaluation, note): the plugin's point, or the best feasible evaluated point when that one is
     better (never worse than start); without a plugin point (the budget stopped it) the best feasible
@@ -119,12 +128,15 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
 
     wall, cpu = time.perf_counter(), time.process_time()
     objective.start()
-    result, errored, message = _run_plugin(plugin, options, objective, seed)
+    with warnings.catch_warnings(record=True) as caught:     # kept in the row's message, not on the terminal
+        warnings.simplefilter("default")
+        result, errored, message = _run_plugin(plugin, options, objective, seed)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
 
     y, evaluation, note = (None, {}, "") if errored else _final_point(problem, result, objective)
     if y is not None and not np.isfinite(evaluation["mission_time"]):
         note = f"; non-finite mission time ({evaluation['mission_time']})"
+    note += _warnings_note(caught)
     return Outcome(status=judge(objective, evaluation, errored=errored), message=message + note,
                    plugin_success=None if result is None else bool(result.success), exhausted=objective.exhausted,
                    y=None if y is None else y.tolist(), evaluation=evaluation,

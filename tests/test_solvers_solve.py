@@ -110,3 +110,17 @@ def test_a_budget_spent_without_a_feasible_point_is_infeasible_not_an_error(plug
     out = solve_one(steep, "t-plugin", budget=20)
     assert out.status == "infeasible" and out.nfev == 20 and out.exhausted
     assert out.y == steep.straight_line().tolist() and "no feasible point evaluated" in out.message
+
+
+def test_a_plugins_warnings_go_into_its_message(problem, plugin_as):
+    import warnings
+
+    def noisy(objective, options, seed):
+        for _ in range(3):
+            warnings.warn("planted warning\nsecond line", RuntimeWarning)
+        return SolverResult(objective.x0, objective.f(objective.x0), True, "done", 1)
+    plugin_as(noisy)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")          # none escapes to the caller
+        out = solve_one(problem, "t-plugin")
+    assert out.message == "done; 1 warning(s), first: RuntimeWarning: planted warning"
