@@ -6,6 +6,7 @@ read-only description (data, nothing callable): every evaluation it benefits fro
 through the compiled counted objective (compiled(), bench/compiled_objective.py) that keeps the same counts.
 Every counted call (values, gradients, constraints) is timed: objective_time, against the solve's wall time.
 """
+import functools
 import math
 import time
 
@@ -22,6 +23,18 @@ GRADIENTS = ("exact", "fd")
 __all__ = ["CountedConstraints", "CountedObjective", "ObjectiveError"]
 
 
+def _timed(method):
+    """The method, its time added to the objective's objective_time (the time inside counted calls)."""
+    @functools.wraps(method)
+    def timed(self, *args):
+        entered = time.perf_counter()
+        try:
+            return method(self, *args)
+        finally:
+            self._seconds += time.perf_counter() - entered
+    return timed
+
+
 class CountedConstraints:
     """The problem's keep-out constraints behind a meter: .m, .c(y) (c <= 0 feasible), .jac(y) of shape
     (m, n), counted as .ncev and .ncgev; with gradient="fd" a Jacobian is n forward differences of c,
@@ -31,25 +44,28 @@ class CountedConstraints:
         self.m, self.ncev, self.ncgev = problem.n_constraints, 0, 0
         self._problem, self._gradient, self._owner = problem, gradient, owner
 
+    @property
+    def _seconds(self):
+        """The owning objective's time inside counted calls (these calls add to it)."""
+        return self._owner._seconds
+
+    @_seconds.setter
+    def _seconds(self, value):
+        self._owner._seconds = value
+
+    @_timed
     def c(self, y):
         """Constraint values at y (counted)."""
-        entered = time.perf_counter()
-        try:
-            return self._c(self._owner._point(y))
-        finally:
-            self._owner._seconds += time.perf_counter() - entered
+        return self._c(self._owner._point(y))
 
+    @_timed
     def jac(self, y):
         """Jacobian at y: exact, or forward differences through the counted c (counted)."""
-        entered = time.perf_counter()
-        try:
-            y = self._owner._point(y)
-            self.ncgev += 1
-            if self._gradient == "fd":
-                return forward_differences(self._c, y, self._c(y), *self._problem.bounds).T
-            return self._problem.constraints_jac(y)
-        finally:
-            self._owner._seconds += time.perf_counter() - entered
+        y = self._owner._point(y)
+        self.ncgev += 1
+        if self._gradient == "fd":
+            return forward_differences(self._c, y, self._c(y), *self._problem.bounds).T
+        return self._problem.constraints_jac(y)
 
     def _c(self, y):
         self.ncev += 1
@@ -121,46 +137,37 @@ class CountedObjective:
         self._start = (key, self._count_value(self.x0, None, key))
         self._seconds += time.perf_counter() - entered
 
+    @_timed
     def f(self, y):
         """Mission time at y (counted)."""
-        entered = time.perf_counter()
-        try:
-            return self._f(y)
-        finally:
-            self._seconds += time.perf_counter() - entered
+        return self._f(y)
 
+    @_timed
     def f_batch(self, ys):
         """Mission times of the rows of ys, as many as the budget allows (counted, in order): an array of
         length k <= len(ys); k < len(ys) says the budget ran out (and .exhausted is set). For ask/tell
         population methods; BudgetExhausted only when not even one row fits."""
-        entered = time.perf_counter()
-        try:
-            ys = np.asarray(ys, dtype=float)
-            if ys.ndim != 2 or ys.shape[1] != self.n:
-                raise ObjectiveError(f"f_batch needs an array of shape (k, {self.n}), got shape {ys.shape}")
-            values = []
-            for y in ys:
-                try:
-                    values.append(self._f(y))
-                except BudgetExhausted:
-                    if not values:
-                        raise
-                    break
-            return np.array(values)
-        finally:
-            self._seconds += time.perf_counter() - entered
+        ys = np.asarray(ys, dtype=float)
+        if ys.ndim != 2 or ys.shape[1] != self.n:
+            raise ObjectiveError(f"f_batch needs an array of shape (k, {self.n}), got shape {ys.shape}")
+        values = []
+        for y in ys:
+            try:
+                values.append(self._f(y))
+            except BudgetExhausted:
+                if not values:
+                    raise
+                break
+        return np.array(values)
 
     def grad(self, y):
         """Gradient at y: exact adjoint or forward differences, per the gradient mode (counted)."""
         return self.fg(y)[1]
 
+    @_timed
     def fg(self, y):
         """(mission time, gradient) at y (counted)."""
-        entered = time.perf_counter()
-        try:
-            return self._fg(self._point(y))
-        finally:
-            self._seconds += time.perf_counter() - entered
+        return self._fg(self._point(y))
 
     def best(self):
         """(y, mission time) of the best feasible point evaluated so far; (None, inf) before any."""

@@ -111,11 +111,12 @@ def slowness_model(problem):
     return slowness
 
 
-def edge_cost(problem):
-    """The graph's interval cost model for the problem's vehicle (problems.edge_costs)."""
+def edge_cost(problem, slowness):
+    """The graph's interval cost model for the problem's vehicle (problems.edge_costs); `slowness` is
+    slowness_model(problem)."""
     if problem.vehicle.MODEL == "slope-limited":
         return SlopeLimitedCost(problem.vehicle)
-    return SlownessCost(functools.partial(slowness_model(problem), want_grad=False))
+    return SlownessCost(functools.partial(slowness, want_grad=False))
 
 
 def reference(problem, cache=True):
@@ -140,7 +141,7 @@ def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS):
     best ones by doubling K; no cache (see the module doc)."""
     clock, cpu = time.perf_counter(), time.process_time()
     slowness = slowness_model(problem)
-    graph = Graph(problem.terrain, edge_cost(problem), problem.start, problem.goal, problem.zones)
+    graph = Graph(problem.terrain, edge_cost(problem, slowness), problem.start, problem.goal, problem.zones)
     levels, shortest, graph_error = [], [], 0.0
     for radius in radii:
         graph.grow(radius)
