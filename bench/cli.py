@@ -77,5 +77,17 @@ def main(argv=None):
         return 0
 
 
+def entry():
+    """The console script: main(), then an immediate exit once the output is flushed. Every file is closed by
+    then; the interpreter's teardown (numba, scipy, pyarrow: ~0.25 s) has nothing left to save."""
+    code = main()
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except BrokenPipeError:
+        pass
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -5,11 +5,14 @@ the code changed under it), warms up and reports ready. The parent sends a cell,
 pipe until the nearest deadline, and on a deadline kills the worker (SIGKILL) and starts a fresh one; a
 worker that ran out of its memory limit is replaced too; a worker that dies mid-cell gets the cell once
 more, then the cell is an "error" (or, killed by SIGKILL from outside both times, an environment failure,
-not stored). Workers are spawned (not forked) after the thread variables are set to 1, so numpy and numba
-import single-threaded in them; `start()` may be called early so that their imports overlap the parent's
-validation. Each worker exits when its parent disappears.
+not stored). Workers are forked from a forkserver, a clean process started (with the thread variables set to
+1, so numpy and numba are single-threaded) as early as possible, which imports the worker's libraries, loads
+the kernels and times the calibration kernel once (bench/preload.py): a worker, first or replacement, starts
+warm in milliseconds. Each worker takes the client's sys.path and environment from its first message, and
+exits when the client disappears.
 """
 import multiprocessing
+import multiprocessing.forkserver
 import os
 import signal
 import sys
@@ -19,12 +22,13 @@ from collections import deque
 from multiprocessing.connection import wait
 
 from roverbench.bench import fingerprint, memory
-from roverbench.bench.worker import THREAD_VARS, WorkerState, failure
+from roverbench.bench.worker import THREAD_VARS, failure, worker_state
 
 STARTUP_LIMIT = 120.0       # s for a worker to import, warm up and calibrate
 WARMUP_LIMIT = 10.0         # s at most per warm-up solve
 MAX_START_FAILURES = 3      # per worker slot, before the run gives up
 STOP_GRACE = 2.0            # s for the idle workers to exit on request, together, before they are killed
+PRELOAD = "roverbench.bench.preload"
 
 
 class ExecutorError(ValueError):
@@ -37,20 +41,27 @@ def limit_threads():
         os.environ[var] = "1"
 
 
+def start_forkserver():
+    """Start the process the local workers are forked from, warming in the background (returns at once; does
+    nothing when it runs already). Called first thing by `roverbench run`, so its imports overlap the client's."""
+    limit_threads()
+    multiprocessing.set_forkserver_preload([PRELOAD])
+    multiprocessing.forkserver.ensure_running()
+
+
 class LocalExecutor:
-    """start() spawns the workers; run(jobs, warmup, environment) yields (job, result) as jobs finish, and
-    None about every `tick` seconds; close() stops the workers. `memory` is each cell's limit in bytes (None:
-    the machine's default share)."""
+    """start() starts the forkserver; run(jobs, warmup, environment) forks the workers and yields (job, result)
+    as jobs finish, and None about every `tick` seconds; close() stops the workers. `memory` is each cell's
+    limit in bytes (None: the machine's default share)."""
 
     def __init__(self, workers, timeout, memory=None, tick=0.5):
         self.workers, self.timeout, self.memory, self.tick = workers, timeout, memory, tick
         self.slots = workers
-        self._context = multiprocessing.get_context("spawn")
+        self._context = multiprocessing.get_context("forkserver")
         self._workers, self._hello = [], None
 
     def start(self):
-        limit_threads()
-        self._workers = [self._spawn() for _ in range(self.workers)]
+        start_forkserver()
 
     def close(self):
         """Stop the workers together: ask every idle one to exit, give them STOP_GRACE s in all, kill the rest."""
@@ -63,11 +74,10 @@ class LocalExecutor:
         self._workers = []
 
     def run(self, jobs, warmup, environment):
-        if not self._workers:
-            self.start()
-        self._hello = (environment.fingerprint, list(warmup), self.memory)
-        for slot in self._workers:
-            slot.send(self._hello)
+        self.start()
+        self._hello = {"fingerprint": environment.fingerprint, "warmup": list(warmup), "memory": self.memory,
+                       "path": list(sys.path), "environ": dict(os.environ)}
+        self._workers = [self._spawn() for _ in range(self.workers)]
         slots, pending = self._workers, deque(jobs)
         retried, start_failures = set(), 0
         last_tick = time.monotonic()
@@ -124,9 +134,9 @@ class LocalExecutor:
         """A worker failed before it was ready: the next workers start cold (no warm-up solves, which may be
         what kills them: the cells then record the failure); give up only when even cold workers keep failing."""
         failures += 1
-        if self._hello[1]:
+        if self._hello["warmup"]:
             print(f"roverbench: a worker {what} while warming up; starting workers without warm-up", file=sys.stderr)
-            self._hello = (self._hello[0], [], self._hello[2])
+            self._hello = {**self._hello, "warmup": []}
         if failures > MAX_START_FAILURES * self.workers:
             raise RuntimeError(f"worker processes keep failing before they start (last: {what})")
         return failures
@@ -192,24 +202,25 @@ class _Slot:
 
 
 def _worker_main(conn, warmup_limit):
-    """Worker loop: import, receive the client's fingerprint, the warm-up cells and the memory limit; refuse
-    (sending its own fingerprint) if the environment differs, else warm up, report ready (with the calibration
-    time), then run jobs until told to stop."""
+    """Worker loop: receive the client's fingerprint, warm-up cells, memory limit, sys.path and environment;
+    adopt the path and environment, discover the plugins; refuse (sending its own fingerprint) if the
+    environment differs, else warm up, report ready (with the calibration time), then run jobs until told to
+    stop."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _exit_with_parent()
-    state = WorkerState()
-    state.import_all()
+    state = worker_state()
     try:
         hello = conn.recv()
         if hello is None:
             return
-        expected, warmup, memory_limit = hello
+        state.adopt(hello["path"], hello["environ"])
+        state.import_all()
         actual = fingerprint.compute()
-        if actual != expected:
+        if actual != hello["fingerprint"]:
             conn.send(("refused", actual))
             return
-        state.memory = memory.resolve(memory_limit)
-        state.warm_up(warmup, limit=warmup_limit)
+        state.memory = memory.resolve(hello["memory"])
+        state.warm_up(hello["warmup"], limit=warmup_limit)
         conn.send(("ready", state.calibration))
         while (job := conn.recv()) is not None:
             conn.send(("result", state.run(job)))
@@ -218,7 +229,8 @@ def _worker_main(conn, warmup_limit):
 
 
 def _exit_with_parent():
-    """A daemon thread that ends this process when its parent is gone (e.g. the parent was SIGKILLed)."""
+    """A daemon thread that ends this process when its parent (the forkserver, which exits with the client) is
+    gone, e.g. the client was SIGKILLed."""
     parent = os.getppid()
 
     def watch():

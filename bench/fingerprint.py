@@ -16,7 +16,7 @@ from pathlib import Path
 PACKAGES = ("roverbench", "roverbench.problems", "roverbench.solvers", "roverbench.bench")
 CLIENT_ONLY = tuple("roverbench.bench/" + pattern for pattern in (   # never imported by a worker: editing
     "annotate.py", "cli.py", "cluster.py", "commands/*", "compare*.py", "gate_power.py",  # them during a run
-    "meta.py", "microbench/*", "progress.py", "rows.py", "run.py", "store.py", "tune_sa.py"))  # is harmless
+    "meta.py", "microbench/*", "progress.py", "rows.py", "run.py", "store.py", "tune_sa.py", "writer.py"))
 LIBRARIES = ("numpy", "scipy", "numba")
 SHOWN = 4                   # differences named in a message, the rest counted
 
@@ -29,15 +29,18 @@ def compute():
     plugins = {name: [str(plugin.version), _module_hash(plugin.solve, hashes)]
                for name, plugin in sorted(solvers.available().items())}
     versions = {lib: str(importlib.import_module(lib).__version__) for lib in LIBRARIES}
-    return {"roverbench": __version__, "roverbench source": _source_hash(), **versions, "plugins": plugins}
+    return {"roverbench": __version__, "roverbench source": source_hash(), **versions, "plugins": plugins}
 
 
 def _digest(data):
     return hashlib.sha256(data).hexdigest()[:16]
 
 
-def _source_hash():
-    """Hash of the .py files a worker may run (package-relative paths and contents)."""
+@functools.cache
+def source_hash():
+    """Hash of the .py files a worker may run (package-relative paths and contents), as they were when this
+    process first asked: right after its imports, so a process forked later (a local worker) reports the code
+    it inherited, not a file edited since."""
     blob = hashlib.sha256()
     for package in PACKAGES:
         root = Path(importlib.import_module(package).__path__[0])

@@ -20,6 +20,7 @@ from roverbench.bench.annotate import annotate
 from roverbench.bench.progress import Progress, summary_table
 from roverbench.bench.rows import iterate_rows, run_row, trace_rows
 from roverbench.bench.store import Store
+from roverbench.bench.writer import BackgroundWriter
 
 EXECUTORS = ("local", "dask")
 FLUSH_SECONDS = 2.0     # a batch of rows is committed at least this often ...
@@ -152,19 +153,19 @@ def _executor(name, workers, config, scheduler, connect_timeout):
 
 
 def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, stream, start):
-    """Run reference jobs and cells (longest first), committing rows every FLUSH_SECONDS / FLUSH_ROWS; a cell
-    the environment failed gets no row."""
+    """Run reference jobs and cells (longest first), committing rows every FLUSH_SECONDS / FLUSH_ROWS on a
+    background thread (every batch committed before this returns); a cell the environment failed gets no row."""
     jobs = sorted([*ref_jobs, *todo], key=lambda j: -j.cost)
     progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream)
     batch, calibrations, not_stored = ([], [], []), [], []
     job_time, reference_time, last_flush = 0.0, 0.0, time.monotonic()
 
+    writer = BackgroundWriter(store)
+
     def flush():
-        nonlocal last_flush
-        store.write(*batch)
-        for rows in batch:
-            rows.clear()
-        last_flush = time.monotonic()
+        nonlocal batch, last_flush
+        writer.submit(*batch)
+        batch, last_flush = ([], [], []), time.monotonic()
 
     try:
         for event in executor.run(jobs, _warmup(todo), environment) if jobs else ():
@@ -192,6 +193,7 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
             progress.draw()
     finally:
         flush()
+        writer.close()
     wall = time.monotonic() - start
     if jobs:
         progress.finish()

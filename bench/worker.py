@@ -4,9 +4,12 @@ A result whose failure is the environment's rather than the solver's (the solver
 that fails, a problem rebuilt with another key) carries `environment: True`: the run does not store it. A
 cell that ran out of its memory limit carries `replace_worker: True`: its worker is replaced after it."""
 import contextlib
+import importlib
 import json
 import math
+import os
 import signal
+import sys
 import threading
 import time
 
@@ -57,6 +60,18 @@ class WorkerState:
         from roverbench import solvers
 
         solvers.available()
+
+    def adopt(self, path, environ):
+        """Take the client's sys.path and environment variables (a local worker is forked from a process
+        started before them: plugins installed since, a cache directory set since), and discover the plugins
+        again. Libraries imported earlier keep what they read then (thread counts are 1 everywhere)."""
+        sys.path[:] = path
+        os.environ.clear()
+        os.environ.update(environ)
+        importlib.invalidate_caches()
+        from roverbench import solvers
+
+        solvers.refresh()
 
     def prepare(self, cells):
         """Build the cells' problems, evaluate each once (numba kernels compiled or loaded), then time the
@@ -129,6 +144,36 @@ class WorkerState:
         elif result["message"].startswith(ENVIRONMENT_ERRORS):
             result["environment"] = True
         return result
+
+
+_PRELOADED = None       # the WorkerState that preload() warmed in the process local workers are forked from
+
+
+def preload():
+    """Warm a WorkerState in this process before it forks the local workers (bench/preload.py): the worker's
+    libraries and the built-in plugins imported, the seed model's kernels loaded, the source hash taken and
+    the calibration kernel timed. A failure here is left to the workers, which then do it themselves."""
+    global _PRELOADED
+    try:
+        import roverbench.bench.solve  # noqa: F401 - imports problems and solvers
+        from roverbench import problems
+        from roverbench.bench import fingerprint
+        from roverbench.solvers import registry
+
+        list(registry.builtin_plugins())
+        problem = problems.make("gaussian", n=3, seed=0)
+        problem.value_and_grad(problem.straight_line())
+        fingerprint.source_hash()
+        state = WorkerState()
+        state.prepare([])
+        _PRELOADED = state
+    except Exception:  # noqa: BLE001 - only a head start: each worker imports, loads and calibrates anyway
+        _PRELOADED = None
+
+
+def worker_state():
+    """A local worker's state: the preloaded one it was forked with, else a new one."""
+    return _PRELOADED if _PRELOADED is not None else WorkerState()
 
 
 def failure(status, message, wall_time=math.nan, **extra):

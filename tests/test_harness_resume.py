@@ -15,17 +15,20 @@ CELLS = 30
 
 
 def _children(pid):
-    """Worker processes of a run: spawned children of pid."""
+    """Child processes of pid, by /proc."""
     found = []
     for stat in Path("/proc").glob("[0-9]*/stat"):
         try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-            cmdline = (stat.parent / "cmdline").read_bytes()
-        except OSError:
+            if int(stat.read_text().rsplit(")", 1)[1].split()[1]) == pid:
+                found.append(int(stat.parent.name))
+        except (OSError, ValueError):
             continue
-        if int(fields[1]) == pid and b"spawn_main" in cmdline:
-            found.append(int(stat.parent.name))
     return found
+
+
+def _workers(pid):
+    """Worker processes of a run: the children of the forkserver its parent started."""
+    return [worker for child in _children(pid) for worker in _children(child)]
 
 
 def _run(config, store, *extra):
@@ -44,7 +47,7 @@ def test_killed_run_resumes_to_every_cell_exactly_once(tmp_path, plugins):
     deadline = time.monotonic() + 60
     while not list((store / "runs").glob("part-*.parquet")) and time.monotonic() < deadline:
         time.sleep(0.05)
-    workers = _children(parent.pid)
+    workers = _workers(parent.pid)
     assert workers, "no worker processes found"
     os.kill(workers[0], signal.SIGKILL)
     time.sleep(0.3)

@@ -24,4 +24,4 @@ def test_wheel_holds_only_the_roverbench_package(tmp_path):
                    "reports/build.py", "bench/configs/seed.toml"):
         assert f"roverbench/{module}" in names
     entry_points = next(n for n in names if n.endswith("entry_points.txt"))
-    assert "roverbench.bench.cli:main" in zipfile.ZipFile(wheel).read(entry_points).decode()
+    assert "roverbench.bench.cli:entry" in zipfile.ZipFile(wheel).read(entry_points).decode()

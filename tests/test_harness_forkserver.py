@@ -1,0 +1,66 @@
+"""Local workers are forked from one preloaded forkserver: they take the client's sys.path and environment as
+they are when the run starts, and share the forkserver's single calibration timing (replacements too)."""
+import sys
+import textwrap
+
+import pandas as pd
+import pytest
+from test_harness_support import install_plugin_package, write_config
+
+from roverbench import solvers
+from roverbench.bench import executors
+from roverbench.bench import run as run_lib
+
+PROBE = textwrap.dedent('''
+    """A plugin that reports its process and one environment variable."""
+    import os
+    import time
+
+    from roverbench.solvers import Plugin, SolverResult
+
+
+    def _probe(objective, options, seed):
+        time.sleep(0.3)                 # long enough for both workers to take a cell
+        y = objective.x0
+        return SolverResult(y=y, mission_time=objective.f(y), success=True, nit=1,
+                            message=f"{os.environ.get('ROVERBENCH_TEST_PROBE')} {os.getpid()}")
+
+
+    def _crash(objective, options, seed):
+        if objective.max_evals != 30:   # not in its warm-up solve
+            os._exit(9)
+        y = objective.x0
+        return SolverResult(y=y, mission_time=objective.f(y), success=True, nit=1)
+
+
+    PLUGINS = [Plugin("t-probe", "test", _probe, uses_gradient=False, handles_bounds=True, stochastic=True,
+                      options={}),
+               Plugin("t-die", "test", _crash, uses_gradient=False, handles_bounds=True, stochastic=False,
+                      options={})]
+''')
+
+
+@pytest.fixture
+def probe(tmp_path, monkeypatch):
+    """The probe plugins, installed after the forkserver started (as `roverbench run` starts it first), and
+    forgotten after the test."""
+    executors.start_forkserver()
+    install_plugin_package(tmp_path / "probe", monkeypatch, "rbprobe", PROBE, "probe")
+    monkeypatch.setenv("ROVERBENCH_TEST_PROBE", "adopted")
+    yield
+    monkeypatch.undo()
+    sys.modules.pop("rbprobe", None)
+    solvers.refresh()
+
+
+def test_workers_take_the_clients_path_and_environment_and_share_one_calibration(tmp_path, probe):
+    config = write_config(tmp_path / "grid.toml", ["t-probe", "t-die"], repetitions=4)
+    run_lib.run(config, out=tmp_path / "store", workers=2)
+    rows = pd.read_parquet(tmp_path / "store" / "runs")
+    probes = rows[rows.solver == "t-probe"]
+    assert len(probes) == 4 and (probes.status == "converged").all()
+    words = probes.message.str.split()
+    assert set(words.str[0]) == {"adopted"} and words.str[1].nunique() == 2      # both workers ran cells
+    died = rows[rows.solver == "t-die"]
+    assert len(died) == 1 and died.status.iloc[0] == "error" and "exit code 9" in died.message.iloc[0]
+    assert rows.calibration.nunique() == 1 and rows.calibration.iloc[0] > 0      # replacements included
