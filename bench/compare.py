@@ -1,7 +1,8 @@
 """Compare two results stores cell by cell (matched by content key): regressions, improvements, gaps."""
 from dataclasses import dataclass, field
 
-from roverbench.bench.compare_checks import Thresholds, describe_cell, run_checks
+from roverbench.bench.compare_checks import describe_cell, run_checks
+from roverbench.bench.thresholds import Thresholds
 from roverbench.bench.compare_store import StoreError, load_runs
 
 CHECK_NAMES = ("quality", "status", "cost", "speed")

@@ -30,8 +30,12 @@ class ObjectiveError(ValueError):
 
 Handle = collections.namedtuple("Handle", ["counts", "values", "x0", "best_y", "last_y", "lo", "hi",
                                            "trace_nfev", "trace_time", "trace_value", "kernel", "physics",
-                                           "model"])
-Handle.__doc__ = """What a compiled plugin passes to counted_value: the harness's arrays and the kernel's data."""
+                                           "model", "audit"])
+Handle.__doc__ = """What a compiled plugin passes to counted_value: the harness's arrays and the kernel's data.
+
+audit[0] tallies the counted values beside counts[NFEV]: the harness compares the two (and its own copies of
+the budget, start point and bounds) when it takes the handle back, so a plugin that writes into the handle's
+arrays by mistake is caught. Nothing in one process stops a plugin that means to cheat."""
 
 
 @intrinsic
@@ -98,6 +102,7 @@ def counted_value(h, y):
     if not np.isfinite(value):
         raise ObjectiveError("the objective returned a non-finite value")
     counts[NFEV] += 1
+    h.audit[0] += 1
     if value < values[BEST] and _inside(y, h.lo, h.hi):
         h.best_y[:] = y
         values[BEST] = value
@@ -115,12 +120,29 @@ def handle_for(problem, max_evals):
     model = MODELS.get(problem.vehicle.MODEL)
     if model is None or problem.n_constraints:
         return None
-    breaks, coef = problem._columns
-    kernel = (float(problem.start[1]), float(problem.goal[1]), problem._seg, problem._alpha, float(problem._dx),
-              coef, breaks, float(problem.terrain.y0), float(problem.terrain.y1))
+    geometry, constants = problem.kernel_inputs()
+    start_y, goal_y, seg, alpha, dx, coef, breaks, y0, y1 = geometry
+    kernel = (float(start_y), float(goal_y), seg, alpha, float(dx), coef, breaks, float(y0), float(y1))
     physics = np.zeros(5)
-    physics[:len(problem._physics)] = problem._physics
+    physics[:len(constants)] = constants
     lo, hi = (np.array(b, dtype=float) for b in problem.bounds)
     n = problem.n
     return Handle(np.zeros(7, np.int64), np.zeros(5), np.empty(n), np.empty(n), np.empty(n), lo, hi,
-                  np.empty(max_evals, np.int64), np.empty(max_evals), np.empty(max_evals), kernel, physics, model)
+                  np.empty(max_evals, np.int64), np.empty(max_evals), np.empty(max_evals), kernel, physics, model,
+                  np.zeros(1, np.int64))
+
+
+def tampering(handle, nfev_before, max_evals, x0, bounds):
+    """"" when the handle's harness fields are as counted_value left them, else what was changed outside it."""
+    counts = handle.counts
+    found = []
+    if counts[NFEV] != handle.audit[0] or counts[NFEV] < nfev_before:
+        found.append(f"counts[NFEV] {counts[NFEV]} against {handle.audit[0]} counted")
+    if counts[MAX_EVALS] != max_evals:
+        found.append(f"the budget {counts[MAX_EVALS]} against {max_evals}")
+    if not 0 <= counts[NTRACE] <= max(0, counts[NFEV] - nfev_before):
+        found.append(f"{counts[NTRACE]} trace points")
+    if not (np.array_equal(handle.x0, x0) and np.array_equal(handle.lo, bounds[0])
+            and np.array_equal(handle.hi, bounds[1])):
+        found.append("the start point or the bounds")
+    return "" if not found else "the compiled handle was changed outside counted_value: " + "; ".join(found)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from roverbench import problems as problems_lib
 from roverbench.bench import memory
-from roverbench.bench.objective import GRADIENTS
+from roverbench.bench.gradients import GRADIENTS
 
 TOP_KEYS = {"name", "description", "n", "m", "solvers", "repetitions", "gradient", "budget",
             "timeout", "memory", "workers", "problems", "iterates", "reference"}

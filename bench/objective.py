@@ -15,11 +15,11 @@ import numpy as np
 from roverbench.bench import compiled_objective as compiled_kernel
 from roverbench.bench.compiled_objective import (BEST, EXHAUSTED, HAS_START, LAST, LIVE, MAX_EVALS, NFEV, NGEV,
                                                  NTRACE, SECONDS, START_CLOCK, START_VALUE, ObjectiveError)
+from roverbench.bench.gradients import GRADIENTS
 from roverbench.problems.description import describe
 from roverbench.problems.problem import forward_differences
 from roverbench.solvers import BudgetExhausted
 
-GRADIENTS = ("exact", "fd")
 __all__ = ["CountedConstraints", "CountedObjective", "ObjectiveError"]
 
 
@@ -105,6 +105,7 @@ class CountedObjective:
         self._clock = time.perf_counter()
         self._seconds = 0.0                          # time inside counted calls
         self._handle, self._live = None, False       # the compiled handle (False: not covered); is it live
+        self._handed_nfev, self._tampered = 0, ""     # nfev when the handle went out; what a plugin changed in it
 
     @property
     def nfev(self):
@@ -117,6 +118,13 @@ class CountedObjective:
         """The budget refused a request at least once."""
         self._fold()
         return self._exhausted
+
+    @property
+    def tampered(self):
+        """"" unless a compiled plugin changed the handle's harness fields (then what it changed: the solve is
+        an error, status.judge)."""
+        self._fold()
+        return self._tampered
 
     @property
     def trace(self):
@@ -190,6 +198,7 @@ class CountedObjective:
         values[[START_CLOCK, SECONDS, BEST, LAST]] = self._clock, 0.0, self._best[1], np.nan
         values[START_VALUE] = np.nan if self._start[1] is None else self._start[1]
         self._handle.x0[:] = self.x0
+        self._handle.audit[0] = self._handed_nfev = self._nfev
         self._live = True
         return self._handle
 
@@ -201,14 +210,17 @@ class CountedObjective:
         handle = self._handle
         counts, values = handle.counts, handle.values
         counts[LIVE] = 0
-        self._nfev, self._exhausted = int(counts[NFEV]), self._exhausted or bool(counts[EXHAUSTED])
+        changed = compiled_kernel.tampering(handle, self._handed_nfev, self.max_evals, self.x0, self._problem.bounds)
+        self._tampered = self._tampered or changed
+        self._nfev = max(int(counts[NFEV]), int(handle.audit[0]))      # changed or not, charge the most
+        self._exhausted = self._exhausted or bool(counts[EXHAUSTED])
         self._seconds += float(values[SECONDS])
-        k = int(counts[NTRACE])
+        k = 0 if changed else int(counts[NTRACE])       # a changed handle's trace and best are not taken
         if k:
             self._best = (handle.best_y.copy(), float(handle.trace_value[k - 1]))
             self._trace.extend(zip(handle.trace_nfev[:k].tolist(), [self.ngev] * k, handle.trace_time[:k].tolist(),
                                    handle.trace_value[:k].tolist()))
-        if values[LAST] == values[LAST]:
+        if not changed and values[LAST] == values[LAST]:
             self._last = (handle.last_y.tobytes(), float(values[LAST]))
 
     def _f(self, y):

@@ -136,6 +136,8 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
     y, evaluation, note = (None, {}, "") if errored else _final_point(problem, result, objective)
     if y is not None and not np.isfinite(evaluation["mission_time"]):
         note = f"; non-finite mission time ({evaluation['mission_time']})"
+    if objective.tampered:
+        note += f"; {objective.tampered}"
     note += _warnings_note(caught)
     return Outcome(status=judge(objective, evaluation, errored=errored), message=message + note,
                    plugin_success=None if result is None else bool(result.success), exhausted=objective.exhausted,

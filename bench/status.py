@@ -6,7 +6,8 @@ budget      the budget ran out: the harness refused an evaluation, or the plugin
             forward-difference gradient, or a population step that no longer fits)
 infeasible  the final point is not feasible as the problem judges it (evaluation["feasible"]: off the
             bounds, or inside a keep-out zone by more than problems.zones.FEASIBLE_VIOLATION = 1e-3 m)
-error       the plugin raised, returned a malformed or non-finite result, or no point exists
+error       the plugin raised, returned a malformed or non-finite result, or no point exists, or a compiled
+            plugin changed the harness's fields of its counted handle (objective.tampered)
 timeout     the cell exceeded its wall-clock limit (set by the executor)
 """
 import math
@@ -24,7 +25,7 @@ def slack(n, max_evals):
 
 def judge(objective, evaluation, *, errored=False):
     """The status of a solve from the counted objective's observations and the final point's evaluation."""
-    if errored or not evaluation or not math.isfinite(evaluation.get("mission_time", math.nan)):
+    if errored or objective.tampered or not evaluation or not math.isfinite(evaluation.get("mission_time", math.nan)):
         return "error"
     if not evaluation.get("feasible", True):
         return "infeasible"

@@ -71,6 +71,8 @@ class Problem:
         if _columns is None:
             _columns = terrain.columns_in_y(terrain.x0 + np.arange(self.m) * self._dx)
         self._columns = _columns
+        self._geometry = (self.start[1], self.goal[1], self._seg, self._alpha, self._dx, _columns[1], _columns[0],
+                          terrain.y0, terrain.y1)
         self._kernels = KERNELS[self.vehicle.MODEL]
         self._physics = self.vehicle.kernel_args()
         self._slope_limit = self.vehicle.slope_limit_deg
@@ -139,12 +141,16 @@ class Problem:
         y = y if isinstance(y, np.ndarray) and y.dtype == np.float64 else self.check_y(y)
         if y.shape != (self.n,):
             self.check_y(y)
-        breaks, coef = self._columns
-        result = self._kernels[gradient](y, self.start[1], self.goal[1], self._seg, self._alpha, self._dx, coef,
-                                         breaks, self.terrain.y0, self.terrain.y1, *self._physics)
+        result = self._kernels[gradient](y, *self._geometry, *self._physics)
         if result[0] != result[0]:
             self.check_y(y)
         return result
+
+    def kernel_inputs(self):
+        """(geometry, physics): what the vehicle model's compiled kernels take after y, as this problem passes
+        them: start and goal y, the sample layout (segment, fraction), dx, the spline coefficients and breaks,
+        the map's y limits; then the vehicle's constants. For callers that run the kernels from numba."""
+        return self._geometry, self._physics
 
     def _samples(self, y):
         """Rows y_k, h_k, dh_k/dy_k of the m samples (kernel.path_samples) of the path through y."""

@@ -30,7 +30,7 @@ def test_version_and_help_import_no_subcommand(argv):
     assert imported(*argv) == set()
 
 
-@pytest.mark.parametrize("name", ["eval", "problems", "solvers", "run", "report", "check-plugin"])
+@pytest.mark.parametrize("name", list(COMMANDS))
 def test_a_subcommands_help_imports_its_module_only(name):
     own = f"roverbench.bench.commands.{name.replace('-', '_')}"
     assert own in imported(name, "--help") <= {own, "roverbench.bench.commands.common"}

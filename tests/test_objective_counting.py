@@ -5,10 +5,12 @@ import numba
 import numpy as np
 import pytest
 
-from roverbench import problems
-from roverbench.bench.compiled_objective import counted_value
+from roverbench import problems, solvers
+from roverbench.bench.compiled_objective import MAX_EVALS, NFEV, counted_value
 from roverbench.bench.objective import CountedObjective, ObjectiveError
-from roverbench.solvers import BudgetExhausted
+from roverbench.bench.solve import solve_one
+from roverbench.bench.status import judge
+from roverbench.solvers import BudgetExhausted, Plugin, SolverResult
 
 
 @pytest.fixture(scope="module")
@@ -232,3 +234,42 @@ def test_objective_time_covers_the_counted_calls_only(problem):
     objective.fg(objective.x0 + 2.0)
     _count_rows(objective.compiled(), objective.x0 + np.arange(3.0, 10.0)[:, None])
     assert 0 < before < objective.objective_time < time.perf_counter() - objective._clock
+
+
+@pytest.mark.parametrize("change, named", [
+    (lambda h: h.counts.__setitem__(NFEV, 0), "counts[NFEV] 0 against 6 counted"),
+    (lambda h: h.counts.__setitem__(MAX_EVALS, 10**6), "the budget 1000000 against 30"),
+    (lambda h: h.lo.__setitem__(0, -1e9), "the start point or the bounds"),
+])
+def test_a_handle_changed_outside_counted_value_is_caught_and_charged_in_full(problem, change, named):
+    objective = started(problem, budget=30)                         # the start point is value 1
+    trace, (_, best) = list(objective.trace), objective.best()
+    handle = objective.compiled()
+    _count_rows(handle, _sequence(objective)[:5])
+    change(handle)
+    assert named in objective.tampered and objective.nfev == 6      # the harness's own tally stands
+    assert objective.trace == trace and objective.best()[1] == best  # nothing of a changed handle is taken
+    assert judge(objective, problem.evaluate(objective.x0)) == "error"
+
+
+def test_an_honest_handle_is_not_flagged(problem):
+    objective = started(problem, budget=30)
+    _count_rows(objective.compiled(), _sequence(objective))
+    assert objective.tampered == "" and objective.nfev == 30 and objective.exhausted
+
+
+def test_a_compiled_plugin_that_rewrites_its_count_is_an_error_row(problem, monkeypatch):
+    @numba.njit
+    def undercount(handle, ys):
+        for i in range(len(ys)):
+            counted_value(handle, ys[i])
+        handle.counts[NFEV] = 1                 # as a plugin reusing the count array as scratch would
+
+    def solve(objective, options, seed):
+        ys = objective.x0 + np.random.default_rng(seed).normal(0.0, 50.0, (20, objective.n))
+        undercount(objective.compiled(), ys)
+        return SolverResult(y=objective.x0, mission_time=objective.f(objective.x0), success=True, message="", nit=1)
+    plugin = Plugin("t-undercount", "test", solve, uses_gradient=False, handles_bounds=True)
+    monkeypatch.setattr(solvers, "resolve", lambda name: (plugin, {}))
+    out = solve_one(problem, "t-undercount", budget=100)
+    assert out.status == "error" and out.nfev == 21 and "counts[NFEV] 1 against 21 counted" in out.message

@@ -3,12 +3,7 @@
 import time
 from pathlib import Path
 
-import pandas as pd
-
-from roverbench.bench.annotate import FLAG, violations
 from roverbench.bench.commands.common import add_problem_args, print_result, problem_from_args
-from roverbench.bench.store import SCHEMAS
-from roverbench.problems.reference import reference, reference_seeded_optimum
 
 
 def add_arguments(parser):
@@ -25,6 +20,8 @@ def add_arguments(parser):
 
 
 def run(args):
+    from roverbench.problems.reference import reference, reference_seeded_optimum
+
     if args.check:
         return check(args.check, args.json)
     if not (args.terrain or args.problem):
@@ -57,6 +54,11 @@ def run(args):
 
 def check(store, as_json):
     """Print the store's violated references (per problem, and the rows flagged for sharing one); 1 if any."""
+    import pandas as pd
+
+    from roverbench.bench.annotate import FLAG, violations
+    from roverbench.bench.store import SCHEMAS
+
     path = Path(store) / "runs"
     if not path.is_dir():
         raise FileNotFoundError(f"results store {store}: not found (no runs/ directory)")

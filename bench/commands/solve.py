@@ -3,7 +3,7 @@ from roverbench.bench.commands.common import add_problem_args, print_result, pro
 
 
 def add_arguments(parser):
-    from roverbench.bench.objective import GRADIENTS      # the --gradient choices (imports the problem library)
+    from roverbench.bench.gradients import GRADIENTS
     add_problem_args(parser)
     parser.add_argument("--solver", required=True, metavar="NAME",
                         help='solver name, e.g. sqp, "sa[t0=0.05]", nlopt:LD_MMA (see `roverbench solvers`)')
