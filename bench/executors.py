@@ -113,6 +113,8 @@ class LocalExecutor:
                     if message[1].get("replace_worker"):
                         slot.kill()
                         slots[i] = self._spawn()
+                    elif pending:               # the next cell goes out before this one's row is made
+                        slot.dispatch(pending.popleft(), self.timeout)
                     yield job, message[1]
             now = time.monotonic()
             for i, slot in enumerate(slots):

@@ -87,10 +87,9 @@ class Store:
         predates read as nulls."""
         self._settle()
         parts = self.parts(table_name)
-        if not parts:
+        if not parts:       # from_batches: an empty table without pyarrow's first-table import of pandas (0.3 s)
             schema = SCHEMAS[table_name]
-            return schema.empty_table() if columns is None else pa.schema(
-                [schema.field(c) for c in columns]).empty_table()
+            return pa.Table.from_batches([], schema if columns is None else pa.schema([schema.field(c) for c in columns]))
         tables = [pq.read_table(p, columns=None if columns is None else
                                 [c for c in columns if c in pq.read_schema(p).names]) for p in parts]
         table = pa.concat_tables(tables, promote_options="default")
