@@ -89,7 +89,8 @@ class Store:
         parts = self.parts(table_name)
         if not parts:       # from_batches: an empty table without pyarrow's first-table import of pandas (0.3 s)
             schema = SCHEMAS[table_name]
-            return pa.Table.from_batches([], schema if columns is None else pa.schema([schema.field(c) for c in columns]))
+            schema = schema if columns is None else pa.schema([schema.field(c) for c in columns])
+            return pa.Table.from_batches([], schema)
         tables = [pq.read_table(p, columns=None if columns is None else
                                 [c for c in columns if c in pq.read_schema(p).names]) for p in parts]
         table = pa.concat_tables(tables, promote_options="default")
