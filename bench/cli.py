@@ -81,11 +81,11 @@ def entry():
     """The console script: main(), then an immediate exit once the output is flushed. Every file is closed by
     then; the interpreter's teardown (numba, scipy, pyarrow: ~0.25 s) has nothing left to save."""
     code = main()
-    try:
-        sys.stdout.flush()
-        sys.stderr.flush()
-    except BrokenPipeError:
-        pass
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except BrokenPipeError:
+            pass
     os._exit(code)
 
 

@@ -11,6 +11,7 @@ the kernels and times the calibration kernel once (bench/preload.py): a worker, 
 warm in milliseconds. Each worker takes the client's sys.path and environment from its first message, and
 exits when the client disappears.
 """
+import json
 import multiprocessing
 import multiprocessing.forkserver
 import os
@@ -29,6 +30,7 @@ WARMUP_LIMIT = 10.0         # s at most per warm-up solve
 MAX_START_FAILURES = 3      # per worker slot, before the run gives up
 STOP_GRACE = 2.0            # s for the idle workers to exit on request, together, before they are killed
 PRELOAD = "roverbench.bench.preload"
+PRELOAD_PATH = "ROVERBENCH_PRELOAD_PATH"    # the client's sys.path for the preload (bench/preload.py reads it)
 
 
 class ExecutorError(ValueError):
@@ -46,7 +48,11 @@ def start_forkserver():
     nothing when it runs already). Called first thing by `roverbench run`, so its imports overlap the client's."""
     limit_threads()
     multiprocessing.set_forkserver_preload([PRELOAD])
-    multiprocessing.forkserver.ensure_running()
+    os.environ[PRELOAD_PATH] = json.dumps(sys.path)
+    try:
+        multiprocessing.forkserver.ensure_running()
+    finally:
+        del os.environ[PRELOAD_PATH]
 
 
 class LocalExecutor:
@@ -147,7 +153,17 @@ class LocalExecutor:
         parent, child = self._context.Pipe()
         process = self._context.Process(target=_worker_main, args=(child, min(self.timeout, WARMUP_LIMIT)),
                                         daemon=True, name="roverbench-worker")
-        process.start()
+        try:
+            process.start()
+        except (EOFError, OSError) as exc:     # the forkserver died (its preload crashed): spawn from now on
+            if self._context.get_start_method() != "forkserver":
+                raise
+            print(f"roverbench: the forkserver failed ({type(exc).__name__}: {exc}); spawning workers instead",
+                  file=sys.stderr)
+            self._context = multiprocessing.get_context("spawn")
+            parent.close()
+            child.close()
+            return self._spawn()
         child.close()
         slot = _Slot(process, parent)
         if self._hello is not None:
@@ -209,6 +225,7 @@ def _worker_main(conn, warmup_limit):
     environment differs, else warm up, report ready (with the calibration time), then run jobs until told to
     stop."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _release_forkserver()
     _exit_with_parent()
     state = worker_state()
     try:
@@ -228,6 +245,18 @@ def _worker_main(conn, warmup_limit):
             conn.send(("result", state.run(job)))
     except (EOFError, BrokenPipeError):
         return
+
+
+def _release_forkserver():
+    """Close this worker's copy of the client's "alive" pipe, which Python 3.11 hands every forked process:
+    the forkserver exits when the client dies only once no process holds it (its workers then exit too)."""
+    alive = getattr(getattr(multiprocessing.forkserver, "_forkserver", None), "_forkserver_alive_fd", None)
+    if alive is not None:
+        try:
+            os.close(alive)
+        except OSError:
+            pass
+        multiprocessing.forkserver._forkserver._forkserver_alive_fd = None
 
 
 def _exit_with_parent():

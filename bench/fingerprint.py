@@ -36,24 +36,49 @@ def _digest(data):
     return hashlib.sha256(data).hexdigest()[:16]
 
 
-@functools.cache
-def source_hash():
-    """Hash of the .py files a worker may run (package-relative paths and contents), as they were when this
-    process first asked: right after its imports, so a process forked later (a local worker) reports the code
-    it inherited, not a file edited since."""
-    blob = hashlib.sha256()
+def _hashed_files():
+    """(package, path, package-relative name) of the .py files a worker may run, in hashing order."""
     for package in PACKAGES:
         root = Path(importlib.import_module(package).__path__[0])
         for path in sorted(root.rglob("*.py")):
             name = f"{package}/{path.relative_to(root).as_posix()}"
             if "__pycache__" not in path.parts and not any(fnmatch.fnmatch(name, p) for p in CLIENT_ONLY):
-                blob.update(f"{name}\0".encode())
-                blob.update(path.read_bytes())
-    return blob.hexdigest()[:16]
+                yield package, root, path, name
+
+
+@functools.cache
+def _sources():
+    """(hash of the hashed files' names and contents, {path: digest of each}), as they were when this process
+    first asked: right after its imports, so a process forked later (a local worker) reports the code it
+    inherited, not a file edited since."""
+    blob, digests = hashlib.sha256(), {}
+    for _, _, path, name in _hashed_files():
+        data = path.read_bytes()
+        blob.update(f"{name}\0".encode())
+        blob.update(data)
+        digests[str(path)] = _digest(data)
+    return blob.hexdigest()[:16], digests
+
+
+def source_hash():
+    """Hash of the .py files a worker may run (package-relative paths and contents), taken once per process."""
+    return _sources()[0]
+
+
+def hashed_modules():
+    """The module names of the hashed files: what the forkserver imports, so that no forked worker loads one
+    of them from disk later (edited since, it would run code the source hash does not describe)."""
+    names = []
+    for package, root, path, _ in _hashed_files():
+        parts = path.relative_to(root).with_suffix("").parts
+        names.append(".".join((package, *parts[:-1])) if parts[-1] == "__init__" else ".".join((package, *parts)))
+    return names
 
 
 def _module_hash(solve, cache):
-    """Hash of the source file of the module defining a plugin's solve ("builtin" without a file)."""
+    """Hash of the source file of the module defining a plugin's solve ("builtin" without a file): the
+    snapshot of the hashed sources for the built-in plugins, the file as it is now for the others (imported
+    by this process's discovery just before)."""
     while isinstance(solve, functools.partial) or hasattr(solve, "__wrapped__"):
         solve = solve.func if isinstance(solve, functools.partial) else solve.__wrapped__
     name = getattr(solve, "__module__", None) or type(solve).__module__
@@ -61,7 +86,7 @@ def _module_hash(solve, cache):
     if path is None:
         return "builtin"
     if path not in cache:
-        cache[path] = _digest(Path(path).read_bytes())
+        cache[path] = _sources()[1].get(path) or _digest(Path(path).read_bytes())
     return cache[path]
 
 

@@ -192,8 +192,10 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
                 flush()
             progress.draw()
     finally:
-        flush()
-        writer.close()
+        try:
+            flush()
+        finally:
+            writer.close()
     wall = time.monotonic() - start
     if jobs:
         progress.finish()

@@ -149,25 +149,29 @@ class WorkerState:
 _PRELOADED = None       # the WorkerState that preload() warmed in the process local workers are forked from
 
 
-def preload():
-    """Warm a WorkerState in this process before it forks the local workers (bench/preload.py): the worker's
-    libraries and the built-in plugins imported, the seed model's kernels loaded, the source hash taken and
-    the calibration kernel timed. A failure here is left to the workers, which then do it themselves."""
+def preload(limit):
+    """Warm a WorkerState in this process before it forks the local workers (bench/preload.py): every module
+    the source hash covers imported (so no worker loads one from disk later), the built-in plugins, the seed
+    model's kernels loaded, the fingerprint's snapshot taken and the calibration kernel timed, in at most
+    `limit` s. A failure or an overrun here is left to the workers, which then do it themselves."""
     global _PRELOADED
     try:
-        import roverbench.bench.solve  # noqa: F401 - imports problems and solvers
-        from roverbench import problems
-        from roverbench.bench import fingerprint
-        from roverbench.solvers import registry
+        with _time_limit(limit):
+            from roverbench import problems
+            from roverbench.bench import fingerprint
+            from roverbench.solvers import registry
 
-        list(registry.builtin_plugins())
-        problem = problems.make("gaussian", n=3, seed=0)
-        problem.value_and_grad(problem.straight_line())
-        fingerprint.source_hash()
-        state = WorkerState()
-        state.prepare([])
+            for name in fingerprint.hashed_modules():
+                if name != "roverbench.bench.preload":
+                    importlib.import_module(name)
+            list(registry.builtin_plugins())
+            problem = problems.make("gaussian", n=3, seed=0)
+            problem.value_and_grad(problem.straight_line())
+            fingerprint.source_hash()
+            state = WorkerState()
+            state.prepare([])
         _PRELOADED = state
-    except Exception:  # noqa: BLE001 - only a head start: each worker imports, loads and calibrates anyway
+    except BaseException:  # noqa: BLE001 - only a head start (a Ctrl-C here too): the workers redo it
         _PRELOADED = None
 
 

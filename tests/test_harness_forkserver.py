@@ -1,11 +1,21 @@
 """Local workers are forked from one preloaded forkserver: they take the client's sys.path and environment as
-they are when the run starts, and share the forkserver's single calibration timing (replacements too)."""
+they are when the run starts, share the forkserver's single calibration timing (replacements too), and die
+with the client."""
+import importlib.util
+import multiprocessing.forkserver
+import os
+import signal
+import subprocess
 import sys
 import textwrap
+import time
+from pathlib import Path
 
 import pandas as pd
 import pytest
-from test_harness_support import install_plugin_package, write_config
+from test_harness_support import install_plugin_package, python, write_config
+from test_reliability_soak import _alive, _descendants
+from test_reliability_support import grid_config, hostile  # noqa: F401 - hostile is a fixture
 
 from roverbench import solvers
 from roverbench.bench import executors
@@ -64,3 +74,38 @@ def test_workers_take_the_clients_path_and_environment_and_share_one_calibration
     died = rows[rows.solver == "t-die"]
     assert len(died) == 1 and died.status.iloc[0] == "error" and "exit code 9" in died.message.iloc[0]
     assert rows.calibration.nunique() == 1 and rows.calibration.iloc[0] > 0      # replacements included
+
+
+def test_a_killed_client_takes_its_forkserver_and_a_busy_worker_with_it(tmp_path, hostile):
+    config = grid_config(tmp_path / "stall.toml", ["t-stall"], timeout=60.0)
+    parent = subprocess.Popen([python(), "-m", "roverbench.bench.cli", "run", str(config), "--out",
+                               str(tmp_path / "store"), "--workers", "1"], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    deadline, family = time.monotonic() + 60, set()
+    while time.monotonic() < deadline and len(family) < 2:      # the forkserver and its worker
+        family |= _descendants(parent.pid)
+        time.sleep(0.1)
+    time.sleep(3.0)                                             # past the warm-up: the worker stalls in its cell
+    family |= _descendants(parent.pid)
+    os.kill(parent.pid, signal.SIGKILL)
+    parent.wait(10)
+    deadline = time.monotonic() + 10
+    while _alive(family) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert len(family) >= 2 and not _alive(family)
+
+
+def test_a_failing_forkserver_falls_back_to_spawned_workers(tmp_path, monkeypatch, capsys):
+    def broken(fds):
+        raise EOFError("the forkserver is gone")
+    monkeypatch.setattr(multiprocessing.forkserver, "connect_to_new_process", broken)
+    config = write_config(tmp_path / "grid.toml", ["active-set", "sqp"])
+    run_lib.run(config, out=tmp_path / "store", workers=2)
+    rows = pd.read_parquet(tmp_path / "store" / "runs")
+    assert len(rows) == 2 and rows.status.isin(["converged", "budget"]).all()
+    assert "the forkserver failed (EOFError: the forkserver is gone); spawning workers instead" in capsys.readouterr().err
+
+
+def test_the_preload_reads_the_variable_the_client_sets():
+    source = Path(importlib.util.find_spec("roverbench.bench.preload").origin).read_text()
+    assert f'PRELOAD_PATH = "{executors.PRELOAD_PATH}"' in source
