@@ -118,9 +118,9 @@ class Problem:
             spec["zones"] = self.zone_specs
         return spec
 
-    @property
+    @functools.cached_property
     def key(self):
-        """Short content hash of the spec and the terrain values."""
+        """Short content hash of the spec and the terrain values (a Problem does not change: computed once)."""
         text = json.dumps(self.spec, sort_keys=True, default=str) + self.terrain.content_hash()
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
