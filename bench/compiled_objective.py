@@ -78,6 +78,14 @@ def _same(a, b):
 
 
 @numba.njit(cache=True)
+def _finite(y):
+    for i in range(y.size):
+        if not np.isfinite(y[i]):
+            return False
+    return True
+
+
+@numba.njit(cache=True)
 def _inside(y, lo, hi):
     for i in range(y.size):
         if not lo[i] <= y[i] <= hi[i]:
@@ -90,7 +98,7 @@ def counted_value(h, y):
     """Mission time at y, counted by the harness; NaN when refused (budget spent, or the handle retired)."""
     entered = clock()
     counts, values = h.counts, h.values
-    if y.size != h.x0.size or not np.isfinite(y).all():
+    if y.size != h.x0.size or not _finite(y):
         raise ObjectiveError("the solver asked for the objective at a bad point (wrong size or not finite)")
     if counts[HAS_START] and _same(y, h.x0):
         values[SECONDS] += clock() - entered

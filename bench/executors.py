@@ -69,6 +69,12 @@ class LocalExecutor:
     def start(self):
         start_forkserver()
 
+    def hello(self, fingerprint, warmup):
+        """A worker's first message: the client's fingerprint, the warm-up cells, the memory limit, and the
+        client's sys.path and environment, which a forked worker adopts."""
+        return {"fingerprint": fingerprint, "warmup": list(warmup), "memory": self.memory, "path": list(sys.path),
+                "environ": dict(os.environ)}
+
     def close(self):
         """Stop the workers together: ask every idle one to exit, give them STOP_GRACE s in all, kill the rest."""
         asked = [slot.ask_to_stop() for slot in self._workers]
@@ -81,8 +87,7 @@ class LocalExecutor:
 
     def run(self, jobs, warmup, environment):
         self.start()
-        self._hello = {"fingerprint": environment.fingerprint, "warmup": list(warmup), "memory": self.memory,
-                       "path": list(sys.path), "environ": dict(os.environ)}
+        self._hello = self.hello(environment.fingerprint, warmup)
         self._workers = [self._spawn() for _ in range(self.workers)]
         slots, pending = self._workers, deque(jobs)
         retried, start_failures = set(), 0

@@ -24,14 +24,15 @@ __all__ = ["CountedConstraints", "CountedObjective", "ObjectiveError"]
 
 
 def _timed(method):
-    """The method, its time added to the objective's objective_time (the time inside counted calls)."""
+    """The method, its time added to the objective's objective_time (the time inside counted calls; a
+    constraint meter adds to its owning objective's)."""
     @functools.wraps(method)
     def timed(self, *args):
         entered = time.perf_counter()
         try:
             return method(self, *args)
         finally:
-            self._seconds += time.perf_counter() - entered
+            getattr(self, "_owner", self)._seconds += time.perf_counter() - entered
     return timed
 
 
@@ -43,15 +44,6 @@ class CountedConstraints:
     def __init__(self, problem, gradient, owner):
         self.m, self.ncev, self.ncgev = problem.n_constraints, 0, 0
         self._problem, self._gradient, self._owner = problem, gradient, owner
-
-    @property
-    def _seconds(self):
-        """The owning objective's time inside counted calls (these calls add to it)."""
-        return self._owner._seconds
-
-    @_seconds.setter
-    def _seconds(self, value):
-        self._owner._seconds = value
 
     @_timed
     def c(self, y):
@@ -70,6 +62,14 @@ class CountedConstraints:
     def _c(self, y):
         self.ncev += 1
         return self._problem.constraints(y)
+
+
+def _folded(attribute, doc):
+    """A read-only property of CountedObjective: `attribute`, after a live compiled handle is folded in."""
+    def get(self):
+        self._fold()
+        return getattr(self, attribute)
+    return property(get, doc=doc)
 
 
 class CountedObjective:
@@ -107,36 +107,13 @@ class CountedObjective:
         self._handle, self._live = None, False       # the compiled handle (False: not covered); is it live
         self._handed_nfev, self._tampered = 0, ""     # nfev when the handle went out; what a plugin changed in it
 
-    @property
-    def nfev(self):
-        """Values counted so far."""
-        self._fold()
-        return self._nfev
-
-    @property
-    def exhausted(self):
-        """The budget refused a request at least once."""
-        self._fold()
-        return self._exhausted
-
-    @property
-    def tampered(self):
-        """"" unless a compiled plugin changed the handle's harness fields (then what it changed: the solve is
-        an error, status.judge)."""
-        self._fold()
-        return self._tampered
-
-    @property
-    def trace(self):
-        """(nfev, ngev, seconds since start, best feasible value) at each improvement."""
-        self._fold()
-        return self._trace
-
-    @property
-    def objective_time(self):
-        """Seconds spent inside counted calls (values, gradients, constraints), the start point's included."""
-        self._fold()
-        return self._seconds
+    nfev = _folded("_nfev", "Values counted so far.")
+    exhausted = _folded("_exhausted", "The budget refused a request at least once.")
+    tampered = _folded("_tampered", '"" unless a compiled plugin changed the handle\'s harness fields (then what it '
+                       "changed: the solve is an error, status.judge).")
+    trace = _folded("_trace", "(nfev, ngev, seconds since start, best feasible value) at each improvement.")
+    objective_time = _folded("_seconds", "Seconds spent inside counted calls (values, gradients, constraints), the "
+                                         "start point's included.")
 
     def start(self):
         """Start the clock and count the start point's value once (the trace begins there)."""

@@ -100,7 +100,7 @@ class WorkerState:
                     solve_one(self.problem(cell), cell.solver, seed=0, budget=WARMUP_BUDGET, gradient=cell.gradient)
             except Exception:  # noqa: BLE001 - warm-up only; the real cell records any failure
                 pass
-        return self.prepare([])
+        self.prepare([])
 
     def run(self, cell):
         """Run one cell (or reference job); never raises: failures come back as status "error"."""
@@ -151,20 +151,18 @@ _PRELOADED = None       # the WorkerState that preload() warmed in the process l
 
 def preload(limit):
     """Warm a WorkerState in this process before it forks the local workers (bench/preload.py): every module
-    the source hash covers imported (so no worker loads one from disk later), the built-in plugins, the seed
-    model's kernels loaded, the fingerprint's snapshot taken and the calibration kernel timed, in at most
+    the source hash covers imported (so no worker loads one from disk later; the built-in plugins' too), the
+    seed model's kernels loaded, the fingerprint's snapshot taken and the calibration kernel timed, in at most
     `limit` s. A failure or an overrun here is left to the workers, which then do it themselves."""
     global _PRELOADED
     try:
         with _time_limit(limit):
             from roverbench import problems
             from roverbench.bench import fingerprint
-            from roverbench.solvers import registry
 
-            for name in fingerprint.hashed_modules():
+            for name in fingerprint.hashed_modules():      # the built-in plugins' modules among them
                 if name != "roverbench.bench.preload":
                     importlib.import_module(name)
-            list(registry.builtin_plugins())
             problem = problems.make("gaussian", n=3, seed=0)
             problem.value_and_grad(problem.straight_line())
             fingerprint.source_hash()

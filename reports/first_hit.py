@@ -15,6 +15,11 @@ def grad_cost(store, options):
     return 1.0 if store.grad_cost is None else store.grad_cost
 
 
+def charged(nfev, ngev, gradient, g):
+    """Charged evaluations: nfev + g·ngev, g = 0 for forward-difference gradients (whose probes nfev counts)."""
+    return nfev + np.where(gradient == "fd", 0.0, g) * ngev.fillna(0.0)
+
+
 def records(store, g):
     """Every run's improving records (its trace rows, then its final point when feasible) with their costs:
     evals = nfev + g·ngev (g = 0 for forward-difference gradients, whose probes nfev counts already) and
@@ -23,9 +28,8 @@ def records(store, g):
     final = feasible(runs).rename(columns={"mission_time": "best_mission_time"})[RECORD]
     rows = pd.concat([store.traces[RECORD], final] if not store.traces.empty else [final], ignore_index=True)
     cell = runs.set_index("key")
-    weight = pd.Series(np.where(cell["gradient"] == "fd", 0.0, g), cell.index)
     extra = cell["reference_time"].fillna(0.0).where(cell["uses_reference"], 0.0)
-    return rows.assign(evals=rows["nfev"] + rows["key"].map(weight).astype(float) * rows["ngev"].fillna(0.0),
+    return rows.assign(evals=charged(rows["nfev"], rows["ngev"], rows["key"].map(cell["gradient"]), g),
                        wall=rows["wall_time"] + rows["key"].map(extra).astype(float))
 
 

@@ -5,7 +5,7 @@ import pandas as pd
 from matplotlib.lines import Line2D
 
 from .artifact import Artifact
-from .first_hit import grad_cost
+from .first_hit import charged, grad_cost
 from .numbers import count, sig
 from .style import log_ticks, plt, save
 from .table_io import to_html, write_table
@@ -17,8 +17,8 @@ PARTS = (("objective_us", "objective", "o"), ("solver_us", "solver's own", "s"),
 def per_evaluation(runs, g):
     """Per run with a measured objective time: charged evaluations (nfev + g·ngev, g = 0 for forward differences)
     and µs per evaluation of the whole solve, inside the objective and outside it (the solver's own)."""
-    objective = pd.to_numeric(runs.get("objective_time", pd.Series(np.nan, runs.index)), errors="coerce")
-    evals = runs["nfev"] + np.where(runs["gradient"] == "fd", 0.0, g) * runs["ngev"].fillna(0.0)
+    objective = runs["objective_time"]
+    evals = charged(runs["nfev"], runs["ngev"], runs["gradient"], g)
     timed = np.isfinite(objective) & np.isfinite(runs["wall_time"]) & (evals > 0)
     rows = runs.loc[timed, ["label"]].assign(evals=evals[timed], wall=runs.loc[timed, "wall_time"],
                                              objective=objective[timed])

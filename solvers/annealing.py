@@ -120,10 +120,10 @@ def _quench(run, options):
 
 def _solve(objective, options, seed):
     handle = objective.compiled() if hasattr(objective, "compiled") else None
-    if handle is not None:
-        return _compiled(handle, objective, options, seed)
-    run = _Anneal(objective, options, seed)
     stop_at = objective.max_evals - int(options["reserve"] * objective.max_evals) if options["quench"] else np.inf
+    if handle is not None:
+        return _compiled(handle, objective, options, seed, stop_at)
+    run = _Anneal(objective, options, seed)
     anneals = settled = requenches = 0
     last_settled = False
     try:
@@ -149,9 +149,9 @@ def _solve(objective, options, seed):
     return SolverResult(*run.best, cut == "requench" and last_settled, message, run.stages)
 
 
-def _compiled(handle, objective, options, seed):
+def _compiled(handle, objective, options, seed, stop_at):
     """The same run, compiled on the harness's handle."""
-    y, value, counts, nit = annealing_compiled.solve(handle, objective, options, seed, MAX_WEIGHT)
+    y, value, counts, nit = annealing_compiled.solve(handle, objective, options, seed, MAX_WEIGHT, stop_at)
     anneals, settled, last_settled, stages, cut, requenches = counts
     if not anneals:
         raise BudgetExhausted("the budget refused the start point")

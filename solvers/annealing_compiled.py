@@ -165,18 +165,17 @@ def anneal(h, run, s, seed):
     return anneals, settled, last_settled, stages, cut, requenches
 
 
-def solve(handle, objective, options, seed, max_weight):
-    """Anneal on the live `handle` from objective.x0: (best y, its value, anneal's counts, stages in all)."""
+def solve(handle, objective, options, seed, max_weight, stop_at):
+    """Anneal on the live `handle` from objective.x0, quenching from `stop_at` evaluations on: (best y, its value,
+    anneal's counts, stages in all)."""
     lo, hi = objective.bounds
     n = objective.n
     run = Run(objective.x0.copy(), np.empty(n), np.empty(n), np.full(n, float(options["step"])), np.zeros(n), lo, hi,
               hi - lo, np.empty(6), np.array([1, 0], dtype=np.int64))
-    reserve = int(options["reserve"] * objective.max_evals)
-    stop_at = float(objective.max_evals - reserve) if options["quench"] else np.inf
     settings = Settings(float(options["t0"]), float(options["cooling"]), float(options["step"]), int(options["cycles"]),
                         int(options["adjust"]), float(options["ftol"]), int(options["patience"]),
                         float(options["penalty"]), float(options["growth"]), float(options["xtol"]),
-                        float(options["block"]), stop_at, bool(options["quench"]), float(max_weight))
+                        float(options["block"]), float(stop_at), bool(options["quench"]), float(max_weight))
     word = int(np.random.SeedSequence(seed).generate_state(1)[0])
     counts = anneal(handle, run, settings, word)
     return run.best.copy(), float(run.real[BEST_F]), counts, int(run.ints[STAGES])

@@ -15,8 +15,8 @@ ENTRY_POINT_GROUP = "roverbench.solvers"
 _NAME = re.compile(r"^(?P<name>[^:\[\]\s]+)(?::(?P<selector>[^\[\]\s]+))?(?:\[(?P<options>[^\[\]]*)\])?$")
 
 
-def builtin_plugins():
-    """(plugin, origin) for every PLUGINS list defined by a module of this package (each module imported)."""
+def _builtin_plugins():
+    """Every PLUGINS list defined by a module of this package."""
     package = importlib.import_module(__package__)
     for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda m: m.name):
         module = importlib.import_module(f"{__package__}.{info.name}")
@@ -52,7 +52,7 @@ def _discover():
     A plugin whose name is malformed or already taken (case-insensitively) is skipped with a warning naming
     both origins, so one bad package cannot disable the other solvers."""
     found, origins = {}, {}
-    for plugin, origin in [*builtin_plugins(), *_entry_point_plugins()]:
+    for plugin, origin in [*_builtin_plugins(), *_entry_point_plugins()]:
         if not isinstance(plugin, Plugin):
             raise SolverError(f"{origin} provides {plugin!r}, not a roverbench.Plugin")
         if not _NAME.match(plugin.name) or ":" in plugin.name:

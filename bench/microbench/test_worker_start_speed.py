@@ -1,7 +1,6 @@
 """A local worker's start, from its fork to its "ready" message (every timeout or crash replaces one), against a
 fresh interpreter importing what a worker needs, timed in the same run: the saving the preloaded forkserver
 (bench/preload.py) buys per worker."""
-import os
 import subprocess
 import sys
 
@@ -17,8 +16,7 @@ WORKER_IMPORTS = "import roverbench.bench.solve; from roverbench import solvers;
 def executor():
     pool = executors.LocalExecutor(1, 30.0)
     pool.start()
-    pool._hello = {"fingerprint": fingerprint.compute(), "warmup": [], "memory": None, "path": list(sys.path),
-                   "environ": dict(os.environ)}
+    pool._hello = pool.hello(fingerprint.compute(), [])
     return pool
 
 
