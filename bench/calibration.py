@@ -1,29 +1,36 @@
-"""A fixed small numpy + numba kernel whose time, measured by every worker, normalizes wall times across machines."""
+"""Timings that normalize a run across machines: a fixed small numpy + numba kernel every worker's rows carry
+(measure), and the declared cost of an exact gradient in value evaluations (grad_cost), which a worker measures
+on one of the grid's problems as the run's last job (GradCostJob). numba is imported on first use only."""
 import time
+from dataclasses import dataclass
 
-import numba
 import numpy as np
 
 SAMPLES = 1000      # like a path sampled at M = 1000 points
 PASSES = 800        # kernel passes per timing (about 10 ms on one core here)
 
 
-@numba.njit(cache=True)
-def _slowness_integral(h, ds, v0, g):
-    """Trapezoid integral of 1 / (v0 - g h / v0), the shape of the mission-time loop."""
-    total = 0.0
-    prev = 1.0 / max(v0 - g * h[0] / v0, 0.5)
-    for k in range(1, h.shape[0]):
-        cur = 1.0 / max(v0 - g * h[k] / v0, 0.5)
-        total += ds[k - 1] * 0.5 * (prev + cur)
-        prev = cur
-    return total
+@dataclass(frozen=True)
+class GradCostJob:
+    """Measure grad_cost on the problem of a cell (its recipe and N): a harness job, neither a cell nor a
+    reference, run after every other job so that it takes a worker's idle time at the end of the run."""
+    key: str
+    recipe: tuple
+    n: int
+    problem_key: str
+    cost: float = 0.0
+
+    @classmethod
+    def of(cls, cell):
+        return cls(key=f"grad-cost-{cell.problem_key}", recipe=cell.recipe, n=cell.n, problem_key=cell.problem_key)
 
 
 def _kernel(h, ds):
+    from roverbench.bench.calibration_kernel import slowness_integral
+
     acc = 0.0
     for _ in range(PASSES):
-        acc += _slowness_integral(h, ds, 10.0, 3.71)
+        acc += slowness_integral(h, ds, 10.0, 3.71)
         step = np.hypot(np.diff(h), ds[1:]).sum()       # small-array numpy work, as in a solver step
         acc += step * 1e-12
     return acc

@@ -28,8 +28,15 @@ def compute():
     hashes = {}
     plugins = {name: [str(plugin.version), _module_hash(plugin.solve, hashes)]
                for name, plugin in sorted(solvers.available().items())}
-    versions = {lib: str(importlib.import_module(lib).__version__) for lib in LIBRARIES}
-    return {"roverbench": __version__, "roverbench source": source_hash(), **versions, "plugins": plugins}
+    return {"roverbench": __version__, "roverbench source": source_hash(), **_versions(), "plugins": plugins}
+
+
+@functools.cache
+def _versions():
+    """The installed versions of LIBRARIES (from their package metadata: the client need not import them)."""
+    from importlib import metadata
+
+    return {lib: metadata.version(lib) for lib in LIBRARIES}
 
 
 def _digest(data):

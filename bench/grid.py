@@ -21,7 +21,6 @@ class Cell:
     problem_params: str     # JSON of the source params
     terrain_seed: int | None
     m: int
-    straight_time: float
     solver: str             # the name as the config spells it (what solve_one resolves)
     solver_name: str        # canonical: plugin name plus non-default options
     solver_family: str
@@ -62,7 +61,7 @@ def expand(config):
             cells.append(Cell(
                 key=key, recipe=(problem.source, params, config.m), n=problem.n,
                 problem_key=problem_key, source=problem.source, problem_params=params,
-                terrain_seed=terrain_seed, m=config.m, straight_time=float(problem.straight_time),
+                terrain_seed=terrain_seed, m=config.m,
                 solver=label, solver_name=solvers_lib.canonical_name(plugin, options), solver_family=plugin.family,
                 solver_params=json.dumps(options, sort_keys=True, default=str),
                 solver_version=str(plugin.version), stochastic=bool(plugin.stochastic), seed=seed,

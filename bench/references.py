@@ -6,12 +6,6 @@ import math
 import time
 from dataclasses import dataclass, field
 
-try:
-    from roverbench.problems import reference as reference_lib
-    from roverbench.problems import reference_cache
-except ImportError:         # the reference module is optional: without it the t_ref columns stay NaN
-    reference_lib = None
-
 REFERENCE_COST = 4.0        # s: a 5 x 2.5 km map at 25 m cells takes 1.7-4.9 s CPU here, plus its polishes
 
 
@@ -36,7 +30,10 @@ class Known:
 def plan(grid):
     """(Known for the references already cached, jobs for the missing ones)."""
     known = Known()
-    if reference_lib is None:
+    try:
+        from roverbench.problems import reference as reference_lib
+        from roverbench.problems import reference_cache
+    except ImportError:     # the reference module is optional: without it the t_ref columns stay NaN
         return known, []
     groups = {}
     for key, problem in grid.problems.items():
@@ -59,6 +56,8 @@ def plan(grid):
 
 def compute(job, problem_of):
     """Worker side: the reference and the seeded optima of a job; problem_of(job-like) -> Problem."""
+    from roverbench.problems import reference as reference_lib
+
     start = time.perf_counter()
     ref = reference_lib.reference(problem_of(job))
     seeded = {key: reference_lib.reference_seeded_optimum(problem_of(dataclasses.replace(job, n=n, problem_key=key)),

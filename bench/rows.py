@@ -14,7 +14,7 @@ def run_row(cell, result, config_hash):
         "solver_version": cell.solver_version, "stochastic": cell.stochastic, "seed": cell.seed,
         "gradient": cell.gradient, "budget": cell.budget, "status": result["status"],
         "message": str(result.get("message") or ""), "plugin_success": result.get("plugin_success"),
-        "mission_time": mission_time, "straight_time": cell.straight_time,
+        "mission_time": mission_time, "straight_time": _float(result.get("straight_time")),
         "improvement": _float(ev.get("improvement")), "improvement_pct": _float(ev.get("improvement_pct")),
         "wall_time": _float(result.get("wall_time")), "cpu_time": _float(result.get("cpu_time")),
         "objective_time": _float(result.get("objective_time")),

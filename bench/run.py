@@ -43,6 +43,7 @@ class RunReport:
     references: int = 0
     reference_time: float = 0.0
     not_stored: tuple = ()      # (cell, message) of the cells the environment failed: no row, retried next run
+    grad_cost: float | None = None  # measured by the run's last job (calibration.GradCostJob); None if none ran
 
     @property
     def overhead(self):
@@ -74,7 +75,6 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
             todo = _cells_to_run(store, grid, force, keep_errors, retry_timeouts)
             known, ref_jobs = references.plan(grid) if config.reference else (references.Known(), [])
             meta = _start_meta(store, config, config_path, executor, scheduler, workers, len(grid.cells), len(todo))
-            meta["grad_cost"] = calibration.grad_cost(next(iter(grid.problems.values())))
             store.write_meta(meta)
             report, calibrations = _execute(store, grid, config, todo, ref_jobs, known, pool, environment, stream,
                                             start)
@@ -86,6 +86,8 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
             print(_overhead_line(report), file=out_stream)
             if report.not_stored:
                 print(_not_stored_line(report.not_stored), file=stream)
+            if report.grad_cost is not None:
+                meta["grad_cost"] = report.grad_cost
             meta.update(finished_at=_now(), wall_time=report.wall_time, job_time=report.job_time,
                         overhead=report.overhead, slots=report.slots, parent_cpu_time=time.process_time(),
                         references=report.references, reference_time=report.reference_time,
@@ -153,12 +155,15 @@ def _executor(name, workers, config, scheduler, connect_timeout):
 
 
 def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, stream, start):
-    """Run reference jobs and cells (longest first), committing rows every FLUSH_SECONDS / FLUSH_ROWS on a
-    background thread (every batch committed before this returns); a cell the environment failed gets no row."""
+    """Run reference jobs and cells (longest first), then the gradient-cost job, committing rows every
+    FLUSH_SECONDS / FLUSH_ROWS on a background thread (every batch committed before this returns); a cell the
+    environment failed gets no row. A row whose worker never built its problem (a timeout, a dead worker)
+    takes the straight-line time from the client's problem (its kernel loaded then: the client's only use)."""
     jobs = sorted([*ref_jobs, *todo], key=lambda j: -j.cost)
+    jobs += [calibration.GradCostJob.of(grid.cells[0])] if jobs else []
     progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream)
     batch, calibrations, not_stored = ([], [], []), [], []
-    job_time, reference_time, last_flush = 0.0, 0.0, time.monotonic()
+    job_time, reference_time, grad_cost, last_flush = 0.0, 0.0, None, time.monotonic()
 
     writer = BackgroundWriter(store)
 
@@ -171,6 +176,9 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
         for event in executor.run(jobs, _warmup(todo), environment) if jobs else ():
             if event is not None:
                 job, result = event
+                if isinstance(job, calibration.GradCostJob):
+                    grad_cost = _grad_cost(result, stream)
+                    continue
                 job_time += _seconds(result.get("wall_time"))
                 if isinstance(job, references.ReferenceJob):
                     reference_time += _seconds(result.get("wall_time"))
@@ -183,6 +191,8 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
                     not_stored.append((job, " ".join(str(result.get("message")).split())))
                     progress.update(job, "error")
                     continue
+                if "straight_time" not in result:
+                    result["straight_time"] = grid.problems[job.problem_key].straight_time
                 batch[0].append(run_row(job, result, config.hash))
                 batch[1].extend(trace_rows(job, result))
                 batch[2].extend(iterate_rows(job, result))
@@ -202,7 +212,17 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
     calibrations = [c for c in calibrations if c is not None and math.isfinite(c)]
     return RunReport(store=store.root, cells=len(grid.cells), ran=len(todo), wall_time=wall, job_time=job_time,
                      slots=executor.slots, references=len(ref_jobs), reference_time=reference_time,
-                     not_stored=tuple(not_stored)), calibrations
+                     not_stored=tuple(not_stored), grad_cost=grad_cost), calibrations
+
+
+def _grad_cost(result, stream):
+    """The gradient-cost job's value, or None with a warning (the store keeps its previous grad_cost)."""
+    value = result.get("grad_cost")
+    if result.get("status") == "ok" and value is not None and math.isfinite(value):
+        return value
+    print(f"roverbench: warning: the gradient cost was not measured ({result.get('status')}: "
+          f"{result.get('message')}); meta.json keeps the previous grad_cost, if any", file=stream)
+    return None
 
 
 def _seconds(value):
@@ -230,7 +250,8 @@ def _start_meta(store, config, config_path, executor, scheduler, workers, cells,
     history = previous.pop("history", [])
     if previous:
         history.append(previous)
-    return {"config_name": config.name, "config_path": str(config_path), "config_hash": config.hash,
+    kept = {"grad_cost": previous["grad_cost"]} if "grad_cost" in previous else {}   # until this run measures it
+    return {**kept, "config_name": config.name, "config_path": str(config_path), "config_hash": config.hash,
             "config_text": config.text, "started_at": _now(), "finished_at": None, "git": meta_lib.git_commit(),
             "packages": meta_lib.packages(), "cpu": meta_lib.cpu(), "workers": workers, "executor": executor,
             "scheduler": scheduler, "cells": cells, "cells_run": todo, "history": history}

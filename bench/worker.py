@@ -103,7 +103,9 @@ class WorkerState:
         self.prepare([])
 
     def run(self, cell):
-        """Run one cell (or reference job); never raises: failures come back as status "error"."""
+        """Run one cell (or reference or grad-cost job); never raises: failures come back as status "error".
+        The result carries the problem's straight-line time once the problem is built (the client does not
+        compute it)."""
         started = time.time()
         try:
             result = self._run(cell)
@@ -113,15 +115,22 @@ class WorkerState:
             result = failure("error", f"{type(exc).__name__}: {exc}")
         result["started_at"] = started
         result["calibration"] = self.calibration
+        problem = self._problems.get((cell.recipe, cell.n))
+        if problem is not None:
+            result["straight_time"] = problem.straight_time
         return result
 
     def _run(self, cell):
         from roverbench import solvers
-        from roverbench.bench import references
+        from roverbench.bench import calibration, references
         from roverbench.bench.solve import solve_one
 
         if isinstance(cell, references.ReferenceJob):
             return references.compute(cell, self.problem)
+        if isinstance(cell, calibration.GradCostJob):
+            start = time.perf_counter()
+            value = calibration.grad_cost(self.problem(cell))
+            return {"status": "ok", "grad_cost": value, "wall_time": time.perf_counter() - start, "message": ""}
         try:
             plugin, _ = solvers.resolve(cell.solver)
         except solvers.SolverError as exc:

@@ -12,6 +12,7 @@ class BackgroundWriter:
     """submit() queues a batch (runs, traces, iterates row lists) for store.write; close() drains and stops."""
 
     def __init__(self, store):
+        _prime_pyarrow()
         self._store = store
         self._queue = queue.Queue()
         self._error, self._reported = None, False
@@ -43,3 +44,11 @@ class BackgroundWriter:
         if self._error is not None and not self._reported:
             self._reported = True
             raise self._error
+
+
+def _prime_pyarrow():
+    """Convert one Python list with pyarrow now: its first conversion imports pandas (0.35 s of CPU), better
+    spent while the client waits for its workers than by this thread while they run."""
+    import pyarrow as pa
+
+    pa.array([0.0])

@@ -151,10 +151,3 @@ def mission_time_and_gradient(y, y_start, y_goal, seg, alpha, dx, coef, breaks, 
             g_h += g_h0
         _scatter(grad, seg, alpha, k, g_y + g_h * slope[k])
     return total, grad[1:-1], v_low
-
-
-def sample_layout(n, m):
-    """Segment index and fraction of each of the m equally spaced samples on the n+1 segments."""
-    position = np.arange(m) * (n + 1) / (m - 1)
-    seg = np.minimum(position.astype(np.int64), n)
-    return seg, position - seg

@@ -1,15 +1,13 @@
 """The paper's problem: N waypoints at fixed x, their y free, minimize the mission time."""
 import functools
 import hashlib
+import importlib
 import json
 import math
 
 import numpy as np
 
 from roverbench.problems.errors import ProblemError
-from roverbench.problems.kernel import mission_time_and_gradient, mission_time_value, path_samples, sample_layout
-from roverbench.problems.kernel_exact import exact_time_and_gradient, exact_time_value
-from roverbench.problems.kernel_slope import slope_limited_and_gradient, slope_limited_value
 from roverbench.problems.slopes import (SLOPE_TOLERANCE_DEG, max_slope_deg, node_weights, slope_constraints,
                                         slope_jacobian)
 from roverbench.problems.speed_profile import speeds
@@ -17,9 +15,25 @@ from roverbench.problems.vehicle import make_vehicle
 from roverbench.problems.zones import FEASIBLE_VIOLATION, ZoneConstraints, parse_zones
 
 FD_STEP = np.sqrt(np.finfo(float).eps)   # MATLAB's forward-difference step factor
-KERNELS = {"seed": (mission_time_value, mission_time_and_gradient),      # vehicle model: (value, value+gradient)
-           "exact": (exact_time_value, exact_time_and_gradient),
-           "slope-limited": (slope_limited_value, slope_limited_and_gradient)}
+KERNELS = {"seed": ("kernel", "mission_time_value", "mission_time_and_gradient"),   # model: module, value, both
+           "exact": ("kernel_exact", "exact_time_value", "exact_time_and_gradient"),
+           "slope-limited": ("kernel_slope", "slope_limited_value", "slope_limited_and_gradient")}
+
+
+@functools.cache
+def kernels(model):
+    """The vehicle model's compiled (value, value and gradient) kernels; their module, and numba with it, is
+    imported on first use, so a process that only builds and keys problems never loads them."""
+    module, value, both = KERNELS[model]
+    module = importlib.import_module(f"roverbench.problems.{module}")
+    return getattr(module, value), getattr(module, both)
+
+
+def sample_layout(n, m):
+    """Segment index and fraction of each of the m equally spaced samples on the n+1 segments."""
+    position = np.arange(m) * (n + 1) / (m - 1)
+    seg = np.minimum(position.astype(np.int64), n)
+    return seg, position - seg
 
 
 def forward_differences(value, y, f0, lo, hi):
@@ -48,7 +62,7 @@ class Problem:
     and, for a vehicle with a slope limit, one slope constraint per sample interval."""
 
     def __init__(self, terrain, n, *, vehicle=None, m=1000, start_y=None, goal_y=None, zones=None,
-                 source="custom", source_params=None, _columns=None):
+                 source="custom", source_params=None):
         self.terrain = terrain
         self.vehicle = make_vehicle(vehicle)
         self.n = _count("n (number of waypoints)", n, 1)
@@ -68,15 +82,31 @@ class Problem:
         self._zones = ZoneConstraints(self.zones, self.start, self.goal, self.x_nodes) if self.zones else None
         self._dx = length / (self.m - 1)
         self._seg, self._alpha = sample_layout(self.n, self.m)
-        if _columns is None:
-            _columns = terrain.columns_in_y(terrain.x0 + np.arange(self.m) * self._dx)
-        self._columns = _columns
-        self._geometry = (self.start[1], self.goal[1], self._seg, self._alpha, self._dx, _columns[1], _columns[0],
-                          terrain.y0, terrain.y1)
-        self._kernels = KERNELS[self.vehicle.MODEL]
         self._physics = self.vehicle.kernel_args()
         self._slope_limit = self.vehicle.slope_limit_deg
-        self.straight_time = self.mission_time(self.straight_line())
+
+    @functools.cached_property
+    def straight_time(self):
+        """Mission time [s] of the straight start-goal path (computed on first use)."""
+        return self.mission_time(self.straight_line())
+
+    @functools.cached_property
+    def _columns(self):
+        """(breaks, coefficients) of the terrain's cubics in y at the m sample x (Terrain.sample_columns:
+        shared by every problem on the terrain with this m)."""
+        return self.terrain.sample_columns(self.m)
+
+    @functools.cached_property
+    def _geometry(self):
+        """What the kernels take after y, before the vehicle's constants (see kernel_inputs)."""
+        breaks, coef = self._columns
+        return (self.start[1], self.goal[1], self._seg, self._alpha, self._dx, coef, breaks,
+                self.terrain.y0, self.terrain.y1)
+
+    @functools.cached_property
+    def _kernels(self):
+        """(value, value and gradient) kernels of this problem's vehicle model."""
+        return kernels(self.vehicle.MODEL)
 
     def _on_map(self, name, value):
         try:
@@ -91,13 +121,13 @@ class Problem:
         """The same terrain, vehicle and endpoints with n waypoints (the samples' spline pieces are shared)."""
         return Problem(self.terrain, n, vehicle=self.vehicle, m=self.m, start_y=self.start[1],
                        goal_y=self.goal[1], zones=self.zone_specs, source=self.source,
-                       source_params=self.source_params, _columns=self._columns)
+                       source_params=self.source_params)
 
     def with_zones(self, zones):
         """The same problem with these keep-out zones (None or [] for none)."""
         return Problem(self.terrain, self.n, vehicle=self.vehicle, m=self.m, start_y=self.start[1],
                        goal_y=self.goal[1], zones=zones, source=self.source,
-                       source_params=self.source_params, _columns=self._columns)
+                       source_params=self.source_params)
 
     @property
     def zone_specs(self):
@@ -154,6 +184,8 @@ class Problem:
 
     def _samples(self, y):
         """Rows y_k, h_k, dh_k/dy_k of the m samples (kernel.path_samples) of the path through y."""
+        from roverbench.problems.kernel import path_samples
+
         breaks, coef = self._columns
         return path_samples(self.check_y(y), self.start[1], self.goal[1], self._seg, self._alpha, coef, breaks,
                             self.terrain.y0, self.terrain.y1)

@@ -30,13 +30,13 @@ import numpy as np
 from scipy.optimize import minimize
 
 from roverbench.problems import reference_cache
+from roverbench.problems.reference_cache import METHOD_VERSION
 from roverbench.problems.edge_costs import SlopeLimitedCost, SlownessCost
 from roverbench.problems.reference_basins import MAX_CORRIDORS, SAME_BASIN, corridors, explore
 from roverbench.problems.reference_graph import Graph, cell_size, connectivity
 from roverbench.problems.reference_path import arc_lengths, polish
 from roverbench.problems.reference_zones import PENALTY_WEIGHTS, FreeZones, penalized
 
-METHOD_VERSION = "3"
 RADII = (2, 3, 4, 6, 8, 10)       # stencil radii in turn: 16-, 32-, 48-, 96-, 176-, 256-connected
 MIN_LEVELS = 3                    # the graph grows to 48-connected at least, ...
 GRAPH_TOL = 5e-4                  # ... then until its cost changes by less than this (relative)

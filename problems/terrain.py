@@ -1,9 +1,9 @@
 """A height grid and its bicubic interpolating spline H(x, y) (the spec's terrain)."""
+import functools
 import hashlib
 import zipfile
 
 import numpy as np
-from scipy.interpolate import BSpline, RectBivariateSpline
 
 from roverbench.problems.errors import ProblemError
 
@@ -43,9 +43,17 @@ class Terrain:
         if not np.all(np.isfinite(z)):
             raise ProblemError("terrain z contains NaN or inf")
         self.z = z
-        self.spline = RectBivariateSpline(self.x, self.y, z, kx=3, ky=3, s=0)
         self.x0, self.x1 = float(self.x[0]), float(self.x[-1])
         self.y0, self.y1 = float(self.y[0]), float(self.y[-1])
+        self._sample_columns = {}
+
+    @functools.cached_property
+    def spline(self):
+        """The bicubic interpolating spline (scipy's RectBivariateSpline, s = 0), built on first use: a process
+        that only keys problems (the run's client) never imports scipy.interpolate."""
+        from scipy.interpolate import RectBivariateSpline
+
+        return RectBivariateSpline(self.x, self.y, self.z, kx=3, ky=3, s=0)
 
     def _clamp(self, px, py):
         return np.clip(px, self.x0, self.x1), np.clip(py, self.y0, self.y1)
@@ -67,6 +75,8 @@ class Terrain:
         coefficients[i, k] = (c3, c2, c1, c0) of H(x_k, y) = c3 t^3 + c2 t^2 + c1 t + c0, t = y - breaks[i];
         interval-major, so neighbouring samples of a path read neighbouring memory.
         """
+        from scipy.interpolate import BSpline
+
         tx, ty = self.spline.get_knots()                        # full knot vectors, ends repeated 4 times
         coef = self.spline.get_coeffs().reshape(self.x.size, self.y.size)
         basis = BSpline.design_matrix(np.clip(xs, self.x0, self.x1), tx, 3)
@@ -75,6 +85,12 @@ class Terrain:
         breaks = ty[3:ty.size - 3]                               # distinct knots: the polynomial pieces
         taylor = [spline_y(breaks[:-1], nu=d) / factorial for d, factorial in ((3, 6), (2, 2), (1, 1), (0, 1))]
         return breaks, np.ascontiguousarray(np.stack(taylor, axis=-1))
+
+    def sample_columns(self, m):
+        """columns_in_y at the m equally spaced x from x0 to x1 (a problem's samples), computed once per m."""
+        if m not in self._sample_columns:
+            self._sample_columns[m] = self.columns_in_y(self.x0 + np.arange(m) * ((self.x1 - self.x0) / (m - 1)))
+        return self._sample_columns[m]
 
     def content_hash(self):
         """Stable hash of the grid values."""

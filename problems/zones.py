@@ -8,7 +8,6 @@ distance) when it stays out. Both Jacobians are exact (envelope theorem; a subgr
 """
 import math
 
-import numba
 import numpy as np
 
 from roverbench.problems.errors import ProblemError
@@ -30,26 +29,9 @@ class Circle:
 
     def segments(self, a, b):
         """(c, dc/da_y, dc/db_y) of the segments a[k] -> b[k] (arrays of shape (S, 2))."""
-        return _circle_segments(np.ascontiguousarray(a), np.ascontiguousarray(b), self.centre[0], self.centre[1],
-                                self.r)
+        from roverbench.problems.zone_kernels import circle_segments
 
-
-@numba.njit(cache=True)
-def _circle_segments(a, b, cx, cy, r):
-    """r - distance from (cx, cy) to each segment, and its derivatives in the segment's two end y."""
-    count = a.shape[0]
-    c, da, db = np.empty(count), np.empty(count), np.empty(count)
-    for k in range(count):
-        dx, dy = b[k, 0] - a[k, 0], b[k, 1] - a[k, 1]
-        length2 = dx * dx + dy * dy
-        t = 0.0
-        if length2 > 0.0:
-            t = min(1.0, max(0.0, ((cx - a[k, 0]) * dx + (cy - a[k, 1]) * dy) / length2))
-        ox, oy = a[k, 0] + t * dx - cx, a[k, 1] + t * dy - cy
-        dist = math.sqrt(ox * ox + oy * oy)
-        unit_y = oy / dist if dist > 0.0 else 0.0
-        c[k], da[k], db[k] = r - dist, -(1.0 - t) * unit_y, -t * unit_y
-    return c, da, db
+        return circle_segments(np.ascontiguousarray(a), np.ascontiguousarray(b), self.centre[0], self.centre[1], self.r)
 
 
 class Polygon:
@@ -172,7 +154,9 @@ class ZoneConstraints:
         shape = (len(self.zones), self.n + 1)
         c, da, db = np.empty(shape), np.empty(shape), np.empty(shape)
         if len(self._circle_rows):
-            c[self._circle_rows], da[self._circle_rows], db[self._circle_rows] = _circles(nodes, self._circles)
+            from roverbench.problems.zone_kernels import circles
+
+            c[self._circle_rows], da[self._circle_rows], db[self._circle_rows] = circles(nodes, self._circles)
         for i, polygon in self._polygons:
             c[i], da[i], db[i] = polygon.segments(nodes[:-1], nodes[1:])
         return c, da, db
@@ -193,13 +177,3 @@ class ZoneConstraints:
     def max_violation(self, y):
         """Largest violation over zones [m] (0 when the polyline stays out of every zone)."""
         return float(max(0.0, self.values(y).max())) if self.m else 0.0
-
-
-@numba.njit(cache=True)
-def _circles(nodes, circles):
-    """_circle_segments of every circle (rows of cx, cy, r) against the polyline through nodes."""
-    count, segments = circles.shape[0], nodes.shape[0] - 1
-    c, da, db = np.empty((count, segments)), np.empty((count, segments)), np.empty((count, segments))
-    for z in range(count):
-        c[z], da[z], db[z] = _circle_segments(nodes[:-1], nodes[1:], circles[z, 0], circles[z, 1], circles[z, 2])
-    return c, da, db

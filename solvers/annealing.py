@@ -16,11 +16,10 @@ budget to its quench, and what the last quench leaves goes to quenches from the 
 steps. The budget ends every run; success means the last anneal settled and its quench reached xtol,
 and the message says which phase the budget cut. Seeded: the same seed gives the same run.
 Where the harness's compiled counted objective covers the problem (no constraints; the seed and exact
-vehicle models) the run is compiled (annealing_compiled.py, numba's generator); elsewhere it runs here.
+vehicle models) the run is compiled (_annealing_compiled.py, numba's generator); elsewhere it runs here.
 """
 import numpy as np
 
-from . import annealing_compiled
 from .penalty import constraints_of
 from .plugin import BudgetExhausted, Plugin, SolverError, SolverResult
 
@@ -150,12 +149,14 @@ def _solve(objective, options, seed):
 
 
 def _compiled(handle, objective, options, seed, stop_at):
-    """The same run, compiled on the harness's handle."""
-    y, value, counts, nit = annealing_compiled.solve(handle, objective, options, seed, MAX_WEIGHT, stop_at)
+    """The same run, compiled on the harness's handle (numba, imported here: listing the plugins does not)."""
+    from . import _annealing_compiled
+
+    y, value, counts, nit = _annealing_compiled.solve(handle, objective, options, seed, MAX_WEIGHT, stop_at)
     anneals, settled, last_settled, stages, cut, requenches = counts
     if not anneals:
         raise BudgetExhausted("the budget refused the start point")
-    phase = annealing_compiled.PHASES[cut]
+    phase = _annealing_compiled.PHASES[cut]
     message = _ending(anneals, settled, bool(last_settled), stages, phase, requenches)
     return SolverResult(y, value, phase == "requench" and bool(last_settled), message, nit)
 

@@ -9,7 +9,7 @@ cost to their rows (reference_time); the report shows such solvers in their own 
 """
 import numpy as np
 
-from roverbench.problems.reference import METHOD_VERSION, polish_waypoints, sample_at_x
+from roverbench.problems.reference_cache import METHOD_VERSION
 
 from .plugin import BudgetExhausted, Plugin, SolverError, SolverResult
 from .registry import resolve
@@ -25,6 +25,8 @@ def _reference_start(objective, path_xy=None):
     """The reference path (or another polyline) sampled at the waypoints' x (inside the bounds)."""
     if getattr(objective, "reference", None) is None:
         raise SolverError("this solver needs the harness's reference (declare uses_reference)")
+    from roverbench.problems.reference import sample_at_x
+
     path_xy = objective.reference.path_xy if path_xy is None else path_xy
     return np.clip(sample_at_x(path_xy, objective.description.x_nodes), *objective.bounds)
 
@@ -146,6 +148,8 @@ def _check_multistart(options):
 
 
 def _reference_polish(objective, options, seed):
+    from roverbench.problems.reference import polish_waypoints
+
     result = polish_waypoints(objective.fg, _reference_start(objective), objective.bounds,
                               max_evals=objective.max_evals)
     return SolverResult(result.x, float(result.fun), bool(result.success),

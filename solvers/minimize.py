@@ -1,8 +1,9 @@
-"""Adapter from scipy.optimize.minimize methods to plugin solve functions (shared by paper.py, scipy_family.py)."""
+"""Adapter from scipy.optimize.minimize methods to plugin solve functions (shared by paper.py, scipy_family.py).
+
+scipy.optimize is imported when a solve runs, not when the plugins are listed (the run's client lists them)."""
 from importlib.metadata import version
 
 import numpy as np
-from scipy.optimize import Bounds, NonlinearConstraint, minimize
 
 from .penalty import constraints_of
 from .plugin import SolverResult
@@ -22,6 +23,8 @@ def slsqp_constraints(counted):
 
 def nonlinear_constraints(counted):
     """trust-constr's, COBYLA's and COBYQA's form: -inf <= c(y) <= 0 with the counted Jacobian."""
+    from scipy.optimize import NonlinearConstraint
+
     return NonlinearConstraint(counted.c, -np.inf, 0.0, jac=counted.jac)
 
 
@@ -30,6 +33,8 @@ def minimize_solver(method, *, gradient, bounds, settings, hess=None, constraint
     constraints(objective.constraints) -> minimize's constraints, passed only when the problem has some."""
 
     def solve(objective, options, seed):
+        from scipy.optimize import Bounds, minimize
+
         lo, hi = objective.bounds
         fun, jac = (objective.fg, True) if gradient else (objective.f, None)
         counted = constraints_of(objective)

@@ -7,8 +7,10 @@ Those are local stops: a global algorithm (GN_, GD_, G_MLSL) gets none, so the b
 ftol_rel, DIRECT-L stopped at 1237-2303 of 3000 evaluations); MLSL's local searches keep them.
 Keep-out constraints go natively (add_inequality_mconstraint) to the CONSTRAINED algorithms, AUGLAG, and
 AUGLAG_EQ with a CONSTRAINED local one; for any other algorithm the registry's penalty mode takes them.
+nlopt is imported when an algorithm is named or a solve runs, not when the plugins are listed.
 """
-import nlopt
+from importlib.metadata import version
+
 import numpy as np
 
 from roverbench.problems.zones import FEASIBLE_VIOLATION
@@ -30,6 +32,8 @@ DEFAULTS = {"algorithm": "LD_SLSQP", "local": "LD_LBFGS", "ftol_rel": 1e-10, "xt
 
 
 def _algorithm(name):
+    import nlopt
+
     if not name.startswith(PREFIXES) or not isinstance(getattr(nlopt, name, None), int):
         raise SolverError(f"unknown NLopt algorithm {name!r} (e.g. LD_MMA, LN_BOBYQA, GN_ISRES, G_MLSL_LDS)")
     return getattr(nlopt, name)
@@ -119,6 +123,8 @@ class _Callbacks:
 
 
 def _solve(objective, options, seed):
+    import nlopt
+
     opt = nlopt.opt(_algorithm(options["algorithm"]), objective.n)
     _configure(opt, objective, options, options["algorithm"])
     opt.set_maxeval(objective.max_evals)
@@ -149,7 +155,7 @@ def _solve(objective, options, seed):
 
 
 PLUGINS = [Plugin("nlopt", "nlopt", _solve, uses_gradient=True, handles_bounds=True, handles_constraints=True,
-                  options=DEFAULTS, version=f"2/nlopt-{nlopt.__version__}", selector="algorithm",
+                  options=DEFAULTS, version=f"2/nlopt-{version('nlopt')}", selector="algorithm",
                   specialize=_specialize,
                   doc="any NLopt algorithm: nlopt:LD_MMA, nlopt:LN_BOBYQA, nlopt:G_MLSL_LDS[local=LD_LBFGS]; zones "
                       "native for the constrained algorithms (LD_SLSQP, LD_MMA, AUGLAG, ...), else penalty")]

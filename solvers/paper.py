@@ -8,8 +8,6 @@ a quasi-Newton subspace step moves the free variables, the same "treat active in
 equalities" idea the paper describes, and for this bounds-only problem it is exact.
 With keep-out zones `sqp` and `interior-point` take the constraints natively; the other two go through penalty rounds.
 """
-from scipy.optimize import BFGS
-
 from .minimize import SCIPY_VERSION, minimize_solver, nonlinear_constraints, slsqp_constraints
 from .penalty import constraints_of
 from .plugin import Plugin
@@ -17,6 +15,13 @@ from .plugin import Plugin
 TABLE1 = {"maxiter": 500, "gtol": 1e-4, "xtol": 1e-10}   # Max Iters, Optim Tol, Step Tol
 VERSION = f"1/{SCIPY_VERSION}"
 BARRIER = 1e-6      # s: trust-constr's first barrier parameter with keep-out constraints (default 0.1; why: README)
+
+
+def _bfgs():
+    """trust-constr's quasi-Newton Hessian: a fresh scipy BFGS update per solve."""
+    from scipy.optimize import BFGS
+
+    return BFGS()
 
 
 def _interior_point(options, objective):
@@ -41,7 +46,7 @@ def _quasi_newton(options, objective):
 
 PLUGINS = [
     Plugin("interior-point", "scipy", minimize_solver("trust-constr", gradient=True, bounds=True,
-                                                      settings=_interior_point, hess=BFGS,
+                                                      settings=_interior_point, hess=_bfgs,
                                                       constraints=nonlinear_constraints),
            uses_gradient=True, handles_bounds=True, handles_constraints=True, options=dict(TABLE1), version=VERSION,
            doc="paper: fmincon interior-point -> trust-constr (barrier path), BFGS Hessian"),

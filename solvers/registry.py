@@ -16,9 +16,12 @@ _NAME = re.compile(r"^(?P<name>[^:\[\]\s]+)(?::(?P<selector>[^\[\]\s]+))?(?:\[(?
 
 
 def _builtin_plugins():
-    """Every PLUGINS list defined by a module of this package."""
+    """Every PLUGINS list defined by a module of this package; a module named with a leading underscore
+    defines none (compiled helpers) and is not imported here."""
     package = importlib.import_module(__package__)
     for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda m: m.name):
+        if info.name.startswith("_"):
+            continue
         module = importlib.import_module(f"{__package__}.{info.name}")
         for plugin in getattr(module, "PLUGINS", ()):
             yield plugin, f"built in ({module.__name__})"

@@ -11,7 +11,6 @@ COBYLA and COBYQA take keep-out constraints natively; the others go through the 
 import math
 
 import numpy as np
-from scipy.optimize import Bounds, differential_evolution, direct, dual_annealing
 
 from .minimize import SCIPY_VERSION, minimize_solver, nonlinear_constraints, scipy_result
 from .plugin import Plugin
@@ -54,6 +53,8 @@ def _local(name, method, settings, *, gradient, options=None, doc, version=VERSI
 
 
 def _dual_annealing(objective, options, seed):
+    from scipy.optimize import Bounds, dual_annealing
+
     lo, hi = objective.bounds
     return scipy_result(dual_annealing(objective.f, Bounds(lo, hi), x0=objective.x0, maxfun=objective.max_evals,
                                        maxiter=objective.max_evals, rng=np.random.default_rng(seed),
@@ -61,6 +62,8 @@ def _dual_annealing(objective, options, seed):
 
 
 def _differential_evolution(objective, options, seed):
+    from scipy.optimize import Bounds, differential_evolution
+
     lo, hi = objective.bounds
     population = options["popsize"] * objective.n
     generations = math.ceil(objective.max_evals / population) - 1   # the budget runs out in the last one
@@ -70,6 +73,8 @@ def _differential_evolution(objective, options, seed):
 
 
 def _direct(objective, options, seed):
+    from scipy.optimize import Bounds, direct
+
     lo, hi = objective.bounds
     return scipy_result(direct(objective.f, Bounds(lo, hi), maxfun=objective.max_evals, maxiter=objective.max_evals,
                                vol_tol=0.0, len_tol=0.0, locally_biased=options["locally_biased"]))
