@@ -13,12 +13,14 @@ PASSES = 800        # kernel passes per timing (about 10 ms on one core here)
 @dataclass(frozen=True)
 class GradCostJob:
     """Measure grad_cost on the problem of a cell (its recipe and N): a harness job, neither a cell nor a
-    reference, run after every other job so that it takes a worker's idle time at the end of the run."""
+    reference, run last and alone (the executors hold it until no other job runs: the other cores idle, as
+    when the client measured it at the start)."""
     key: str
     recipe: tuple
     n: int
     problem_key: str
     cost: float = 0.0
+    alone: bool = True
 
     @classmethod
     def of(cls, cell):

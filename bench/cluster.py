@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import dask
 from distributed import Client, LocalCluster, wait
 
-from roverbench.bench.executors import STARTUP_LIMIT, WARMUP_LIMIT, ExecutorError, limit_threads
+from roverbench.bench.executors import STARTUP_LIMIT, WARMUP_LIMIT, ExecutorError, limit_threads, take
 from roverbench.bench.worker import START_TOPIC, dask_cell, dask_check, failure
 
 WARMUP_SLACK = 1.0          # s beyond the warm-up limit before a cell that never started is sent again, cold
@@ -38,7 +38,6 @@ class _Worker:
     check: object = None            # the check task's future
     since: float = field(default_factory=time.monotonic)
     nanny: str | None = None
-    busy: int = 0
     why: str = ""                   # why it was refused
     killer: object = None           # the thread replacing it
 
@@ -111,19 +110,19 @@ class DaskExecutor:
             self._checked(environment)
             none_since = self._give_up_when_none(none_since)
             for worker in self._workers.values():
-                while worker.state == "ready" and worker.busy < worker.threads and pending:
-                    job = pending.popleft()
+                used = len(_tasks_of(worker, running))
+                while (worker.state == "ready" and used < worker.threads
+                       and (job := take(pending, bool(running))) is not None):
                     start = None if _kind(job) in cold else warm.get(_kind(job))
                     future = self._client.submit(dask_cell, job, start, pure=False, workers=[worker.address],
                                                  allow_other_workers=False, key=f"cell-{job.key}-{time.time_ns()}")
                     running[future] = _Task(job, worker, time.monotonic(), time.time(), start is not None)
-                    worker.busy += 1
+                    used += 1
             self._wait(running, last_tick)
             for future in [f for f in running if f.done()]:
                 if future not in running:               # sent again: its worker was replaced meanwhile
                     continue
                 task = running.pop(future)
-                task.worker.busy -= 1
                 result = _result(future, task.sent_at)
                 self._starts.pop(future.key, None)
                 if result.get("replace_worker"):
@@ -133,21 +132,23 @@ class DaskExecutor:
             for future, task in list(running.items()):
                 if future not in running:
                     continue
-                started = self._starts.get(future.key)
-                if started is not None and now >= started + self.timeout:
-                    self._drop(future, running)
-                    self._replace(task.worker, running, pending)
+                started = self._starts.get(future.key)      # None: still warming up
+                deadline = (task.sent + min(self.timeout, WARMUP_LIMIT) + WARMUP_SLACK if started is None
+                            else started + self.timeout)
+                if now < deadline:
+                    continue
+                self._drop(future, running)
+                self._replace(task.worker, running, pending)
+                if started is not None:
                     yield task.job, failure("timeout", f"exceeded the {self.timeout:g} s cell timeout; Dask worker "
                                             f"{task.worker.address} replaced", wall_time=now - started,
                                             started_at=task.sent_at)
-                elif started is None and now >= task.sent + min(self.timeout, WARMUP_LIMIT) + WARMUP_SLACK:
-                    self._drop(future, running)
-                    self._replace(task.worker, running, pending)
-                    if task.warm_up:
-                        print(f"roverbench: a warm-up overran on Dask worker {task.worker.address} ({task.job.key});"
-                              f" worker replaced, the cells of its solver run without warm-up", file=sys.stderr)
-                    yield from self._again(task, cold, retried, pending,
-                                           f"the cell never started on Dask worker {task.worker.address} (twice)")
+                    continue
+                if task.warm_up:
+                    print(f"roverbench: a warm-up overran on Dask worker {task.worker.address} ({task.job.key});"
+                          f" worker replaced, the cells of its solver run without warm-up", file=sys.stderr)
+                yield from self._again(task, cold, retried, pending,
+                                       f"the cell never started on Dask worker {task.worker.address} (twice)")
             if now - last_tick >= self.tick:
                 last_tick = now
                 yield None
@@ -182,7 +183,7 @@ class DaskExecutor:
             worker = self._workers.pop(address)
             if worker.state == "checking":
                 worker.check.cancel()
-            for future, task in [(f, t) for f, t in running.items() if t.worker is worker]:
+            for future, task in _tasks_of(worker, running):
                 if self._drop(future, running) is not None:
                     task.warm_up = False                    # it had started the cell: its warm-up is not to blame
                 yield from self._again(task, cold, retried, pending,
@@ -231,7 +232,7 @@ class DaskExecutor:
         if worker.state == "replacing":
             return
         worker.state = "replacing"
-        for future, task in [(f, t) for f, t in running.items() if t.worker is worker]:
+        for future, task in _tasks_of(worker, running):
             self._drop(future, running)
             pending.appendleft(task.job)
         worker.killer = threading.Thread(target=_kill, args=(self._client, worker), daemon=True,
@@ -258,8 +259,13 @@ class DaskExecutor:
         return self._starts.pop(future.key, None)
 
 
+def _tasks_of(worker, running):
+    """(future, task) of the tasks running on a worker."""
+    return [(f, t) for f, t in running.items() if t.worker is worker]
+
+
 def _kind(job):
-    """(solver, gradient) of a cell, what its warm-up is for; None for a reference job."""
+    """(solver, gradient) of a cell, what its warm-up is for; None for a harness job (reference, gradient cost)."""
     return (job.solver, job.gradient) if hasattr(job, "solver") else None
 
 

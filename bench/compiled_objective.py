@@ -20,7 +20,7 @@ from roverbench.problems.kernel import mission_time_value
 from roverbench.problems.kernel_exact import exact_time_value
 
 MODELS = {"seed": 0, "exact": 1}        # vehicle model -> the `model` code counted_value dispatches on
-NFEV, MAX_EVALS, EXHAUSTED, NGEV, NTRACE, LIVE, HAS_START = range(7)         # handle.counts
+NFEV, MAX_EVALS, EXHAUSTED, NTRACE, LIVE, HAS_START = range(6)               # handle.counts
 START_CLOCK, SECONDS, BEST, LAST, START_VALUE = range(5)                     # handle.values
 
 
@@ -135,7 +135,7 @@ def handle_for(problem, max_evals):
     physics[:len(constants)] = constants
     lo, hi = (np.array(b, dtype=float) for b in problem.bounds)
     n = problem.n
-    return Handle(np.zeros(7, np.int64), np.zeros(5), np.empty(n), np.empty(n), np.empty(n), lo, hi,
+    return Handle(np.zeros(6, np.int64), np.zeros(5), np.empty(n), np.empty(n), np.empty(n), lo, hi,
                   np.empty(max_evals, np.int64), np.empty(max_evals), np.empty(max_evals), kernel, physics, model,
                   np.zeros(1, np.int64))
 

@@ -37,6 +37,14 @@ class ExecutorError(ValueError):
     """The executor cannot run the grid: an unreachable scheduler, or workers whose environment differs."""
 
 
+def take(pending, busy):
+    """The next job for an idle worker, or None: a job marked `alone` (a measurement) waits until no job runs
+    (`busy` False), so that nothing else runs on the machine while it times."""
+    if pending and not (busy and getattr(pending[0], "alone", False)):
+        return pending.popleft()
+    return None
+
+
 def limit_threads():
     """Set BLAS / OpenMP / numba thread counts to 1 for every process started after this call."""
     for var in THREAD_VARS:
@@ -92,10 +100,10 @@ class LocalExecutor:
         slots, pending = self._workers, deque(jobs)
         retried, start_failures = set(), 0
         last_tick = time.monotonic()
-        while pending or any(s.job is not None for s in slots):
+        while pending or _busy(slots):
             for slot in slots:
-                if slot.ready and slot.job is None and pending:
-                    slot.dispatch(pending.popleft(), self.timeout)
+                if slot.ready and slot.job is None and (job := take(pending, _busy(slots))) is not None:
+                    slot.dispatch(job, self.timeout)
             timeout = min([last_tick + self.tick, *(s.deadline for s in slots)]) - time.monotonic()
             wait([s.conn for s in slots], timeout=max(0.0, timeout))
             for i, slot in enumerate(slots):
@@ -124,8 +132,8 @@ class LocalExecutor:
                     if message[1].get("replace_worker"):
                         slot.kill()
                         slots[i] = self._spawn()
-                    elif pending:               # the next cell goes out before this one's row is made
-                        slot.dispatch(pending.popleft(), self.timeout)
+                    elif (after := take(pending, _busy(slots))) is not None:   # sent before this row is made
+                        slot.dispatch(after, self.timeout)
                     yield job, message[1]
             now = time.monotonic()
             for i, slot in enumerate(slots):
@@ -222,6 +230,10 @@ class _Slot:
             except (OSError, ValueError):
                 pass
         return False
+
+
+def _busy(slots):
+    return any(slot.job is not None for slot in slots)
 
 
 def _worker_main(conn, warmup_limit):

@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 from roverbench.bench import compiled_objective as compiled_kernel
-from roverbench.bench.compiled_objective import (BEST, EXHAUSTED, HAS_START, LAST, LIVE, MAX_EVALS, NFEV, NGEV,
+from roverbench.bench.compiled_objective import (BEST, EXHAUSTED, HAS_START, LAST, LIVE, MAX_EVALS, NFEV,
                                                  NTRACE, SECONDS, START_CLOCK, START_VALUE, ObjectiveError)
 from roverbench.bench.gradients import GRADIENTS
 from roverbench.problems.description import describe
@@ -170,8 +170,8 @@ class CountedObjective:
         if not self._handle:
             return None
         counts, values = self._handle.counts, self._handle.values
-        counts[[NFEV, MAX_EVALS, EXHAUSTED, NGEV, NTRACE, LIVE, HAS_START]] = (
-            self._nfev, self.max_evals, self._exhausted, self.ngev, 0, 1, self._start[0] is not None)
+        counts[[NFEV, MAX_EVALS, EXHAUSTED, NTRACE, LIVE, HAS_START]] = (
+            self._nfev, self.max_evals, self._exhausted, 0, 1, self._start[0] is not None)
         values[[START_CLOCK, SECONDS, BEST, LAST]] = self._clock, 0.0, self._best[1], np.nan
         values[START_VALUE] = np.nan if self._start[1] is None else self._start[1]
         self._handle.x0[:] = self.x0

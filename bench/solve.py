@@ -40,29 +40,32 @@ class Outcome:
     uses_reference: bool = False
     reference_time: float = 0.0  # s of computing the reference a uses_reference plugin received
     objective_time: float = 0.0  # s inside the counted objective's calls, part of wall_time
+    raised: type | None = None   # the class of the exception the plugin raised (the worker tells by it whether
+                                 # the failure is the machine's: an ImportError, or MemoryError under a limit)
     trace: list = field(default_factory=list)
     iterates: list | None = None
 
 
 def _run_plugin(plugin, options, objective, seed):
-    """plugin.solve with every way it can end turned into (result or None, errored, message)."""
+    """plugin.solve with every way it can end turned into (result or None, errored, message, the class of the
+    exception the plugin raised or None)."""
     try:
         result = plugin.solve(objective, dict(options), seed)
     except solvers.BudgetExhausted as exc:
-        return None, False, f"stopped by the harness: {exc}"
+        return None, False, f"stopped by the harness: {exc}", None
     except Exception as exc:  # a plugin failure is a result, never a crash of the caller
-        return None, True, f"{type(exc).__name__}: {exc}"
+        return None, True, f"{type(exc).__name__}: {exc}", type(exc)
     if not isinstance(result, solvers.SolverResult):
-        return None, True, f"plugin returned {type(result).__name__}, not a SolverResult"
+        return None, True, f"plugin returned {type(result).__name__}, not a SolverResult", None
     try:
         y = np.asarray(result.y, dtype=float)
         value = float(result.mission_time)
         nit = None if result.nit is None else int(result.nit)
     except (TypeError, ValueError, OverflowError) as exc:
-        return None, True, f"plugin returned a malformed result ({type(exc).__name__}: {exc})"
+        return None, True, f"plugin returned a malformed result ({type(exc).__name__}: {exc})", None
     if y.shape != (objective.n,) or not np.all(np.isfinite(y)) or not np.isfinite(value):
-        return None, True, f"plugin returned a non-finite result (mission time {result.mission_time})"
-    return replace(result, y=y, mission_time=value, nit=nit), False, str(result.message)
+        return None, True, f"plugin returned a non-finite result (mission time {result.mission_time})", None
+    return replace(result, y=y, mission_time=value, nit=nit), False, str(result.message), None
 
 
 def _reference_for(plugin, problem):
@@ -130,7 +133,7 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
     objective.start()
     with warnings.catch_warnings(record=True) as caught:     # kept in the row's message, not on the terminal
         warnings.simplefilter("default")
-        result, errored, message = _run_plugin(plugin, options, objective, seed)
+        result, errored, message, raised = _run_plugin(plugin, options, objective, seed)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
 
     y, evaluation, note = (None, {}, "") if errored else _final_point(problem, result, objective)
@@ -148,4 +151,4 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
                    solver_options=options, solver_version=plugin.version, stochastic=plugin.stochastic,
                    uses_reference=plugin.uses_reference, **_constraint_counts(plugin, objective),
                    reference_time=0.0 if reference is None else reference.seconds,
-                   trace=objective.trace, iterates=objective.iterates)
+                   trace=objective.trace, iterates=objective.iterates, raised=raised)

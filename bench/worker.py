@@ -18,7 +18,7 @@ from roverbench.bench import memory
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS",
                "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
 WARMUP_BUDGET = 30          # evaluations per solver in the warm-up solve
-ENVIRONMENT_ERRORS = ("ImportError:", "ModuleNotFoundError:")   # a plugin's failure that is the machine's
+ENVIRONMENT_ERRORS = (ImportError,)     # what a plugin raises when the machine fails it (ModuleNotFoundError too)
 START_TOPIC = "roverbench-cell-start"   # Dask event: a cell task finished its warm-up and starts the cell
 
 
@@ -141,16 +141,17 @@ class WorkerState:
         problem = self.problem(cell)
         with memory.limit(self.memory):
             try:
-                result = _from_outcome(solve_one(problem, cell.solver, seed=cell.seed, budget=cell.budget,
-                                                 gradient=cell.gradient, record_iterates=cell.record_iterates))
+                outcome = solve_one(problem, cell.solver, seed=cell.seed, budget=cell.budget, gradient=cell.gradient,
+                                    record_iterates=cell.record_iterates)
+                raised, result = outcome.raised, _from_outcome(outcome)
             except MemoryError as exc:
-                result = failure("error", f"MemoryError: {exc}")
-        if result["status"] != "error":
+                raised, result = MemoryError, failure("error", f"MemoryError: {exc}")
+        if result["status"] != "error" or raised is None:
             return result
-        if self.memory is not None and result["message"].startswith("MemoryError"):
+        if self.memory is not None and issubclass(raised, MemoryError):
             result.update(message=f"memory limit: the cell exceeded its {memory.describe(self.memory)} memory "
                                   f"limit ({result['message']})", replace_worker=True)
-        elif result["message"].startswith(ENVIRONMENT_ERRORS):
+        elif issubclass(raised, ENVIRONMENT_ERRORS):
             result["environment"] = True
         return result
 

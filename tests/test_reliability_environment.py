@@ -69,14 +69,14 @@ def test_the_modules_left_out_of_the_source_hash_are_never_imported_by_a_worker(
 
 
 def test_failures_of_the_environment_are_marked_and_failures_of_the_solver_are_not(hostile):
-    cells = grid_lib.expand(config_lib.parse(
-        'n = [3]\nsolvers = ["sqp", "t-import"]\nreference = false\n[[problems]]\nsource = "gaussian"\n')).cells
-    sqp, missing = cells
+    cells = grid_lib.expand(config_lib.parse('n = [3]\nsolvers = ["sqp", "t-import", "t-library"]\nreference = false\n'
+                                             '[[problems]]\nsource = "gaussian"\n')).cells
+    sqp, missing, library = cells
     state = WorkerState()
     broken = {"unknown solver": dataclasses.replace(sqp, solver="no-such-solver"),
               "other version": dataclasses.replace(sqp, solver_version="0"),
               "other problem": dataclasses.replace(sqp, problem_key="0" * 16),
-              "failed import": missing}
+              "failed import": missing, "an ImportError subclass (told by its class)": library}
     for what, cell in broken.items():
         result = state.run(cell)
         assert result["status"] == "error" and result.get("environment") is True, what

@@ -54,6 +54,14 @@ PLUGINS = textwrap.dedent('''
         return _start(objective)
 
 
+    class LibraryMissing(ImportError):
+        """A library's own ImportError subclass (its message does not start with "ImportError")."""
+
+
+    def _library(objective, options, seed):
+        raise LibraryMissing("libfoo.so.1: cannot open shared object file")
+
+
     def _self_kill(objective, options, seed):
         if objective.max_evals != WARMUP_BUDGET:
             os.kill(os.getpid(), signal.SIGKILL)    # as the OOM killer would
@@ -89,6 +97,7 @@ PLUGINS = textwrap.dedent('''
                                                         ("t-stall", _stall, False, {"tag": 0}),
                                                         ("t-slowstart", _slow_start, False, {"seconds": 1.5}),
                                                         ("t-import", _import, False, {}),
+                                                        ("t-library", _library, False, {}),
                                                         ("t-selfkill", _self_kill, False, {}),
                                                         ("t-chaos", _chaos, True, {})]]
 ''' % WARMUP_BUDGET)
