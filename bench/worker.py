@@ -19,6 +19,7 @@ THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NU
                "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
 WARMUP_BUDGET = 30          # evaluations per solver in the warm-up solve
 ENVIRONMENT_ERRORS = (ImportError,)     # what a plugin raises when the machine fails it (ModuleNotFoundError too)
+CALIBRATION_LIMIT = 30.0    # s for the preload's calibration child
 START_TOPIC = "roverbench-cell-start"   # Dask event: a cell task finished its warm-up and starts the cell
 
 
@@ -160,27 +161,58 @@ _PRELOADED = None       # the WorkerState that preload() warmed in the process l
 
 
 def preload(limit):
-    """Warm a WorkerState in this process before it forks the local workers (bench/preload.py): every module
-    the source hash covers imported (so no worker loads one from disk later; the built-in plugins' too), the
-    seed model's kernels loaded, the fingerprint's snapshot taken and the calibration kernel timed, in at most
-    `limit` s. A failure or an overrun here is left to the workers, which then do it themselves."""
+    """Warm a WorkerState in this process before it forks the local workers (bench/preload.py): the seed
+    model's kernels loaded, the calibration kernel timed by a child on another core meanwhile, every module the
+    source hash covers imported (so no worker loads one from disk later; the built-in plugins' too) and the
+    fingerprint's snapshot taken, in at most `limit` s. A failure or an overrun here is left to the workers,
+    which then do it themselves."""
     global _PRELOADED
     try:
         with _time_limit(limit):
             from roverbench import problems
             from roverbench.bench import fingerprint
 
+            problem = problems.make("gaussian", n=3, seed=0)
+            problem.value_and_grad(problem.straight_line())     # numba initialized: the child's load is quick
+            calibration = _calibrate_in_child()
             for name in fingerprint.hashed_modules():      # the built-in plugins' modules among them
                 if name != "roverbench.bench.preload":
                     importlib.import_module(name)
-            problem = problems.make("gaussian", n=3, seed=0)
-            problem.value_and_grad(problem.straight_line())
             fingerprint.source_hash()
             state = WorkerState()
-            state.prepare([])
+            state.calibration = calibration()
+            state.prepare([])                              # times the kernel here if the child gave nothing
         _PRELOADED = state
     except BaseException:  # noqa: BLE001 - only a head start (a Ctrl-C here too): the workers redo it
         _PRELOADED = None
+
+
+def _calibrate_in_child():
+    """Fork a child that times the calibration kernel (its least CPU time: another process beside it does not
+    change it) while this process goes on importing; returns a function that waits for the value (NaN if the
+    child gave none)."""
+    from roverbench.bench import calibration
+
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:                    # the child: measure, write, and leave without running anything else
+        try:
+            os.close(read)
+            signal.setitimer(signal.ITIMER_REAL, CALIBRATION_LIMIT)    # a hang ends the child (no value)
+            os.write(write, repr(calibration.measure()).encode())
+        finally:
+            os._exit(0)
+    os.close(write)
+
+    def value():
+        with os.fdopen(read, "rb") as pipe:
+            data = pipe.read()
+        os.waitpid(pid, 0)
+        try:
+            return float(data)
+        except ValueError:
+            return math.nan
+    return value
 
 
 def worker_state():

@@ -109,3 +109,21 @@ def test_a_failing_forkserver_falls_back_to_spawned_workers(tmp_path, monkeypatc
 def test_the_preload_reads_the_variable_the_client_sets():
     source = Path(importlib.util.find_spec("roverbench.bench.preload").origin).read_text()
     assert f'PRELOAD_PATH = "{executors.PRELOAD_PATH}"' in source
+
+
+CHILD = """import math
+from roverbench.bench import calibration, worker
+{patch}
+value = worker._calibrate_in_child()()
+print(value if math.isnan(value) else value / calibration.measure())
+"""
+
+
+def test_the_preload_times_the_calibration_in_a_child_and_gets_nan_when_the_child_fails():
+    """The child times the same kernel as the parent (to this shared machine's noise: least CPU times of one
+    process came out 26-56 ms within minutes here); a child that fails gives NaN, so the preload measures in
+    its own process instead."""
+    ratio, failed = (float(subprocess.run([sys.executable, "-c", CHILD.format(patch=patch)], capture_output=True,
+                                          text=True, check=True, timeout=120).stdout.split()[-1])
+                     for patch in ("", "calibration.measure = lambda: 1 / 0"))
+    assert 0.5 < ratio < 2.0 and failed != failed
