@@ -19,7 +19,6 @@ class GradCostJob:
     recipe: tuple
     n: int
     problem_key: str
-    cost: float = 0.0
     alone: bool = True
 
     @classmethod

@@ -128,9 +128,7 @@ def handle_for(problem, max_evals):
     model = MODELS.get(problem.vehicle.MODEL)
     if model is None or problem.n_constraints:
         return None
-    geometry, constants = problem.kernel_inputs()
-    start_y, goal_y, seg, alpha, dx, coef, breaks, y0, y1 = geometry
-    kernel = (float(start_y), float(goal_y), seg, alpha, float(dx), coef, breaks, float(y0), float(y1))
+    kernel, constants = problem.kernel_inputs()
     physics = np.zeros(5)
     physics[:len(constants)] = constants
     lo, hi = (np.array(b, dtype=float) for b in problem.bounds)

@@ -16,7 +16,8 @@ from pathlib import Path
 PACKAGES = ("roverbench", "roverbench.problems", "roverbench.solvers", "roverbench.bench")
 CLIENT_ONLY = tuple("roverbench.bench/" + pattern for pattern in (   # never imported by a worker: editing
     "annotate.py", "cli.py", "cluster.py", "commands/*", "compare*.py", "gate_power.py",  # them during a run
-    "meta.py", "microbench/*", "progress.py", "rows.py", "run.py", "store.py", "tune_sa.py", "writer.py"))
+    "meta.py", "microbench/*", "progress.py", "rows.py", "run.py", "store.py", "thresholds.py", "tune_sa.py",
+    "writer.py"))
 LIBRARIES = ("numpy", "scipy", "numba")
 SHOWN = 4                   # differences named in a message, the rest counted
 
@@ -44,7 +45,7 @@ def _digest(data):
 
 
 def _hashed_files():
-    """(package, path, package-relative name) of the .py files a worker may run, in hashing order."""
+    """(package, its root, path, package-relative name) of the .py files a worker may run, in hashing order."""
     for package in PACKAGES:
         root = Path(importlib.import_module(package).__path__[0])
         for path in sorted(root.rglob("*.py")):

@@ -164,6 +164,7 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
     progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream)
     batch, calibrations, not_stored = ([], [], []), [], []
     job_time, reference_time, grad_cost, last_flush = 0.0, 0.0, None, time.monotonic()
+    straight_times = {}         # problem key -> straight-line time, as the workers report them
 
     writer = BackgroundWriter(store)
 
@@ -191,8 +192,13 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
                     not_stored.append((job, " ".join(str(result.get("message")).split())))
                     progress.update(job, "error")
                     continue
-                if "straight_time" not in result:
-                    result["straight_time"] = grid.problems[job.problem_key].straight_time
+                if "straight_time" in result:
+                    straight_times[job.problem_key] = result["straight_time"]
+                else:
+                    result["straight_time"] = straight_times.get(job.problem_key)
+                    if result["straight_time"] is None:
+                        result["straight_time"] = straight_times[job.problem_key] = \
+                            grid.problems[job.problem_key].straight_time
                 batch[0].append(run_row(job, result, config.hash))
                 batch[1].extend(trace_rows(job, result))
                 batch[2].extend(iterate_rows(job, result))

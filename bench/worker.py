@@ -105,8 +105,8 @@ class WorkerState:
 
     def run(self, cell):
         """Run one cell (or reference or grad-cost job); never raises: failures come back as status "error".
-        The result carries the problem's straight-line time once the problem is built (the client does not
-        compute it)."""
+        A cell's result carries its problem's straight-line time once the problem is built (the client does
+        not compute it)."""
         started = time.time()
         try:
             result = self._run(cell)
@@ -116,9 +116,6 @@ class WorkerState:
             result = failure("error", f"{type(exc).__name__}: {exc}")
         result["started_at"] = started
         result["calibration"] = self.calibration
-        problem = self._problems.get((cell.recipe, cell.n))
-        if problem is not None:
-            result["straight_time"] = problem.straight_time
         return result
 
     def _run(self, cell):
@@ -147,6 +144,7 @@ class WorkerState:
                 raised, result = outcome.raised, _from_outcome(outcome)
             except MemoryError as exc:
                 raised, result = MemoryError, failure("error", f"MemoryError: {exc}")
+        result["straight_time"] = problem.straight_time        # known already: the objective's description has it
         if result["status"] != "error" or raised is None:
             return result
         if self.memory is not None and issubclass(raised, MemoryError):
@@ -175,12 +173,14 @@ def preload(limit):
             problem = problems.make("gaussian", n=3, seed=0)
             problem.value_and_grad(problem.straight_line())     # numba initialized: the child's load is quick
             calibration = _calibrate_in_child()
-            for name in fingerprint.hashed_modules():      # the built-in plugins' modules among them
-                if name != "roverbench.bench.preload":
-                    importlib.import_module(name)
-            fingerprint.source_hash()
             state = WorkerState()
-            state.calibration = calibration()
+            try:
+                for name in fingerprint.hashed_modules():      # the built-in plugins' modules among them
+                    if name != "roverbench.bench.preload":
+                        importlib.import_module(name)
+                fingerprint.source_hash()
+            finally:
+                state.calibration = calibration()          # the child reaped and its pipe closed, whatever happened
             state.prepare([])                              # times the kernel here if the child gave nothing
         _PRELOADED = state
     except BaseException:  # noqa: BLE001 - only a head start (a Ctrl-C here too): the workers redo it

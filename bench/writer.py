@@ -28,7 +28,14 @@ class BackgroundWriter:
     def close(self):
         """Commit every queued batch, stop the thread, and raise the first write error if there was one."""
         self._queue.put(None)
-        self._thread.join()
+        interrupted = None
+        while self._thread.is_alive():      # a Ctrl-C here must not hand the store to the caller mid-write
+            try:
+                self._thread.join()
+            except KeyboardInterrupt as exc:
+                interrupted = exc
+        if interrupted is not None:
+            raise interrupted
         self._raise()
 
     def _loop(self):

@@ -29,6 +29,14 @@ def kernels(model):
     return getattr(module, value), getattr(module, both)
 
 
+@functools.cache
+def _path_samples():
+    """kernel.path_samples (numba), imported on first use."""
+    from roverbench.problems.kernel import path_samples
+
+    return path_samples
+
+
 def sample_layout(n, m):
     """Segment index and fraction of each of the m equally spaced samples on the n+1 segments."""
     position = np.arange(m) * (n + 1) / (m - 1)
@@ -184,10 +192,8 @@ class Problem:
 
     def _samples(self, y):
         """Rows y_k, h_k, dh_k/dy_k of the m samples (kernel.path_samples) of the path through y."""
-        from roverbench.problems.kernel import path_samples
-
         breaks, coef = self._columns
-        return path_samples(self.check_y(y), self.start[1], self.goal[1], self._seg, self._alpha, coef, breaks,
+        return _path_samples()(self.check_y(y), self.start[1], self.goal[1], self._seg, self._alpha, coef, breaks,
                             self.terrain.y0, self.terrain.y1)
 
     @functools.cached_property
@@ -223,8 +229,8 @@ class Problem:
     def path_xy(self, y):
         """The m sample points (x_k, y_k) of the polyline through y."""
         nodes = np.concatenate(([self.start[1]], self.check_y(y), [self.goal[1]]))
-        x = self.terrain.x0 + np.arange(self.m) * self._dx
-        return np.column_stack((x, (1 - self._alpha) * nodes[self._seg] + self._alpha * nodes[self._seg + 1]))
+        along = (1 - self._alpha) * nodes[self._seg] + self._alpha * nodes[self._seg + 1]
+        return np.column_stack((self.terrain.sample_x(self.m), along))
 
     def constraints(self, y):
         """Constraints c(y) (c <= 0 feasible): keep-out, one per (segment, zone), then slope, one per sample

@@ -86,10 +86,14 @@ class Terrain:
         taylor = [spline_y(breaks[:-1], nu=d) / factorial for d, factorial in ((3, 6), (2, 2), (1, 1), (0, 1))]
         return breaks, np.ascontiguousarray(np.stack(taylor, axis=-1))
 
+    def sample_x(self, m):
+        """The m equally spaced x from x0 to x1: a problem's sample points (its dx is (x1 - x0) / (m - 1))."""
+        return self.x0 + np.arange(m) * ((self.x1 - self.x0) / (m - 1))
+
     def sample_columns(self, m):
-        """columns_in_y at the m equally spaced x from x0 to x1 (a problem's samples), computed once per m."""
+        """columns_in_y at sample_x(m), computed once per m."""
         if m not in self._sample_columns:
-            self._sample_columns[m] = self.columns_in_y(self.x0 + np.arange(m) * ((self.x1 - self.x0) / (m - 1)))
+            self._sample_columns[m] = self.columns_in_y(self.sample_x(m))
         return self._sample_columns[m]
 
     def content_hash(self):

@@ -6,6 +6,7 @@ penetration max_t min_e (b_e - n_e . P(t)), n_e the unit outward edge normals an
 the penetration depth in metres when the segment enters the polygon, negative (a lower bound on the
 distance) when it stays out. Both Jacobians are exact (envelope theorem; a subgradient at ties).
 """
+import functools
 import math
 
 import numpy as np
@@ -29,9 +30,8 @@ class Circle:
 
     def segments(self, a, b):
         """(c, dc/da_y, dc/db_y) of the segments a[k] -> b[k] (arrays of shape (S, 2))."""
-        from roverbench.problems.zone_kernels import circle_segments
-
-        return circle_segments(np.ascontiguousarray(a), np.ascontiguousarray(b), self.centre[0], self.centre[1], self.r)
+        return _compiled().circle_segments(np.ascontiguousarray(a), np.ascontiguousarray(b), self.centre[0],
+                                           self.centre[1], self.r)
 
 
 class Polygon:
@@ -154,9 +154,8 @@ class ZoneConstraints:
         shape = (len(self.zones), self.n + 1)
         c, da, db = np.empty(shape), np.empty(shape), np.empty(shape)
         if len(self._circle_rows):
-            from roverbench.problems.zone_kernels import circles
-
-            c[self._circle_rows], da[self._circle_rows], db[self._circle_rows] = circles(nodes, self._circles)
+            rows = self._circle_rows
+            c[rows], da[rows], db[rows] = _compiled().circles(nodes, self._circles)
         for i, polygon in self._polygons:
             c[i], da[i], db[i] = polygon.segments(nodes[:-1], nodes[1:])
         return c, da, db
@@ -177,3 +176,12 @@ class ZoneConstraints:
     def max_violation(self, y):
         """Largest violation over zones [m] (0 when the polyline stays out of every zone)."""
         return float(max(0.0, self.values(y).max())) if self.m else 0.0
+
+
+@functools.cache
+def _compiled():
+    """problems.zone_kernels, the circles' numba kernels, imported on first use (not by a process that only
+    poses problems)."""
+    from roverbench.problems import zone_kernels
+
+    return zone_kernels

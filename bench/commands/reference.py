@@ -20,10 +20,11 @@ def add_arguments(parser):
 
 
 def run(args):
-    from roverbench.problems.reference import reference, reference_seeded_optimum
-
     if args.check:
         return check(args.check, args.json)
+    from roverbench.problems.reference import reference, reference_seeded_optimum
+
+
     if not (args.terrain or args.problem):
         raise ValueError("reference needs --terrain FILE, --problem NAME or --check STORE")
     problem = problem_from_args(args, n=args.n or 1)
