@@ -6,12 +6,16 @@ from roverbench.bench.thresholds import Thresholds
 from roverbench.bench.compare_store import StoreError, load_runs
 
 CHECK_NAMES = ("quality", "status", "cost", "speed")
+# Speed is reported, never gated: the baseline's times were taken in another run, on another day, and the
+# noise between two such runs on a shared machine is wider than any useful limit. Gating it needs both sides
+# timed on the same machine in one run.
+GATED = ("quality", "status", "cost")
 
 
 @dataclass
 class Comparison:
-    """Everything compare found; `exit_code` is 1 when anything regressed (or, with `fail_on_missing`, a
-    baseline cell is missing in current), else 0."""
+    """Everything compare found; `exit_code` is 1 when a gated check regressed (or, with `fail_on_missing`, a
+    baseline cell is missing in current), else 0. `speed` holds the speed findings, reported only."""
     baseline_dir: str
     current_dir: str
     thresholds: Thresholds
@@ -22,6 +26,7 @@ class Comparison:
     improvements: list = field(default_factory=list)
     missing_in_current: list = field(default_factory=list)
     new_in_current: list = field(default_factory=list)
+    speed: list = field(default_factory=list)
     fail_on_missing: bool = False
 
     @property
@@ -48,6 +53,7 @@ def _summary(name, stochastic, matched, findings, ratios, seed_tests):
     for check in CHECK_NAMES:
         row[f"{check}_worse"] = sum(f.regression and f.check == check for f in findings)
         row[f"{check}_better"] = sum(not f.regression and f.check == check for f in findings)
+    row["regressed"] = any(f.regression and f.check in GATED for f in findings)
     row["speed_ratio"] = float(ratios.median()) if len(ratios) else None
     row["speed_cells"] = len(ratios)
     if seed_tests is not None:
@@ -65,6 +71,7 @@ def compare_runs(base_runs, cur_runs, thresholds=Thresholds(), baseline_dir="", 
         raise StoreError(f"{baseline_dir or 'baseline'} and {current_dir or 'current'} have no cell in common")
     base, cur = base_runs.loc[common], cur_runs.loc[common]
     findings, ratios, seeds = run_checks(base, cur, thresholds)
+    gated = [f for f in findings if f.check in GATED]
     solvers = []
     for name in sorted(base["solver"].unique()):
         mask = base["solver"] == name
@@ -76,11 +83,11 @@ def compare_runs(base_runs, cur_runs, thresholds=Thresholds(), baseline_dir="", 
         baseline_dir, current_dir, thresholds,
         counts={"baseline": len(base_runs), "current": len(cur_runs), "matched": len(common)},
         solvers=solvers, overall=overall,
-        regressions=[f for f in findings if f.regression],
-        improvements=[f for f in findings if not f.regression],
+        regressions=[f for f in gated if f.regression],
+        improvements=[f for f in gated if not f.regression],
         missing_in_current=_cells(base_runs, base_runs.index.difference(cur_runs.index)),
         new_in_current=_cells(cur_runs, cur_runs.index.difference(base_runs.index)),
-        fail_on_missing=fail_on_missing)
+        speed=[f for f in findings if f.check == "speed"], fail_on_missing=fail_on_missing)
 
 
 def compare_dirs(baseline_dir, current_dir, thresholds=Thresholds(), fail_on_missing=False):

@@ -3,7 +3,6 @@ import json
 from dataclasses import asdict
 
 from roverbench.bench.commands.common import to_jsonable
-from roverbench.bench.compare import CHECK_NAMES
 from roverbench.bench.compare_checks import SOLVER_SPEED_CELLS
 
 LIST_LIMIT = 50  # cells listed per section in the text report; --json lists them all
@@ -20,8 +19,7 @@ def _solver_line(row, width):
     ratio = "-" if row["speed_ratio"] is None else f"{row['speed_ratio']:.2f}x"
     speed = f"{ratio:>7}{'*' if ungated else ' '}"
     seeds = _seeds(row["seeds"]) if "seeds" in row else "-"
-    worse = sum(row[f"{check}_worse"] for check in CHECK_NAMES)
-    verdict = "REGRESSED" if worse else "ok"
+    verdict = "REGRESSED" if row["regressed"] else "ok"
     cells = " ".join(f"{_pair(row, check):>8}" for check in COUNTED)
     return (f"{row['solver']:<{width}} {kind:<5} {row['matched']:>5} {cells} {speed} {seeds:>34}  {verdict}")
 
@@ -77,10 +75,12 @@ def render_text(comparison):
     lines += [_solver_line(row, width) for row in comparison.solvers]
     lines += [_solver_line(comparison.overall, width)]
     if any(row["speed_cells"] < SOLVER_SPEED_CELLS for row in comparison.solvers):
-        lines.append(f"* speed over fewer than {SOLVER_SPEED_CELLS} timed cells: reported, gated only overall")
+        lines.append(f"* speed over fewer than {SOLVER_SPEED_CELLS} timed cells")
+    lines.append("speed is reported, never gated: the baseline was timed in another run, not beside this one")
     lines.append("")
     lines += _section("REGRESSIONS", comparison.regressions, _finding_line)
     lines += _section("improvements", comparison.improvements, _finding_line)
+    lines += _section("speed, reported (not gated)", comparison.speed, _finding_line)
     lines += _section("missing in current (baseline only)", comparison.missing_in_current, _cell_line)
     lines += _section("new in current (not in baseline)", comparison.new_in_current, _cell_line)
     lines.append(_verdict(comparison))

@@ -181,16 +181,19 @@ def test_doubled_evaluations_everywhere_fail_each_deterministic_cell_and_the_sto
     assert (seeds["check"], seeds["solver"], seeds["change"]) == ("cost", STOCHASTIC, pytest.approx(1.0))
 
 
-def test_every_wall_time_tripled_fails_speed(stores, capsys):
+def test_every_wall_time_tripled_is_reported_never_failed(stores, capsys):
+    # Times from another run are no same-machine A/B: a slowdown is named but never fails the gate.
     baseline, current = stores
-    code, out = run_cli(capsys, baseline, current(scaled(3, solver=None, columns=TIMES)), "--json")
+    tripled = current(scaled(3, solver=None, columns=TIMES))
+    code, out = run_cli(capsys, baseline, tripled, "--json")
     document = json.loads(out.out)
-    assert code == 1
-    assert {f["check"] for f in document["regressions"]} == {"speed"}
+    assert code == 0 and document["regressions"] == []
     # Deterministic solvers have 6 timed cells each, below SOLVER_SPEED_CELLS: only the overall median and
-    # the stochastic solver (30 cells) are gated.
-    assert {f["solver"] for f in document["regressions"]} == {STOCHASTIC, "overall"}
+    # the stochastic solver (30 cells) are named.
+    assert {f["solver"] for f in document["speed"] if f["regression"]} == {STOCHASTIC, "overall"}
     assert document["overall"]["speed_ratio"] == pytest.approx(3.0)
+    text = run_cli(capsys, baseline, tripled)[1].out
+    assert "speed, reported (not gated) (2):" in text and "verdict: clean" in text
 
 
 def test_a_slower_solver_with_few_cells_is_reported_not_gated(stores, capsys):
@@ -205,9 +208,8 @@ def test_a_slower_solver_with_enough_cells_is_named(stores, capsys):
     slower = scaled(1.6, solver=STOCHASTIC, columns=TIMES)
     code, out = run_cli(capsys, baseline, current(slower), "--json")
     document = json.loads(out.out)
-    assert code == 1
-    assert [(f["check"], f["solver"]) for f in document["regressions"]] == [("speed", STOCHASTIC),
-                                                                         ("speed", "overall")]
+    assert code == 0
+    assert [(f["check"], f["solver"]) for f in document["speed"]] == [("speed", STOCHASTIC), ("speed", "overall")]
 
 
 def test_wall_and_calibration_tripled_is_a_slower_machine_and_passes(stores, capsys):
@@ -263,8 +265,8 @@ def test_improvements_are_reported_and_never_fail(stores, capsys):
     code, out = run_cli(capsys, baseline, current(better), "--json")
     document = json.loads(out.out)
     assert code == 0 and document["regressions"] == []
-    assert {(f["check"], f["solver"]) for f in document["improvements"]} >= {("quality", "scipy:SLSQP"),
-                                                                            ("speed", "overall")}
+    assert ("quality", "scipy:SLSQP") in {(f["check"], f["solver"]) for f in document["improvements"]}
+    assert ("speed", "overall", False) in {(f["check"], f["solver"], f["regression"]) for f in document["speed"]}
 
 
 def test_missing_cells_on_either_side_are_listed_by_key(stores, capsys):

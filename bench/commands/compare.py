@@ -11,7 +11,8 @@ def add_arguments(parser):
     parser.add_argument("--rtol-time", type=float, default=defaults.rtol_time,
                         help="relative mission-time change that counts in a deterministic cell (default %(default)g)")
     parser.add_argument("--max-slowdown", type=float, default=defaults.max_slowdown,
-                        help="fail when the median calibrated wall-time ratio exceeds this (default %(default)g)")
+                        help="report a solver as slower when its median calibrated solve-time ratio exceeds this; "
+                             "speed is reported, never gated (default %(default)g)")
     parser.add_argument("--rtol-evals", type=float, default=defaults.rtol_evals,
                         help="relative nfev/ngev change that counts in a deterministic cell (default %(default)g)")
     parser.add_argument("--alpha", type=float, default=defaults.alpha,
