@@ -4,7 +4,7 @@ import statistics
 import sys
 import time
 
-from roverbench.bench.status import FAILED
+from roverbench.bench.cell.status import FAILED
 
 
 class Progress:

@@ -31,8 +31,8 @@ def plan(grid):
     """(Known for the references already cached, jobs for the missing ones)."""
     known = Known()
     try:
-        from roverbench.problems import reference as reference_lib
-        from roverbench.problems import reference_cache
+        from roverbench.problems.reference import compute as reference_lib
+        from roverbench.problems.reference import cache as reference_cache
     except ImportError:     # the reference module is optional: without it the t_ref columns stay NaN
         return known, []
     groups = {}
@@ -56,7 +56,7 @@ def plan(grid):
 
 def compute(job, problem_of):
     """Worker side: the reference and the seeded optima of a job; problem_of(job-like) -> Problem."""
-    from roverbench.problems import reference as reference_lib
+    from roverbench.problems.reference import compute as reference_lib
 
     start = time.perf_counter()
     ref = reference_lib.reference(problem_of(job))

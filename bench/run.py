@@ -10,17 +10,17 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-from roverbench.bench import calibration
-from roverbench.bench import config as config_lib
-from roverbench.bench import fingerprint
-from roverbench.bench import grid as grid_lib
-from roverbench.bench import meta as meta_lib
+from roverbench.bench.execution import calibration
+from roverbench.bench.grid import config as config_lib
+from roverbench.bench.execution import fingerprint
+from roverbench.bench.grid import expand as grid_lib
+from roverbench.bench.results import meta as meta_lib
 from roverbench.bench import references
-from roverbench.bench.annotate import annotate
+from roverbench.bench.results.annotate import annotate
 from roverbench.bench.progress import Progress, summary_table
-from roverbench.bench.rows import iterate_rows, run_row, trace_rows
-from roverbench.bench.store import Store
-from roverbench.bench.writer import BackgroundWriter
+from roverbench.bench.results.rows import iterate_rows, run_row, trace_rows
+from roverbench.bench.results.store import Store
+from roverbench.bench.results.writer import BackgroundWriter
 
 EXECUTORS = ("local", "dask")
 FLUSH_SECONDS = 2.0     # a batch of rows is committed at least this often ...
@@ -147,10 +147,10 @@ def _warmup(cells):
 
 def _executor(name, workers, config, scheduler, connect_timeout):
     if name == "dask":
-        from roverbench.bench.cluster import DaskExecutor
+        from roverbench.bench.execution.cluster import DaskExecutor
         return DaskExecutor(workers, config.timeout, scheduler=scheduler, connect_timeout=connect_timeout,
                             memory=config.memory)
-    from roverbench.bench.executors import LocalExecutor
+    from roverbench.bench.execution.local import LocalExecutor
     return LocalExecutor(workers, config.timeout, memory=config.memory)
 
 

@@ -15,7 +15,7 @@ import statistics
 
 import roverbench
 from roverbench import solvers
-from roverbench.bench.solve import solve_one
+from roverbench.bench.cell.solve import solve_one
 
 HELD_OUT = 1000         # the first terrain seed that is not the benchmark's
 TIE = 1e-6              # relative gaps below this are float noise of the quench (the README's "within 1e-6 rel.")

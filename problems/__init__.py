@@ -1,11 +1,11 @@
 """roverbench problems: terrains, the seed rover, and the exact, fast mission-time objective."""
 from roverbench.problems.errors import ProblemError
-from roverbench.problems.geotiff import SUFFIXES as GEOTIFF_SUFFIXES
+from roverbench.problems.terrain.geotiff import SUFFIXES as GEOTIFF_SUFFIXES
 from roverbench.problems.problem import Problem
-from roverbench.problems.sources import build_terrain, register_source, resolve_params, sources
-from roverbench.problems.terrain import Terrain, load_npz
+from roverbench.problems.terrain.sources import build_terrain, register_source, resolve_params, sources
+from roverbench.problems.terrain.surface import Terrain, load_npz
 from roverbench.problems.vehicle import SeedVehicle, make_vehicle
-from roverbench.problems.zones import parse_zones
+from roverbench.problems.zones.shapes import parse_zones
 
 __all__ = ["Problem", "ProblemError", "SeedVehicle", "Terrain", "from_file", "load_npz", "make",
            "make_vehicle", "parse_zones", "register_source", "resolve_params", "sources"]

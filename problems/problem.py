@@ -12,12 +12,12 @@ from roverbench.problems.slopes import (SLOPE_TOLERANCE_DEG, max_slope_deg, node
                                         slope_jacobian)
 from roverbench.problems.speed_profile import speeds
 from roverbench.problems.vehicle import make_vehicle
-from roverbench.problems.zones import FEASIBLE_VIOLATION, ZoneConstraints, parse_zones
+from roverbench.problems.zones.shapes import FEASIBLE_VIOLATION, ZoneConstraints, parse_zones
 
 FD_STEP = np.sqrt(np.finfo(float).eps)   # MATLAB's forward-difference step factor
-KERNELS = {"seed": ("kernel", "mission_time_value", "mission_time_and_gradient"),   # model: module, value, both
-           "exact": ("kernel_exact", "exact_time_value", "exact_time_and_gradient"),
-           "slope-limited": ("kernel_slope", "slope_limited_value", "slope_limited_and_gradient")}
+KERNELS = {"seed": ("seed", "mission_time_value", "mission_time_and_gradient"),   # model: module, value, both
+           "exact": ("exact", "exact_time_value", "exact_time_and_gradient"),
+           "slope-limited": ("slope_limited", "slope_limited_value", "slope_limited_and_gradient")}
 
 
 @functools.cache
@@ -25,14 +25,14 @@ def kernels(model):
     """The vehicle model's compiled (value, value and gradient) kernels; their module, and numba with it, is
     imported on first use, so a process that only builds and keys problems never loads them."""
     module, value, both = KERNELS[model]
-    module = importlib.import_module(f"roverbench.problems.{module}")
+    module = importlib.import_module(f"roverbench.problems.kernels.{module}")
     return getattr(module, value), getattr(module, both)
 
 
 @functools.cache
 def _path_samples():
     """kernel.path_samples (numba), imported on first use."""
-    from roverbench.problems.kernel import path_samples
+    from roverbench.problems.kernels.seed import path_samples
 
     return path_samples
 

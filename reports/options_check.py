@@ -1,5 +1,5 @@
 """Report options checked against the store: each one that does not match it, with what the report does instead."""
-from .aggregate import nearest_n
+from roverbench.reports.data.aggregate import nearest_n
 
 
 def listed(values):

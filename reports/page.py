@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 
-from .numbers import sig
+from roverbench.reports.data.numbers import sig
 
 STYLE = """
 body{font-family:system-ui,sans-serif;margin:1.5em auto;max-width:1250px;padding:0 1em;color:#222}

@@ -10,7 +10,7 @@ import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullLocator  # noqa: E402
 
-from .store import FAILED_STATUSES, PAPER_SCHEMES  # noqa: E402
+from roverbench.reports.data.store import FAILED_STATUSES, PAPER_SCHEMES  # noqa: E402
 
 PALETTE = [*plt.get_cmap("tab10").colors, *plt.get_cmap("Dark2").colors, *plt.get_cmap("tab20b").colors]
 FAIL_MARKER = dict(marker="x", s=36, linewidths=1.6, zorder=5)

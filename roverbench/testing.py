@@ -11,8 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from roverbench import problems, solvers
-from roverbench.bench.solve import solve_one
-from roverbench.bench.status import slack
+from roverbench.bench.cell.solve import solve_one
+from roverbench.bench.cell.status import slack
 
 TINY, SMALL, GENEROUS = 10, 90, 3000
 

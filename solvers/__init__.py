@@ -1,6 +1,6 @@
 """Solver plugins: every module here that defines PLUGINS, plus entry points in group "roverbench.solvers"."""
-from .plugin import BudgetExhausted, Objective, Plugin, ReferencePath, SolverError, SolverResult
-from .registry import ENTRY_POINT_GROUP, available, canonical_name, lookup, origin, refresh, resolve
+from roverbench.solvers.plugin import BudgetExhausted, Objective, Plugin, ReferencePath, SolverError, SolverResult
+from roverbench.solvers.registry import ENTRY_POINT_GROUP, available, canonical_name, lookup, origin, refresh, resolve
 
 __all__ = ["BudgetExhausted", "ENTRY_POINT_GROUP", "Objective", "Plugin", "ReferencePath", "SolverError", "SolverResult",
            "available", "canonical_name", "lookup", "origin", "refresh", "resolve"]

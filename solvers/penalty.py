@@ -11,9 +11,9 @@ import functools
 
 import numpy as np
 
-from roverbench.problems.zones import FEASIBLE_VIOLATION
+from roverbench.problems.zones.shapes import FEASIBLE_VIOLATION
 
-from .plugin import BudgetExhausted, SolverResult
+from roverbench.solvers.plugin import BudgetExhausted, SolverResult
 
 W0 = 1e-2          # s/m^2: first weight, small enough that the first round finds the detour's side freely
 GROWTH = 10.0

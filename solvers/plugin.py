@@ -14,7 +14,7 @@ class BudgetExhausted(Exception):
 
 
 class Objective(Protocol):
-    """The counted objective a plugin receives (built by bench/objective.py)."""
+    """The counted objective a plugin receives (built by bench/cell/objective.py)."""
 
     description: object                 # problems.description.ProblemDescription: data, nothing callable
     reference: object                   # ReferencePath for plugins declaring uses_reference, else None
@@ -28,7 +28,7 @@ class Objective(Protocol):
     def f_batch(self, ys) -> np.ndarray: ...        # as many rows as the budget allows, in order
     def grad(self, y) -> np.ndarray: ...
     def fg(self, y) -> tuple: ...
-    def compiled(self) -> object: ...               # a handle for bench.compiled_objective.counted_value, or None
+    def compiled(self) -> object: ...               # a handle for solvers.compiled.counted_value, or None
 
 
 @dataclass(frozen=True)

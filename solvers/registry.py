@@ -8,21 +8,22 @@ import pkgutil
 import re
 import warnings
 
-from .penalty import with_penalty
-from .plugin import Plugin, SolverError
+from roverbench.solvers.penalty import with_penalty
+from roverbench.solvers.plugin import Plugin, SolverError
 
 ENTRY_POINT_GROUP = "roverbench.solvers"
+BUILTIN = "roverbench.solvers.builtin"     # the shipped plugins' package
 _NAME = re.compile(r"^(?P<name>[^:\[\]\s]+)(?::(?P<selector>[^\[\]\s]+))?(?:\[(?P<options>[^\[\]]*)\])?$")
 
 
 def _builtin_plugins():
-    """Every PLUGINS list defined by a module of this package; a module named with a leading underscore
+    """Every PLUGINS list defined by a module of the builtin package; a module named with a leading underscore
     defines none (compiled helpers) and is not imported here."""
-    package = importlib.import_module(__package__)
+    package = importlib.import_module(BUILTIN)
     for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda m: m.name):
         if info.name.startswith("_"):
             continue
-        module = importlib.import_module(f"{__package__}.{info.name}")
+        module = importlib.import_module(f"{BUILTIN}.{info.name}")
         for plugin in getattr(module, "PLUGINS", ()):
             yield plugin, f"built in ({module.__name__})"
 

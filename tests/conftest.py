@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from roverbench import problems
-from roverbench.problems import reference_cache
+from roverbench.problems.reference import cache as reference_cache
 
 
 def random_terrain(seed, nx=12, ny=9, uniform=True):

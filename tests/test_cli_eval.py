@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from roverbench import problems
-from roverbench.bench.cli import main
+from roverbench.bench.cli.main import main
 
 
 def run_cli(capsys, *argv):
@@ -73,6 +73,6 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path, make_args, message):
 
 
 def test_console_script_exit_code():
-    done = subprocess.run([sys.executable, "-m", "roverbench.bench.cli", "eval", "--problem", "gaussian", "--y", "nan"],
+    done = subprocess.run([sys.executable, "-m", "roverbench.bench.cli.main", "eval", "--problem", "gaussian", "--y", "nan"],
                           capture_output=True, text=True)
     assert done.returncode == 2 and "NaN" in done.stderr

@@ -4,16 +4,17 @@ import sys
 
 import pytest
 
-from roverbench.bench.cli import COMMANDS, build_parser
+from roverbench.bench.cli.main import COMMANDS, build_parser
 
 HEAVY = ("pandas", "scipy", "numba", "cvxpy", "pyarrow", "matplotlib")
 PROBE = """import sys
-from roverbench.bench import cli
+from roverbench.bench.cli import main as cli
 try:
     cli.main(sys.argv[1:])
 except SystemExit:
     pass
-loaded = [m for m in sys.modules if m.split(".")[0] in HEAVY or m.startswith("roverbench.bench.commands.")]
+loaded = [m for m in sys.modules if m.split(".")[0] in HEAVY
+          or (m.startswith("roverbench.bench.cli.") and m != "roverbench.bench.cli.main")]
 print(" ".join(sorted({m if m.startswith("roverbench") else m.split(".")[0] for m in loaded})))
 """
 
@@ -32,12 +33,12 @@ def test_version_and_help_import_no_subcommand(argv):
 
 @pytest.mark.parametrize("name", list(COMMANDS))
 def test_a_subcommands_help_imports_its_module_only(name):
-    own = f"roverbench.bench.commands.{name.replace('-', '_')}"
-    assert own in imported(name, "--help") <= {own, "roverbench.bench.commands.common"}
+    own = f"roverbench.bench.cli.{name.replace('-', '_')}"
+    assert own in imported(name, "--help") <= {own, "roverbench.bench.cli.common"}
 
 
 def test_listing_the_solvers_imports_neither_pandas_nor_cvxpy():
-    assert not imported("solvers") & {"pandas", "cvxpy", "roverbench.bench.commands.compare"}
+    assert not imported("solvers") & {"pandas", "cvxpy", "roverbench.bench.cli.compare"}
 
 
 def test_every_listed_subcommand_loads_its_arguments_and_handler():

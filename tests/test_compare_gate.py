@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from roverbench.bench.cli import main
-from roverbench.bench.compare import compare_dirs
+from roverbench.bench.cli.main import main
+from roverbench.bench.compare.comparison import compare_dirs
 
 DETERMINISTIC = ["scipy:SLSQP", "nlopt:LN_COBYLA"]
 STOCHASTIC = "sa"

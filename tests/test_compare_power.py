@@ -1,8 +1,8 @@
-"""The gate's power simulation (`bench/gate_power.py`) on a synthetic pool: resampling, planting, rates."""
+"""The gate's power simulation (`bench/compare/power.py`) on a synthetic pool: resampling, planting, rates."""
 import numpy as np
 import pytest
 
-from roverbench.bench import gate_power
+from roverbench.bench.compare import power as gate_power
 from test_compare_gate import STOCHASTIC, make_runs
 
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from roverbench.bench.compare_stats import (holm, mean_shift, one_sided_effects, rounded, stratified_exact_test,
+from roverbench.bench.compare.stats import (holm, mean_shift, one_sided_effects, rounded, stratified_exact_test,
                                             stratified_rank_test)
 
 

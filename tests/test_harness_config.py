@@ -8,10 +8,10 @@ import pytest
 from test_harness_support import write_config
 
 from roverbench import problems
-from roverbench.bench import cli
-from roverbench.bench import config as config_lib
-from roverbench.bench import grid as grid_lib
-from roverbench.bench.store import Store
+from roverbench.bench.cli import main as cli
+from roverbench.bench.grid import config as config_lib
+from roverbench.bench.grid import expand as grid_lib
+from roverbench.bench.results.store import Store
 
 CONFIGS = Path(__file__).resolve().parent.parent / "bench" / "configs"
 GOOD = textwrap.dedent("""\

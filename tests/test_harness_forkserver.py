@@ -18,7 +18,7 @@ from test_reliability_soak import _alive, _descendants
 from test_reliability_support import grid_config, hostile  # noqa: F401 - hostile is a fixture
 
 from roverbench import solvers
-from roverbench.bench import executors
+from roverbench.bench.execution import local as executors
 from roverbench.bench import run as run_lib
 
 PROBE = textwrap.dedent('''
@@ -78,7 +78,7 @@ def test_workers_take_the_clients_path_and_environment_and_share_one_calibration
 
 def test_a_killed_client_takes_its_forkserver_and_a_busy_worker_with_it(tmp_path, hostile):
     config = grid_config(tmp_path / "stall.toml", ["t-stall"], timeout=60.0)
-    parent = subprocess.Popen([python(), "-m", "roverbench.bench.cli", "run", str(config), "--out",
+    parent = subprocess.Popen([python(), "-m", "roverbench.bench.cli.main", "run", str(config), "--out",
                                str(tmp_path / "store"), "--workers", "1"], stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL)
     deadline, family = time.monotonic() + 60, set()
@@ -107,12 +107,13 @@ def test_a_failing_forkserver_falls_back_to_spawned_workers(tmp_path, monkeypatc
 
 
 def test_the_preload_reads_the_variable_the_client_sets():
-    source = Path(importlib.util.find_spec("roverbench.bench.preload").origin).read_text()
+    source = Path(importlib.util.find_spec("roverbench.bench.execution.preload").origin).read_text()
     assert f'PRELOAD_PATH = "{executors.PRELOAD_PATH}"' in source
 
 
 CHILD = """import math
-from roverbench.bench import calibration, worker
+from roverbench.bench.execution import calibration
+from roverbench.bench.execution import worker
 {patch}
 value = worker._calibrate_in_child()()
 print(value if math.isnan(value) else value / calibration.measure())

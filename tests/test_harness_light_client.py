@@ -10,13 +10,16 @@ from collections import deque
 import numpy as np
 from test_harness_support import plugins, runs, write_config  # noqa: F401 - plugins is a fixture
 
-from roverbench.bench.calibration import GradCostJob
-from roverbench.bench.executors import take
+from roverbench.bench.execution.calibration import GradCostJob
+from roverbench.bench.execution.local import take
 from roverbench.bench.run import run
 
 WORKER_ONLY = ("scipy.interpolate", "scipy.optimize", "numba", "nlopt", "cvxpy")
 CLIENT = """import json, sys
-from roverbench.bench import config, fingerprint, grid, run
+from roverbench.bench import run
+from roverbench.bench.grid import config
+from roverbench.bench.execution import fingerprint
+from roverbench.bench.grid import expand as grid
 expanded = grid.expand(config.load(sys.argv[1]))
 fingerprint.compute()
 print(json.dumps([len(expanded.cells), sorted(m for m in sys.modules if m.startswith(tuple(sys.argv[2:])))]))

@@ -8,8 +8,8 @@ from pathlib import Path
 import pandas as pd
 from test_harness_support import plugins, python, runs, write_config  # noqa: F401 - plugins is a fixture
 
-from roverbench.bench import config as config_lib
-from roverbench.bench import grid as grid_lib
+from roverbench.bench.grid import config as config_lib
+from roverbench.bench.grid import expand as grid_lib
 
 CELLS = 30
 
@@ -32,7 +32,7 @@ def _workers(pid):
 
 
 def _run(config, store, *extra):
-    return [python(), "-m", "roverbench.bench.cli", "run", str(config), "--out", str(store), *extra]
+    return [python(), "-m", "roverbench.bench.cli.main", "run", str(config), "--out", str(store), *extra]
 
 
 def test_killed_run_resumes_to_every_cell_exactly_once(tmp_path, plugins):

@@ -6,8 +6,8 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
-from roverbench.bench.annotate import annotate
-from roverbench.bench.store import SCHEMAS, TABLES, Store, StoreError
+from roverbench.bench.results.annotate import annotate
+from roverbench.bench.results.store import SCHEMAS, TABLES, Store, StoreError
 
 
 def _row(key, problem_key="p", mission_time=500.0, status="converged"):

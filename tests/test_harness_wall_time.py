@@ -4,7 +4,7 @@ import time
 from test_harness_support import write_config
 
 from roverbench.bench import run as run_lib
-from roverbench.bench.cli import main
+from roverbench.bench.cli.main import main
 
 
 def test_run_counts_from_the_given_start(tmp_path):

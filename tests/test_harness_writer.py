@@ -3,8 +3,8 @@ import threading
 
 import pytest
 
-from roverbench.bench.store import Store
-from roverbench.bench.writer import BackgroundWriter
+from roverbench.bench.results.store import Store
+from roverbench.bench.results.writer import BackgroundWriter
 
 
 class SlowStore:

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from roverbench import problems, solvers
-from roverbench.bench.compiled_objective import MAX_EVALS, NFEV, counted_value
-from roverbench.bench.objective import CountedObjective, ObjectiveError
-from roverbench.bench.solve import solve_one
-from roverbench.bench.status import judge
+from roverbench.solvers.compiled import MAX_EVALS, NFEV, counted_value
+from roverbench.bench.cell.objective import CountedObjective, ObjectiveError
+from roverbench.bench.cell.solve import solve_one
+from roverbench.bench.cell.status import judge
 from roverbench.solvers import BudgetExhausted, Plugin, SolverResult
 
 

@@ -20,8 +20,8 @@ def test_wheel_holds_only_the_roverbench_package(tmp_path):
     names = zipfile.ZipFile(wheel).namelist()
     tops = {name.split("/")[0] for name in names if not name.split("/")[0].endswith(".dist-info")}
     assert tops == {"roverbench"}
-    for module in ("problems/kernel.py", "solvers/plugin.py", "bench/cli.py", "bench/commands/run.py",
+    for module in ("problems/kernels/seed.py", "solvers/plugin.py", "bench/cli/main.py", "bench/cli/run.py",
                    "reports/build.py", "bench/configs/seed.toml"):
         assert f"roverbench/{module}" in names
     entry_points = next(n for n in names if n.endswith("entry_points.txt"))
-    assert "roverbench.bench.cli:entry" in zipfile.ZipFile(wheel).read(entry_points).decode()
+    assert "roverbench.bench.cli.main:entry" in zipfile.ZipFile(wheel).read(entry_points).decode()

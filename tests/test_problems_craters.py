@@ -6,8 +6,8 @@ import pytest
 from scipy.optimize import minimize
 
 from roverbench import problems
-from roverbench.bench.cli import main
-from roverbench.problems.craters import crater_field, crater_profile, sample_diameters
+from roverbench.bench.cli.main import main
+from roverbench.problems.terrain.craters import crater_field, crater_profile, sample_diameters
 
 
 def build(**params):

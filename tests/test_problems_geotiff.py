@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import roverbench
-from roverbench.bench.cli import main
+from roverbench.bench.cli.main import main
 
 rasterio = pytest.importorskip("rasterio")
 

@@ -4,7 +4,7 @@ import pytest
 from scipy.interpolate import RectBivariateSpline
 
 from roverbench import problems
-from roverbench.problems.kernel import _height
+from roverbench.problems.kernels.seed import _height
 from tests.conftest import random_terrain
 
 GRIDS = [

@@ -9,8 +9,8 @@ import pytest
 from scipy.interpolate import RectBivariateSpline
 
 from roverbench import problems
-from roverbench.bench import config as config_lib
-from roverbench.bench import grid as grid_lib
+from roverbench.bench.grid import config as config_lib
+from roverbench.bench.grid import expand as grid_lib
 from roverbench.problems.vehicle import ExactVehicle, SlopeLimitedVehicle
 from tests.conftest import random_terrain
 from tests.test_cli_eval import run_cli

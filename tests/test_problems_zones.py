@@ -6,7 +6,7 @@ from conftest import one_circle_case
 from scipy.optimize import minimize
 
 import roverbench
-from roverbench.bench.cli import main
+from roverbench.bench.cli.main import main
 
 FLAT = {"relief": 0.0}
 SQUARE = [[1000.0, 500.0], [1500.0, 500.0], [1500.0, 1300.0], [1000.0, 1300.0]]
@@ -115,8 +115,8 @@ def test_cli_zones_file(tmp_path, capsys):
 
 
 def test_placed_circles_sit_on_the_unconstrained_optimum(reference_cache_in_tmp):
-    from roverbench.problems.reference import reference
-    from roverbench.problems.zone_placement import place_circles
+    from roverbench.problems.reference.compute import reference
+    from roverbench.problems.zones.placement import place_circles
 
     p = roverbench.make("gaussian", n=6, seed=2, size_x=2000.0, size_y=1000.0, smoothing=200.0)
     zones = place_circles(p, 3, 60.0, seed=1, on="optimum")

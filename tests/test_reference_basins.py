@@ -3,10 +3,10 @@ import numpy as np
 import pytest
 
 from roverbench import problems
-from roverbench.problems.edge_costs import SlownessCost
-from roverbench.problems.reference import slowness_model
-from roverbench.problems.reference_basins import SAFETY, corridors, explore, via_nodes
-from roverbench.problems.reference_graph import Graph
+from roverbench.problems.reference.edge_costs import SlownessCost
+from roverbench.problems.reference.compute import slowness_model
+from roverbench.problems.reference.basins import SAFETY, corridors, explore, via_nodes
+from roverbench.problems.reference.graph import Graph
 
 
 def line(y):

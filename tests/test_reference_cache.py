@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from roverbench import problems
-from roverbench.problems import reference as reference_module
-from roverbench.problems import reference_cache
-from roverbench.problems.reference import reference, reference_key, reference_seeded_optimum
+from roverbench.problems.reference import compute as reference_module
+from roverbench.problems.reference import cache as reference_cache
+from roverbench.problems.reference.compute import reference, reference_key, reference_seeded_optimum
 
 
 @pytest.fixture(autouse=True)

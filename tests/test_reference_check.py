@@ -4,9 +4,9 @@ import json
 import numpy as np
 import pandas as pd
 
-from roverbench.bench.annotate import annotate, violations
-from roverbench.bench.cli import main
-from roverbench.bench.store import Store
+from roverbench.bench.results.annotate import annotate, violations
+from roverbench.bench.cli.main import main
+from roverbench.bench.results.store import Store
 
 
 def _row(key, problem_key, mission_time, solver="sqp", feasible=True, n=6):

@@ -3,7 +3,7 @@ import json
 
 import numpy as np
 
-from roverbench.bench.cli import main
+from roverbench.bench.cli.main import main
 
 
 def test_reference_json_for_a_terrain_file(terrain_file, reference_cache_in_tmp, capsys):

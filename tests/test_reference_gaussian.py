@@ -3,7 +3,7 @@ import pytest
 from scipy.optimize import minimize
 
 from roverbench import problems
-from roverbench.problems.reference import compute_reference, reference_seeded_optimum, sample_at_x
+from roverbench.problems.reference.compute import compute_reference, reference_seeded_optimum, sample_at_x
 
 
 @pytest.fixture(scope="module")

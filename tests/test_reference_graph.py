@@ -3,10 +3,10 @@ import numpy as np
 import pytest
 
 from roverbench import problems
-from roverbench.problems.edge_costs import SlownessCost
-from roverbench.problems.reference import slowness_model
-from roverbench.problems.reference_graph import Graph, connectivity, offset_costs, segment_costs, stencil
-from roverbench.problems.reference_path import path_time, polish, resample
+from roverbench.problems.reference.edge_costs import SlownessCost
+from roverbench.problems.reference.compute import slowness_model
+from roverbench.problems.reference.graph import Graph, connectivity, offset_costs, segment_costs, stencil
+from roverbench.problems.reference.polyline import path_time, polish, resample
 
 
 def small_problem(seed=4, **kwargs):

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from roverbench import problems
-from roverbench.problems.reference import compute_reference, sample_at_x, slowness_model
-from roverbench.problems.reference_path import path_time, resample
+from roverbench.problems.reference.compute import compute_reference, sample_at_x, slowness_model
+from roverbench.problems.reference.polyline import path_time, resample
 
 LX, LY, CELL = 2000.0, 1000.0, 25.0
 V0 = problems.SeedVehicle().v0

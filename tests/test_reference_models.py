@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from roverbench import problems
-from roverbench.problems.reference import compute_reference, reference_seeded_optimum
+from roverbench.problems.reference.compute import compute_reference, reference_seeded_optimum
 from roverbench.solvers import ReferencePath
-from roverbench.solvers.global_family import reference_starts
+from roverbench.solvers.builtin.global_family import reference_starts
 
 # the spec's Mars constants, written out here (not read from the code under test)
 MASS, G, MU, RHO, CD, AREA, V0 = 170.0, 3.71, 0.6, 0.0145, 0.33, 3.0, 10.0

@@ -5,12 +5,12 @@ import functools
 import pytest
 
 from roverbench import problems, solvers
-from roverbench.bench.solve import solve_one
-from roverbench.problems import reference_cache
-from roverbench.problems.edge_costs import SlownessCost
-from roverbench.problems.reference import (_polish_free, compute_reference, reference_key,
+from roverbench.bench.cell.solve import solve_one
+from roverbench.problems.reference import cache as reference_cache
+from roverbench.problems.reference.edge_costs import SlownessCost
+from roverbench.problems.reference.compute import (_polish_free, compute_reference, reference_key,
                                            reference_seeded_optimum, slowness_model)
-from roverbench.problems.reference_graph import Graph
+from roverbench.problems.reference.graph import Graph
 
 MAPS = [("craters", seed) for seed in range(10)] + [("jacksboro", None)]
 

@@ -3,8 +3,8 @@ import pytest
 
 from roverbench import problems
 from roverbench import solvers
-from roverbench.bench.solve import solve_one
-from roverbench.problems.reference import reference_seeded_optimum
+from roverbench.bench.cell.solve import solve_one
+from roverbench.problems.reference.compute import reference_seeded_optimum
 
 
 @pytest.fixture(autouse=True)

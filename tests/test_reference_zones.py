@@ -8,11 +8,11 @@ import pytest
 
 from roverbench import problems
 from roverbench.bench import references
-from roverbench.bench.cli import main
-from roverbench.problems.reference import compute_reference, reference, reference_key, reference_seeded_optimum
-from roverbench.problems.reference_path import resample
-from roverbench.problems.reference_zones import FreeZones, separating_planes
-from roverbench.problems.zones import parse_zones
+from roverbench.bench.cli.main import main
+from roverbench.problems.reference.compute import compute_reference, reference, reference_key, reference_seeded_optimum
+from roverbench.problems.reference.polyline import resample
+from roverbench.problems.reference.zones import FreeZones, separating_planes
+from roverbench.problems.zones.shapes import parse_zones
 
 LX, LY, V0 = 2000.0, 1000.0, problems.SeedVehicle().v0
 SQUARE = {"polygon": [[900, 300], [1100, 300], [1100, 700], [900, 700]]}

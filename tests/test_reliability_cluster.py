@@ -11,7 +11,7 @@ import pytest
 from test_harness_support import runs
 from test_reliability_support import grid_config, install_hostile_plugins
 
-from roverbench.bench import cli
+from roverbench.bench.cli import main as cli
 
 
 def _free_port():

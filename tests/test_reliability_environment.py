@@ -8,11 +8,12 @@ import pytest
 from test_harness_support import runs
 from test_reliability_support import grid_config, hostile  # noqa: F401 - hostile is a fixture
 
-from roverbench.bench import cli, fingerprint
-from roverbench.bench import config as config_lib
-from roverbench.bench import grid as grid_lib
+from roverbench.bench.cli import main as cli
+from roverbench.bench.execution import fingerprint
+from roverbench.bench.grid import config as config_lib
+from roverbench.bench.grid import expand as grid_lib
 from roverbench.bench.run import run
-from roverbench.bench.worker import WorkerState
+from roverbench.bench.execution.worker import WorkerState
 
 
 def _altered(**changes):
@@ -57,9 +58,12 @@ def test_the_fingerprint_covers_sources_plugins_and_libraries(hostile, tmp_path)
 def test_the_modules_left_out_of_the_source_hash_are_never_imported_by_a_worker():
     """What a worker imports (its loop, the plugins, cells, references, the Dask tasks) is all hashed."""
     code = ("import fnmatch, pathlib, sys\n"
-            "from roverbench.bench import calibration, executors, fingerprint, grid, references, worker\n"
+            "from roverbench import bench\n"
+            "from roverbench.bench import references\n"
+            "from roverbench.bench.execution import calibration, fingerprint, local, worker\n"
+            "from roverbench.bench.grid import expand\n"
             "worker.WorkerState().import_all()\n"
-            "root = pathlib.Path(worker.__file__).parent\n"
+            "root = pathlib.Path(bench.__file__).parent\n"
             "files = ['roverbench.bench/' + pathlib.Path(m.__file__).relative_to(root).as_posix()\n"
             "         for m in list(sys.modules.values()) if str(getattr(m, '__file__', '')).startswith(str(root))]\n"
             "print(len(files), [f for f in files if any(fnmatch.fnmatch(f, p) for p in fingerprint.CLIENT_ONLY)])\n")
@@ -134,7 +138,7 @@ def test_a_run_reports_what_it_did_not_store_and_a_rerun_retries_it(tmp_path, ho
                                         (["--keep-errors", "--retry-timeouts"], 1), (["--force"], 3)])
 def test_a_rerun_retries_errors_unless_kept_and_timeouts_when_asked(tmp_path, flags, ran):
     from roverbench.bench.run import _cells_to_run
-    from roverbench.bench.store import Store
+    from roverbench.bench.results.store import Store
 
     args = cli.build_parser().parse_args(["run", "c.toml", *flags])
     grid = grid_lib.expand(config_lib.parse(

@@ -7,8 +7,8 @@ import pytest
 from test_harness_support import runs
 from test_reliability_support import grid_config, hostile  # noqa: F401 - hostile is a fixture
 
-from roverbench.bench import config as config_lib
-from roverbench.bench import memory
+from roverbench.bench.grid import config as config_lib
+from roverbench.bench.execution import memory
 from roverbench.bench.run import run
 
 GOOD = 'n = [3]\nsolvers = ["sqp"]\n[[problems]]\nsource = "gaussian"\n'

@@ -14,10 +14,10 @@ import pytest
 from test_harness_support import python, runs
 from test_reliability_support import grid_config, hostile  # noqa: F401 - hostile is a fixture
 
-from roverbench.bench import config as config_lib
-from roverbench.bench import grid as grid_lib
+from roverbench.bench.grid import config as config_lib
+from roverbench.bench.grid import expand as grid_lib
 from roverbench.bench.run import run
-from roverbench.bench.store import Store
+from roverbench.bench.results.store import Store
 
 REAL = ["sqp", "quasi-newton", "sa"]
 COLUMNS = ["key", "status", "mission_time", "nfev", "ngev", "nit", "min_speed", "seed", "n"]
@@ -83,7 +83,7 @@ def test_soak_every_cell_once_and_real_cells_as_in_a_clean_run(tmp_path, hostile
     clean = grid_config(tmp_path / "clean.toml", REAL, n=[3, 4], repetitions=8)
     cells = grid_lib.expand(config_lib.load(config)).cells
     store = tmp_path / "store"
-    command = [python(), "-m", "roverbench.bench.cli", "run", str(config), "--out", str(store), "--executor", executor]
+    command = [python(), "-m", "roverbench.bench.cli.main", "run", str(config), "--out", str(store), "--executor", executor]
 
     start = time.monotonic()
     kills = []

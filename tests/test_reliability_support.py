@@ -7,7 +7,7 @@ import pytest
 from roverbench import solvers
 from tests.test_harness_support import install_plugin_package, write_config
 
-WARMUP_BUDGET = 30      # bench.worker.WARMUP_BUDGET: these plugins tell a warm-up solve by its budget
+WARMUP_BUDGET = 30      # bench.execution.worker.WARMUP_BUDGET: these plugins tell a warm-up solve by its budget
 
 PLUGINS = textwrap.dedent('''
     """Hostile solver plugins for the reliability tests."""

@@ -2,7 +2,7 @@
 import pandas as pd
 from test_report_store import install_fake_problems, make_store
 
-from roverbench.bench.cli import main
+from roverbench.bench.cli.main import main
 
 
 def test_report_command_writes_to_default_and_chosen_dirs(tmp_path, monkeypatch, capsys):

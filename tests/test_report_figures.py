@@ -7,7 +7,7 @@ import pytest
 from test_report_store import MULTISTART, install_fake_problems, make_store
 
 from roverbench.reports import Options, build_report, load_store
-from roverbench.reports.fig_paths import fig2, improving
+from roverbench.reports.sections.fig_paths import fig2, improving
 from roverbench.reports.style import mark_failures, plt, solver_colors
 
 FIGURES = ["fig2_paths", "fig3_iterations", "fig4_improvement_vs_n", "fig5_time_vs_n", "fig_gap_vs_n",
@@ -126,7 +126,7 @@ def test_fig2_on_a_real_problem_with_a_zone(tmp_path):
 
 def test_model_error_on_the_real_problem_library(tmp_path):
     import roverbench
-    from roverbench.reports.model_error import artifacts
+    from roverbench.reports.sections.model_error import artifacts
     y = roverbench.make("gaussian", n=4, seed=0).straight_line() + 80.0
     try:
         exact = roverbench.make("gaussian", n=4, seed=0, vehicle={"model": "exact"}).mission_time(y)

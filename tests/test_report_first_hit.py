@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from roverbench.reports import Options, load_store
-from roverbench.reports.first_hit import (PRECISIONS, first_hits, grad_cost, more_wild_targets, precision_targets,
+from roverbench.reports.data.first_hit import (PRECISIONS, first_hits, grad_cost, more_wild_targets, precision_targets,
                                           records)
 
 # key: solver, N, seed, stochastic, status, final mission time, nfev, ngev, wall time, uses_reference, reference_time

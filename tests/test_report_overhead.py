@@ -5,10 +5,10 @@ import pandas as pd
 import pytest
 from test_report_store import install_fake_problems, make_store
 
-from roverbench.bench.rows import run_row
-from roverbench.bench.solve import solve_one
+from roverbench.bench.results.rows import run_row
+from roverbench.bench.cell.solve import solve_one
 from roverbench.reports import Options, build_report, load_store
-from roverbench.reports.overhead import artifacts, per_evaluation, summary
+from roverbench.reports.sections.overhead import artifacts, per_evaluation, summary
 from roverbench.reports.style import solver_colors
 
 SHARE = {"sqp": 0.9, "sa": 0.5}       # objective time / wall time written into the synthetic store

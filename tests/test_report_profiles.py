@@ -6,9 +6,9 @@ from test_report_first_hit import first_hit_store
 from test_report_store import MULTISTART, make_store
 
 from roverbench.reports import Options, load_store
-from roverbench.reports.aggregate import converged
-from roverbench.reports.ecdf import pairs, shares
-from roverbench.reports.profiles import cost_table, profile_hits, ratios, rho, simplex_gradients, summary
+from roverbench.reports.data.aggregate import converged
+from roverbench.reports.sections.ecdf import pairs, shares
+from roverbench.reports.sections.profiles import cost_table, profile_hits, ratios, rho, simplex_gradients, summary
 
 LABELS = ["quasi-newton", "dual_annealing", "reference-polish"]
 
@@ -92,7 +92,7 @@ def test_reference_users_pay_their_reference_time_in_wall_time(hand):
 
 
 def test_data_profile_is_in_simplex_gradients(hand, tmp_path):
-    from roverbench.reports.profiles import data_figure
+    from roverbench.reports.sections.profiles import data_figure
     costs = cost_table(profile_hits(hand, Options()), "evals", hand.labels)
     x = simplex_gradients(costs)
     # cost / (N + 1): N = 4 divides by 5, N = 9 by 10
@@ -106,7 +106,7 @@ def test_data_profile_is_in_simplex_gradients(hand, tmp_path):
 
 
 def test_runtime_ecdf_counts_run_target_pairs(hand, tmp_path):
-    from roverbench.reports.ecdf import figure
+    from roverbench.reports.sections.ecdf import figure
     table = pairs(hand, Options())
     assert table.groupby("label", observed=True).size().to_dict() == {
         "quasi-newton": 14, "dual_annealing": 14, "reference-polish": 7}     # runs x 7 targets
@@ -125,7 +125,7 @@ def test_runtime_ecdf_counts_run_target_pairs(hand, tmp_path):
 
 
 def test_profiles_figure_with_one_solver_and_one_n(tmp_path):
-    from roverbench.reports.profiles import figure
+    from roverbench.reports.sections.profiles import figure
     # without best_known_n, f_L is sqp's own result, so it solves all 3 terrains and is always the best
     store = load_store(make_store(tmp_path / "s", solvers=["sqp"], ns=[6], reference=False, traces=False,
                                   iterates=False))

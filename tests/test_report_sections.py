@@ -6,11 +6,11 @@ import pytest
 from test_report_store import MULTISTART, PAPER, install_fake_problems, make_store
 
 from roverbench.reports import Options, build_report, load_store
-from roverbench.reports.class_sections import class_table
-from roverbench.reports.fig_gap import gap_table
-from roverbench.reports.fig_paths import draw_zones
-from roverbench.reports.findings import findings
-from roverbench.reports.model_error import artifacts as model_error
+from roverbench.reports.sections.class_sections import class_table
+from roverbench.reports.sections.fig_gap import gap_table
+from roverbench.reports.sections.fig_paths import draw_zones
+from roverbench.reports.sections.findings import findings
+from roverbench.reports.sections.model_error import artifacts as model_error
 from roverbench.reports.style import log_ticks, plt
 
 ZONES = [{"circle": [2500.0, 1250.0, 200.0]}, {"polygon": [[1000.0, 1000.0], [1400.0, 1000.0], [1200.0, 1400.0]]}]

@@ -5,10 +5,10 @@ import pytest
 from test_report_store import MULTISTART, PAPER, make_store
 
 from roverbench.reports import Options, load_store
-from roverbench.reports.best_known import best_known_check
-from roverbench.reports.numbers import sig, spread
+from roverbench.reports.sections.best_known import best_known_check
+from roverbench.reports.data.numbers import sig, spread
 from roverbench.reports.table_io import to_markdown
-from roverbench.reports.tables import status_table, table2
+from roverbench.reports.sections.tables import status_table, table2
 
 
 def drop_rows(path, query):

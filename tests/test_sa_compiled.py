@@ -2,9 +2,9 @@
 import pytest
 
 from roverbench import problems
-from roverbench.bench.objective import CountedObjective
-from roverbench.bench.solve import solve_one
-from roverbench.solvers import annealing
+from roverbench.bench.cell.objective import CountedObjective
+from roverbench.bench.cell.solve import solve_one
+from roverbench.solvers.builtin import annealing
 from roverbench.testing import check_plugin
 
 

@@ -1,7 +1,7 @@
 """`roverbench solvers` and `roverbench solve`."""
 import json
 
-from roverbench.bench.cli import main
+from roverbench.bench.cli.main import main
 
 
 def run(capsys, *argv):
@@ -51,7 +51,7 @@ def test_output_into_a_closed_pipe_ends_quietly():
 
     read, write = os.pipe()
     os.close(read)                      # the reader is gone before the first write: every write is EPIPE
-    done = subprocess.run([sys.executable, "-m", "roverbench.bench.cli", "solvers"], stdout=write,
+    done = subprocess.run([sys.executable, "-m", "roverbench.bench.cli.main", "solvers"], stdout=write,
                           stderr=subprocess.PIPE, text=True)
     os.close(write)
     assert done.returncode == 0 and done.stderr == ""
@@ -69,7 +69,7 @@ def test_version(capsys):
 def test_every_subcommand_has_a_description_and_shows_defaults(capsys):
     import pytest
 
-    from roverbench.bench.cli import build_parser
+    from roverbench.bench.cli.main import build_parser
 
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     for name, parser in sub.choices.items():

@@ -6,9 +6,9 @@ import pytest
 
 from roverbench import problems
 from roverbench import solvers
-from roverbench.bench.solve import solve_one
-from roverbench.bench.status import slack
-from roverbench.problems import reference_cache
+from roverbench.bench.cell.solve import solve_one
+from roverbench.bench.cell.status import slack
+from roverbench.problems.reference import cache as reference_cache
 from roverbench.testing import PluginCheckError, check_plugin, run_checks
 
 BUDGET = 90          # function evaluations: enough for every plugin to move, small enough to be fast

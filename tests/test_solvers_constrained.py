@@ -9,9 +9,9 @@ from conftest import one_circle_case
 from test_problems_zones import dense_violation
 
 from roverbench import problems, solvers
-from roverbench.bench.cli import main
-from roverbench.bench.solve import solve_one
-from roverbench.problems.zones import FEASIBLE_VIOLATION
+from roverbench.bench.cli.main import main
+from roverbench.bench.cell.solve import solve_one
+from roverbench.problems.zones.shapes import FEASIBLE_VIOLATION
 
 NATIVE = ["sqp", "interior-point", "scp", "COBYLA", "COBYQA", "nlopt:LD_SLSQP", "nlopt:LD_MMA", "nlopt:LD_CCSAQ",
           "nlopt:LN_COBYLA", "nlopt:AUGLAG", "nlopt:AUGLAG_EQ[local=LD_MMA]", "sa"]

@@ -4,8 +4,8 @@ import re
 import pytest
 
 from roverbench import solvers
-from roverbench.bench.objective import CountedObjective
-from roverbench.bench.solve import solve_one
+from roverbench.bench.cell.objective import CountedObjective
+from roverbench.bench.cell.solve import solve_one
 
 BUDGET = 3000
 POPULATION = 15 * 3                     # differential_evolution's popsize * n: it evaluates whole generations

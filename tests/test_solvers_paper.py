@@ -6,7 +6,7 @@ straight line as in the paper, stop in its basin (681.58 s) while `sa` finds a r
 import pytest
 
 from roverbench import problems
-from roverbench.bench.solve import solve_one
+from roverbench.bench.cell.solve import solve_one
 
 PAPER = ["interior-point", "sqp", "active-set", "quasi-newton", "sa"]
 LOCAL = PAPER[:-1]

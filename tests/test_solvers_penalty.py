@@ -3,8 +3,8 @@ import pytest
 from conftest import one_circle_case
 
 from roverbench import solvers
-from roverbench.bench.solve import solve_one
-from roverbench.problems.zones import FEASIBLE_VIOLATION
+from roverbench.bench.cell.solve import solve_one
+from roverbench.problems.zones.shapes import FEASIBLE_VIOLATION
 from roverbench.solvers import penalty
 
 

@@ -7,7 +7,7 @@ import pytest
 
 from roverbench import problems
 from roverbench import solvers
-from roverbench.bench.solve import solve_one
+from roverbench.bench.cell.solve import solve_one
 
 PAPER = ["interior-point", "sqp", "active-set", "quasi-newton", "sa"]
 SCIPY = ["L-BFGS-B", "TNC", "Nelder-Mead", "Powell", "COBYLA", "COBYQA", "dual_annealing",

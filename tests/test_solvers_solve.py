@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from roverbench import solvers
-from roverbench.bench.solve import solve_one
+from roverbench.bench.cell.solve import solve_one
 from roverbench.solvers import Plugin, SolverResult
 
 

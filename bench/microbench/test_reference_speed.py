@@ -5,7 +5,7 @@ import time
 import pytest
 
 from roverbench import problems
-from roverbench.problems.reference import compute_reference
+from roverbench.problems.reference.compute import compute_reference
 
 TARGET = 10.0       # s of CPU per map (issue 12)
 CASES = {"gaussian-0 seed": ("gaussian", {"seed": 0}, None),

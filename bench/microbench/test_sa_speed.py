@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from roverbench import problems
-from roverbench.bench.objective import CountedObjective
-from roverbench.bench.solve import solve_one
+from roverbench.bench.cell.objective import CountedObjective
+from roverbench.bench.cell.solve import solve_one
 
 LIMIT = 1.3
 PER_EVAL = {}

@@ -1,15 +1,16 @@
 """A local worker's start, from its fork to its "ready" message (every timeout or crash replaces one), against a
 fresh interpreter importing what a worker needs, timed in the same run: the saving the preloaded forkserver
-(bench/preload.py) buys per worker."""
+(bench/execution/preload.py) buys per worker."""
 import subprocess
 import sys
 
 import pytest
 
-from roverbench.bench import executors, fingerprint
+from roverbench.bench.execution import local as executors
+from roverbench.bench.execution import fingerprint
 
 MEDIANS = {}
-WORKER_IMPORTS = "import roverbench.bench.solve; from roverbench import solvers; solvers.available()"
+WORKER_IMPORTS = "import roverbench.bench.cell.solve; from roverbench import solvers; solvers.available()"
 
 
 @pytest.fixture(scope="module")

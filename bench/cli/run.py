@@ -1,0 +1,34 @@
+"""`roverbench run CONFIG`: run a grid of problems x N x solvers x seeds into a parquet store."""
+
+
+def add_arguments(parser):
+    parser.description = __doc__.split(":", 1)[1].strip()
+    parser.add_argument("config", help="grid config, e.g. bench/configs/seed.toml")
+    parser.add_argument("--out", metavar="DIR", help="results store (default results/<config name>)")
+    parser.add_argument("--workers", type=int, metavar="K", help="worker processes (default: the config's, 2)")
+    parser.add_argument("--executor", choices=("local", "dask"), default="local",
+                        help="local worker processes (default) or a Dask cluster")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="Dask scheduler, e.g. tcp://host:8786 (default: start a LocalCluster)")
+    parser.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
+                        help="seconds to reach --scheduler before the run gives up")
+    parser.add_argument("--force", action="store_true", help="rerun cells that are already in the store")
+    parser.add_argument("--keep-errors", action="store_true",
+                        help="do not retry the cells stored as `error` (a rerun retries them by default)")
+    parser.add_argument("--retry-timeouts", action="store_true", help="retry the cells stored as `timeout` too")
+    parser.set_defaults(func=handler)
+
+
+def handler(args):
+    """Exit code 0, or 1 when the environment failed some cells (not stored; a rerun retries them)."""
+    if args.executor == "local":
+        from roverbench.bench.execution.local import start_forkserver
+
+        start_forkserver()          # before the heavy imports below: the workers' warm-up overlaps them
+    from roverbench.bench.run import run
+
+    report = run(args.config, out=args.out, workers=args.workers, executor=args.executor,
+                 scheduler=args.scheduler, force=args.force, keep_errors=args.keep_errors,
+                 retry_timeouts=args.retry_timeouts, connect_timeout=args.connect_timeout,
+                 started=getattr(args, "started", None))
+    return 1 if report.not_stored else 0

@@ -1,0 +1,249 @@
+"""The checks of `compare`: each reads matched baseline/current rows and names what got worse or better."""
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from roverbench.bench.compare.stats import (holm, mean_shift, one_sided_effects, rounded, stratified_exact_test,
+                                            stratified_rank_test)
+from roverbench.bench.cell.status import COMPLETED, FAILED
+
+# Status severity: moving right is a regression, moving left an improvement.
+STATUS_RANK = {"converged": 0, "budget": 1, "infeasible": 2, "timeout": 3, "error": 3}
+SOLVER_SPEED_CELLS = 8  # a solver's own speed is gated from this many timed cells; the overall median always
+INSTANCE = ["problem", "problem_params", "terrain_seed", "n", "m", "gradient", "budget"]
+
+
+@dataclass
+class Finding:
+    """One named change: a check, a solver, the cells it concerns, before/after and a readable line."""
+    check: str
+    solver: str
+    regression: bool
+    cell: str
+    keys: list = field(default_factory=list)
+    baseline: object = None
+    current: object = None
+    change: float | None = None
+    detail: str = ""
+
+
+def describe_instance(row):
+    """A short readable name of a cell without its seed, e.g. `gaussian t=0 n=6 exact`."""
+    terrain = "" if pd.isna(row["terrain_seed"]) else f" t={int(row['terrain_seed'])}"
+    return f"{row['problem']}{terrain} n={int(row['n'])} {row['gradient']}"
+
+
+def describe_cell(row):
+    """A short readable name of a cell, e.g. `gaussian t=0 n=6 exact seed=0`."""
+    return f"{describe_instance(row)} seed={int(row['seed'])}"
+
+
+def _cell_finding(check, base_row, regression, baseline, current, change, detail):
+    return Finding(check, base_row["solver"], regression, describe_cell(base_row), [base_row["key"]],
+                   baseline, current, change, detail)
+
+
+def check_status(base, cur, thresholds):
+    """A cell whose status got more severe (converged -> budget -> infeasible -> timeout/error) or less."""
+    findings = []
+    for key in base.index:
+        before, after = base.at[key, "status"], cur.at[key, "status"]
+        if STATUS_RANK[after] != STATUS_RANK[before]:
+            message = cur.at[key, "message"] if "message" in cur.columns else None
+            reason = f": {message}" if isinstance(message, str) and message and after != "converged" else ""
+            detail = f"status {before} -> {after}{reason}"
+            findings.append(_cell_finding("status", base.loc[key], STATUS_RANK[after] > STATUS_RANK[before],
+                                          before, after, None, detail))
+    return findings
+
+
+def check_quality(base, cur, thresholds):
+    """Deterministic cells whose mission time moved by more than rtol_time (relative)."""
+    both = ~base["stochastic"].astype(bool) & base["mission_time"].notna() & cur["mission_time"].notna()
+    before, after = base.loc[both, "mission_time"], cur.loc[both, "mission_time"]
+    change = (after - before) / before.abs()
+    findings = []
+    for key in change.index[change.abs() > thresholds.rtol_time]:
+        detail = (f"mission time {before[key]:.6g} -> {after[key]:.6g} s ({change[key]:+.3%}, "
+                  f"rtol {thresholds.rtol_time:g})")
+        findings.append(_cell_finding("quality", base.loc[key], change[key] > 0, float(before[key]),
+                                      float(after[key]), float(change[key]), detail))
+    return findings
+
+
+def check_cost(base, cur, thresholds):
+    """Deterministic completed cells whose nfev or ngev moved by more than rtol_evals (relative)."""
+    completed = (~base["stochastic"].astype(bool) & base["status"].isin(COMPLETED)
+                 & cur["status"].isin(COMPLETED))
+    findings = []
+    for counter in ("nfev", "ngev"):
+        before, after = base.loc[completed, counter], cur.loc[completed, counter]
+        for key in before.index:
+            b, a = int(before[key]), int(after[key])
+            up, down = a > b * (1 + thresholds.rtol_evals), b > a * (1 + thresholds.rtol_evals)
+            if up or down:
+                change = (a - b) / b if b else float("inf")
+                detail = f"{counter} {b} -> {a} ({change:+.1%}, tolerance {thresholds.rtol_evals:.0%})"
+                findings.append(_cell_finding("cost", base.loc[key], up, b, a, change, detail))
+    return findings
+
+
+def solve_time(runs):
+    """Wall time less the time spent waiting for a core: min(wall, cpu) per cell.
+
+    Solves run single-threaded (BLAS/numba threads are 1), so cpu = wall on an idle core and wall > cpu
+    only while another process holds the core; a multi-threaded solve (cpu > wall) keeps its wall time.
+    """
+    return np.fmin(runs["wall_time"], runs["cpu_time"])
+
+
+def speed_ratios(base, cur):
+    """Per completed cell: current / baseline solve time, divided by current / baseline calibration time.
+
+    Each side's calibration is the least over its rows (each worker of a run times the same kernel, and
+    interference only adds time), so a worker that calibrated on a busy core skews none of its cells.
+    """
+    machine = cur["calibration"].min() / base["calibration"].min()
+    ratio = solve_time(cur) / solve_time(base) / machine
+    usable = (base["status"].isin(COMPLETED) & cur["status"].isin(COMPLETED)
+              & np.isfinite(ratio) & (ratio > 0))
+    return ratio[usable]
+
+
+def check_speed(base, ratios, thresholds):
+    """The median calibrated solve-time ratio (`speed_ratios`) beyond max_slowdown (or below 1/it): overall,
+    and per solver with at least SOLVER_SPEED_CELLS timed cells (fewer are too noisy to gate; still reported)."""
+    solver_of = base.loc[ratios.index, "solver"]
+    groups = [(solver, ratios[solver_of == solver]) for solver in sorted(solver_of.unique())]
+    groups = [(solver, group) for solver, group in groups if len(group) >= SOLVER_SPEED_CELLS]
+    findings = []
+    for solver, group in groups + [("overall", ratios)]:
+        if group.empty:
+            continue
+        median = float(group.median())
+        if median > thresholds.max_slowdown or median < 1 / thresholds.max_slowdown:
+            detail = (f"median calibrated solve-time ratio {median:.2f}x over {len(group)} cells "
+                      f"(limit {thresholds.max_slowdown:g}x)")
+            findings.append(Finding("speed", solver, median > thresholds.max_slowdown, f"{len(group)} cells",
+                                    [], 1.0, median, median - 1, detail))
+    return findings
+
+
+@dataclass
+class SeedTest:
+    """One test of a stochastic solver over the seeds of its instances; `adjusted` holds Holm's p-values."""
+    name: str               # "mission time", "success rate", "nfev" or "ngev"
+    check: str              # the check its finding belongs to: "quality" or "cost"
+    p: tuple | None         # (p_worse, p_better) before the correction; None when nothing can be tested
+    effects: tuple          # (worsening, improvement), both >= 0, in the unit `describe` prints
+    min_effect: float       # an effect must exceed this to count
+    instances: int
+    describe: str           # the numbers behind the effect, for the report line
+    before: float | None = None
+    after: float | None = None
+    adjusted: list = field(default_factory=lambda: [None, None])
+
+
+def _instances(base, solver):
+    """(readable name, row positions) per problem instance of a stochastic solver's matched cells."""
+    where = np.flatnonzero(base["stochastic"].astype(bool) & (base["solver"] == solver))
+    groups = base.iloc[where].groupby(INSTANCE, dropna=False).indices.values()
+    return [(describe_instance(base.iloc[where[rows[0]]]), where[rows]) for rows in groups]
+
+
+def _rank_test(base, cur, instances, column, rtol, min_effect, check):
+    """The stratified rank test of `column` over seeds on values rounded to `rtol` of each instance's baseline
+    median (closer values tie), and the mean over seeds' relative shift per instance, one-sided on average."""
+    strata, shifts = [], {}
+    all_before, all_after = base[column].to_numpy(float), cur[column].to_numpy(float)
+    for name, rows in instances:
+        before, after = all_before[rows], all_after[rows]
+        before, after = before[~np.isnan(before)], after[~np.isnan(after)]
+        if len(before) and len(after) and before.mean() != 0:
+            step = rtol * abs(float(np.median(before)))
+            strata.append((rounded(before, step), rounded(after, step)))
+            shifts[name] = mean_shift(before, after)
+    if not strata:
+        return None
+    most = ", ".join(f"{name} {shift:+.2%}" for name, shift in
+                     sorted(shifts.items(), key=lambda item: -abs(item[1]))[:3])
+    name = column.replace("_", " ")
+    return SeedTest(name, check, stratified_rank_test(strata), one_sided_effects(list(shifts.values())),
+                    min_effect, len(strata), f"per instance, mean over seeds: {most}")
+
+
+def success_targets(base, cur, tau):
+    """Per matched cell, the mission time a run must reach to succeed: f_L + tau (f0 - f_L), the report's
+    Moré–Wild test; f_L the least best-known value or feasible mission time of either store on the cell's
+    instance (one target for both stores), capped at the straight-line time f0."""
+    both = pd.concat([base, cur], ignore_index=True)
+    found = np.fmin(both["best_known_n"], both["mission_time"].where(~both["status"].isin(FAILED)))
+    f_l = found.groupby([both[column] for column in INSTANCE], dropna=False).transform("min")
+    f0 = base["straight_time"].to_numpy(float)
+    f_l = np.fmin(f_l.to_numpy(float)[:len(base)], f0)
+    return f_l + tau * (f0 - f_l)
+
+
+def _success_test(base, cur, instances, targets, tau):
+    """The exact stratified test of the success rate (runs reaching `success_targets`), rates before/after."""
+    before, after = ((~runs["status"].isin(FAILED) & (runs["mission_time"] <= targets)).to_numpy()
+                     for runs in (base, cur))
+    strata = [(int(before[rows].sum()), len(rows), int(after[rows].sum()), len(rows)) for _, rows in instances]
+    runs = sum(len(rows) for _, rows in instances)
+    rate_before, rate_after = sum(s[0] for s in strata) / runs, sum(s[2] for s in strata) / runs
+    return SeedTest("success rate", "quality", stratified_exact_test(strata),
+                    (max(rate_before - rate_after, 0.0), max(rate_after - rate_before, 0.0)), 0.0, len(strata),
+                    f"{rate_before:.0%} -> {rate_after:.0%} of runs within tau {tau:g} of f_L", rate_before,
+                    rate_after)
+
+
+def seed_tests(base, cur, thresholds):
+    """Per stochastic solver, its tests over seeds (mission time, success rate, nfev, ngev) by name, with
+    p-values Holm-adjusted over every test of every stochastic solver (one family per direction)."""
+    targets = success_targets(base, cur, thresholds.success_tau)
+    completed = (base["status"].isin(COMPLETED) & cur["status"].isin(COMPLETED)).to_numpy()
+    results = {}
+    for solver in sorted(base.loc[base["stochastic"].astype(bool), "solver"].unique()):
+        instances = _instances(base, solver)
+        counted = [(name, rows[completed[rows]]) for name, rows in instances]
+        tests = [_rank_test(base, cur, instances, "mission_time", thresholds.rtol_time, thresholds.min_effect,
+                            "quality"),
+                 _success_test(base, cur, instances, targets, thresholds.success_tau),
+                 *(_rank_test(base, cur, counted, counter, 0.0, thresholds.rtol_evals, "cost")
+                   for counter in ("nfev", "ngev"))]
+        results[solver] = {test.name: test for test in tests if test is not None}
+    family = [test for tests in results.values() for test in tests.values()]
+    for side in (0, 1):
+        for test, p in zip(family, holm([None if test.p is None else test.p[side] for test in family])):
+            test.adjusted[side] = p
+    return results
+
+
+def check_stochastic(seeds, thresholds):
+    """Stochastic solvers whose seeds moved (`seed_tests`): a Holm-adjusted p below alpha and the one-sided
+    effect beyond the test's minimum (a mission time or success rate is quality, a count is cost)."""
+    findings = []
+    family = sum(test.p is not None for tests in seeds.values() for test in tests.values())
+    for solver, tests in seeds.items():
+        for test in tests.values():
+            for side, regression in ((0, True), (1, False)):
+                p, effect = test.adjusted[side], test.effects[side]
+                if p is None or p >= thresholds.alpha or effect <= test.min_effect:
+                    continue
+                detail = (f"{'worse' if regression else 'better'} by {effect:.2%} on average over the instances; "
+                          f"{test.describe} (p={p:.2g} after Holm over {family} tests, alpha {thresholds.alpha:g}, "
+                          f"min effect {test.min_effect:g})")
+                findings.append(Finding(test.check, solver, regression, f"{test.name}, {test.instances} instances",
+                                        [], test.before, test.after, effect if regression else -effect, detail))
+    return findings
+
+
+def run_checks(base, cur, thresholds):
+    """Every check's findings (status, quality, stochastic, cost, speed), and the speed ratios and seed
+    statistics they were computed from (computed once, also for the summary)."""
+    ratios, seeds = speed_ratios(base, cur), seed_tests(base, cur, thresholds)
+    findings = [*check_status(base, cur, thresholds), *check_quality(base, cur, thresholds),
+                *check_stochastic(seeds, thresholds), *check_cost(base, cur, thresholds),
+                *check_speed(base, ratios, thresholds)]
+    return findings, ratios, seeds

@@ -1,0 +1,96 @@
+"""Compare two results stores cell by cell (matched by content key): regressions, improvements, gaps."""
+from dataclasses import dataclass, field
+
+from roverbench.bench.compare.checks import describe_cell, run_checks
+from roverbench.bench.compare.thresholds import Thresholds
+from roverbench.bench.compare.store import StoreError, load_runs
+
+CHECK_NAMES = ("quality", "status", "cost", "speed")
+# Speed is reported, never gated: the baseline's times were taken in another run, on another day, and the
+# noise between two such runs on a shared machine is wider than any useful limit. Gating it needs both sides
+# timed on the same machine in one run.
+GATED = ("quality", "status", "cost")
+
+
+@dataclass
+class Comparison:
+    """Everything compare found; `exit_code` is 1 when a gated check regressed (or, with `fail_on_missing`, a
+    baseline cell is missing in current), else 0. `speed` holds the speed findings, reported only."""
+    baseline_dir: str
+    current_dir: str
+    thresholds: Thresholds
+    counts: dict
+    solvers: list
+    overall: dict
+    regressions: list = field(default_factory=list)
+    improvements: list = field(default_factory=list)
+    missing_in_current: list = field(default_factory=list)
+    new_in_current: list = field(default_factory=list)
+    speed: list = field(default_factory=list)
+    fail_on_missing: bool = False
+
+    @property
+    def failures(self):
+        """Regressions, plus the baseline cells missing in current when `fail_on_missing`."""
+        return len(self.regressions) + self.fail_on_missing * len(self.missing_in_current)
+
+    @property
+    def exit_code(self):
+        return 1 if self.failures else 0
+
+
+def _cells(runs, keys):
+    """Readable entries (key, solver, cell) for the given keys of a runs table, sorted by solver and key."""
+    rows = runs.loc[sorted(keys)]
+    return sorted(({"key": key, "solver": row["solver"], "cell": describe_cell(row)}
+                   for key, row in rows.iterrows()), key=lambda entry: (entry["solver"], entry["key"]))
+
+
+def _summary(name, stochastic, matched, findings, ratios, seed_tests):
+    """One summary row: matched cells, regressions/improvements per check, speed median, seed statistics
+    (per test of a stochastic solver: the one-sided effects, Holm-adjusted p-values, success rates)."""
+    row = {"solver": name, "stochastic": stochastic, "matched": matched}
+    for check in CHECK_NAMES:
+        row[f"{check}_worse"] = sum(f.regression and f.check == check for f in findings)
+        row[f"{check}_better"] = sum(not f.regression and f.check == check for f in findings)
+    row["regressed"] = any(f.regression and f.check in GATED for f in findings)
+    row["speed_ratio"] = float(ratios.median()) if len(ratios) else None
+    row["speed_cells"] = len(ratios)
+    if seed_tests is not None:
+        row["seeds"] = {test.name: {"worse": test.effects[0], "better": test.effects[1], "p_worse": test.adjusted[0],
+                                    "p_better": test.adjusted[1], "before": test.before, "after": test.after}
+                        for test in seed_tests.values()}
+    return row
+
+
+def compare_runs(base_runs, cur_runs, thresholds=Thresholds(), baseline_dir="", current_dir="",
+                 fail_on_missing=False):
+    """Match two runs tables on `key` and run every check on the matched cells."""
+    common = base_runs.index.intersection(cur_runs.index).sort_values()
+    if common.empty:
+        raise StoreError(f"{baseline_dir or 'baseline'} and {current_dir or 'current'} have no cell in common")
+    base, cur = base_runs.loc[common], cur_runs.loc[common]
+    findings, ratios, seeds = run_checks(base, cur, thresholds)
+    gated = [f for f in findings if f.check in GATED]
+    solvers = []
+    for name in sorted(base["solver"].unique()):
+        mask = base["solver"] == name
+        solvers.append(_summary(name, bool(base.loc[mask, "stochastic"].iloc[0]), int(mask.sum()),
+                                [f for f in findings if f.solver == name],
+                                ratios[mask.reindex(ratios.index)], seeds.get(name)))
+    overall = _summary("overall", None, len(common), findings, ratios, None)
+    return Comparison(
+        baseline_dir, current_dir, thresholds,
+        counts={"baseline": len(base_runs), "current": len(cur_runs), "matched": len(common)},
+        solvers=solvers, overall=overall,
+        regressions=[f for f in gated if f.regression],
+        improvements=[f for f in gated if not f.regression],
+        missing_in_current=_cells(base_runs, base_runs.index.difference(cur_runs.index)),
+        new_in_current=_cells(cur_runs, cur_runs.index.difference(base_runs.index)),
+        speed=[f for f in findings if f.check == "speed"], fail_on_missing=fail_on_missing)
+
+
+def compare_dirs(baseline_dir, current_dir, thresholds=Thresholds(), fail_on_missing=False):
+    """Load both stores (StoreError on bad input) and compare them."""
+    return compare_runs(load_runs(baseline_dir), load_runs(current_dir), thresholds,
+                        str(baseline_dir), str(current_dir), fail_on_missing)

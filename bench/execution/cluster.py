@@ -1,0 +1,290 @@
+"""Dask executor: cells as tasks pinned to checked workers of a cluster (an existing scheduler, or a LocalCluster
+listening on 127.0.0.1 only).
+
+A worker that joins (restarted ones included) first runs a check task: its environment fingerprint, which the
+client compares with its own; a worker that differs is refused (one line on stderr) and gets no cell. A checked
+worker gets at most one cell per thread. A cell task warms up its solver, logs a start event and runs the
+cell; the cell's deadline is `timeout` after the client receives that event. At its deadline a cell is
+recorded as "timeout" at once, and its worker is restarted by its nanny (which starts a fresh one) in a
+background thread, so the loop never waits; a worker past its memory limit is replaced the same way.
+"""
+import contextlib
+import logging
+import os
+import sys
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass, field
+
+import dask
+from distributed import Client, LocalCluster, wait
+
+from roverbench.bench.execution.local import STARTUP_LIMIT, WARMUP_LIMIT, ExecutorError, limit_threads, take
+from roverbench.bench.execution.worker import START_TOPIC, dask_cell, dask_check, failure
+
+WARMUP_SLACK = 1.0          # s beyond the warm-up limit before a cell that never started is sent again, cold
+MEMBERSHIP_EVERY = 0.2      # s between polls of the scheduler's worker list
+KEEP_NANNIES = {"distributed.deploy.lost-worker-timeout": "3650 days"}  # a LocalCluster otherwise closes a nanny
+                                            # whose worker is restarting 15 s after an earlier restart
+
+
+@dataclass
+class _Worker:
+    """The client's view of one Dask worker."""
+    address: str
+    threads: int
+    state: str = "checking"         # checking | ready | refused | replacing
+    check: object = None            # the check task's future
+    since: float = field(default_factory=time.monotonic)
+    nanny: str | None = None
+    why: str = ""                   # why it was refused
+    killer: object = None           # the thread replacing it
+
+
+@dataclass
+class _Task:
+    job: object
+    worker: _Worker
+    sent: float             # monotonic, for the warm-up deadline
+    sent_at: float          # wall clock, the row's started_at
+    warm_up: bool           # sent with a warm-up solve
+
+
+class DaskExecutor:
+    """start() connects (or starts a LocalCluster); run(jobs, warmup, environment) yields (job, result) as
+    tasks finish, and None about every `tick` seconds; close() disconnects."""
+
+    def __init__(self, workers, timeout, scheduler=None, connect_timeout=10.0, memory=None, tick=0.5):
+        self.workers, self.timeout, self.scheduler, self.tick = workers, timeout, scheduler, tick
+        self.connect_timeout, self.memory = connect_timeout, memory
+        self.slots = workers
+        self._cluster = self._client = None
+        self._workers, self._starts, self._killers = {}, {}, []
+        self._ever_ready = False
+        self._config = contextlib.ExitStack()
+
+    def start(self):
+        limit_threads()
+        if self.scheduler is None:
+            self._config.enter_context(dask.config.set(KEEP_NANNIES))
+            self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                         host="127.0.0.1", dashboard_address=None, memory_limit=0,
+                                         silence_logs=logging.CRITICAL)
+        address = self.scheduler or self._cluster.scheduler_address
+        try:
+            self._client = Client(address, timeout=self.connect_timeout)
+        except (OSError, TimeoutError) as exc:
+            self.close()
+            raise ExecutorError(f"cannot reach the Dask scheduler {address} within {self.connect_timeout:g} s "
+                                f"({str(exc).splitlines()[0]})") from None
+        self._client.subscribe_topic(START_TOPIC, self._started)
+
+    def close(self):
+        for thread in self._killers:
+            thread.join(10)
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+        self._client = self._cluster = None
+        self._config.close()
+
+    def _started(self, event):
+        """Event handler (the client's loop thread): a cell task finished its warm-up."""
+        self._starts[event[1]] = time.monotonic()
+
+    def run(self, jobs, warmup, environment):
+        if self._client is None:
+            self.start()
+        warm = {_kind(w): w for w in warmup}
+        pending, running, retried, cold = deque(jobs), {}, set(), set()
+        self.slots = 1
+        last_tick = last_poll = time.monotonic() - self.tick
+        none_since = time.monotonic()
+        while pending or running:
+            now = time.monotonic()
+            if now - last_poll >= MEMBERSHIP_EVERY:
+                last_poll = now
+                yield from self._membership(environment, warmup, running, pending, retried, cold)
+            self._checked(environment)
+            none_since = self._give_up_when_none(none_since)
+            for worker in self._workers.values():
+                used = len(_tasks_of(worker, running))
+                while (worker.state == "ready" and used < worker.threads
+                       and (job := take(pending, bool(running))) is not None):
+                    start = None if _kind(job) in cold else warm.get(_kind(job))
+                    future = self._client.submit(dask_cell, job, start, pure=False, workers=[worker.address],
+                                                 allow_other_workers=False, key=f"cell-{job.key}-{time.time_ns()}")
+                    running[future] = _Task(job, worker, time.monotonic(), time.time(), start is not None)
+                    used += 1
+            self._wait(running, last_tick)
+            for future in [f for f in running if f.done()]:
+                if future not in running:               # sent again: its worker was replaced meanwhile
+                    continue
+                task = running.pop(future)
+                result = _result(future, task.sent_at)
+                self._starts.pop(future.key, None)
+                if result.get("replace_worker"):
+                    self._replace(task.worker, running, pending)
+                yield task.job, result
+            now = time.monotonic()
+            for future, task in list(running.items()):
+                if future not in running:
+                    continue
+                started = self._starts.get(future.key)      # None: still warming up
+                deadline = (task.sent + min(self.timeout, WARMUP_LIMIT) + WARMUP_SLACK if started is None
+                            else started + self.timeout)
+                if now < deadline:
+                    continue
+                self._drop(future, running)
+                self._replace(task.worker, running, pending)
+                if started is not None:
+                    yield task.job, failure("timeout", f"exceeded the {self.timeout:g} s cell timeout; Dask worker "
+                                            f"{task.worker.address} replaced", wall_time=now - started,
+                                            started_at=task.sent_at)
+                    continue
+                if task.warm_up:
+                    print(f"roverbench: a warm-up overran on Dask worker {task.worker.address} ({task.job.key});"
+                          f" worker replaced, the cells of its solver run without warm-up", file=sys.stderr)
+                yield from self._again(task, cold, retried, pending,
+                                       f"the cell never started on Dask worker {task.worker.address} (twice)")
+            if now - last_tick >= self.tick:
+                last_tick = now
+                yield None
+
+    def _wait(self, running, last_tick):
+        """Block until a task or check finishes, the nearest known deadline, or the next tick."""
+        deadlines = [last_tick + self.tick]
+        deadlines += [self._starts[f.key] + self.timeout for f in running if f.key in self._starts]
+        timeout = max(0.0, min(deadlines) - time.monotonic())
+        futures = [*running, *(w.check for w in self._workers.values() if w.state == "checking")]
+        if not futures:
+            time.sleep(min(timeout, MEMBERSHIP_EVERY))
+            return
+        try:
+            wait(futures, timeout=timeout, return_when="FIRST_COMPLETED")
+        except TimeoutError:
+            pass
+
+    def _membership(self, environment, warmup, running, pending, retried, cold):
+        """Check workers that joined; for workers that left, yield or resend the cells they were running. A
+        replaced worker is forgotten once its restart returns (if its address stays, it is checked as a new one)."""
+        for address in [a for a, w in self._workers.items() if w.killer is not None and not w.killer.is_alive()]:
+            del self._workers[address]
+        present = self._client.nthreads()
+        for address, threads in present.items():
+            if address not in self._workers:
+                worker = self._workers[address] = _Worker(address, threads)
+                worker.check = self._client.submit(dask_check, environment.fingerprint, list(warmup), self.memory,
+                                                   pure=False, workers=[address], allow_other_workers=False,
+                                                   key=f"check-{address}-{time.time_ns()}")
+        for address in [a for a in self._workers if a not in present]:
+            worker = self._workers.pop(address)
+            if worker.state == "checking":
+                worker.check.cancel()
+            for future, task in _tasks_of(worker, running):
+                if self._drop(future, running) is not None:
+                    task.warm_up = False                    # it had started the cell: its warm-up is not to blame
+                yield from self._again(task, cold, retried, pending,
+                                       f"Dask worker {address} died while running the cell (twice)")
+        self.slots = max(self.slots, sum(w.threads for w in self._workers.values() if w.state == "ready"))
+
+    def _checked(self, environment):
+        """Turn finished check tasks into ready or refused workers."""
+        for worker in self._workers.values():
+            if worker.state != "checking":
+                continue
+            if not worker.check.done():
+                if time.monotonic() - worker.since > STARTUP_LIMIT:
+                    self._refuse(worker, f"no answer to the environment check within {STARTUP_LIMIT:g} s")
+                continue
+            try:
+                answer = worker.check.result()
+            except Exception as exc:  # noqa: BLE001 - e.g. roverbench cannot be imported on the worker
+                self._refuse(worker, f"the environment check failed ({type(exc).__name__}: {exc})")
+                continue
+            mismatch = environment.mismatch(answer["fingerprint"])
+            if mismatch:
+                self._refuse(worker, mismatch)
+                continue
+            worker.state, worker.nanny, self._ever_ready = "ready", answer["nanny"], True
+
+    def _refuse(self, worker, why):
+        worker.state, worker.why = "refused", why
+        print(f"roverbench: refused Dask worker {worker.address}: {why}", file=sys.stderr)
+
+    def _give_up_when_none(self, none_since):
+        """Raise when every worker is refused before any was accepted, or when no usable worker has existed for
+        STARTUP_LIMIT s (replaced workers take a few seconds to come back)."""
+        refused = [w for w in self._workers.values() if w.state == "refused"]
+        if len(refused) < len(self._workers):
+            return time.monotonic()
+        if refused and not self._ever_ready:
+            raise ExecutorError(f"every Dask worker was refused; {refused[0].address}: {refused[0].why}")
+        if time.monotonic() - none_since > STARTUP_LIMIT:
+            raise ExecutorError(f"no usable Dask worker for {STARTUP_LIMIT:g} s ({len(refused)} refused)")
+        return none_since
+
+    def _replace(self, worker, running, pending):
+        """Restart a worker in a background thread (the fresh one is checked when it joins); the other cells it
+        was running are sent again."""
+        if worker.state == "replacing":
+            return
+        worker.state = "replacing"
+        for future, task in _tasks_of(worker, running):
+            self._drop(future, running)
+            pending.appendleft(task.job)
+        worker.killer = threading.Thread(target=_kill, args=(self._client, worker), daemon=True,
+                                         name=f"roverbench-replace-{worker.address}")
+        worker.killer.start()
+        self._killers = [t for t in self._killers if t.is_alive()] + [worker.killer]
+
+    def _again(self, task, cold, retried, pending, message):
+        """A cell lost with its worker: sent again without warm-up if the warm-up may be to blame, sent again
+        once otherwise, then an error row."""
+        if task.warm_up:
+            cold.add(_kind(task.job))
+            pending.appendleft(task.job)
+        elif task.job.key not in retried:
+            retried.add(task.job.key)
+            pending.appendleft(task.job)
+        else:
+            yield task.job, failure("error", message, started_at=task.sent_at)
+
+    def _drop(self, future, running):
+        """Forget a task that will not be collected (cancelled on the cluster); its start time, or None."""
+        running.pop(future)
+        future.cancel()
+        return self._starts.pop(future.key, None)
+
+
+def _tasks_of(worker, running):
+    """(future, task) of the tasks running on a worker."""
+    return [(f, t) for f, t in running.items() if t.worker is worker]
+
+
+def _kind(job):
+    """(solver, gradient) of a cell, what its warm-up is for; None for a harness job (reference, gradient cost)."""
+    return (job.solver, job.gradient) if hasattr(job, "solver") else None
+
+
+def _kill(client, worker):
+    """Restart a worker through its nanny (which kills it after a short grace and starts a fresh one, safely
+    even while it is still starting); a worker without a nanny is ended."""
+    try:
+        if worker.nanny is not None:
+            client.restart_workers([worker.address], raise_for_error=False)
+        else:
+            client.run(os._exit, 1, workers=[worker.address], on_error="return")
+    except Exception:  # noqa: BLE001 - the worker may be gone already; membership notices either way
+        pass
+
+
+def _result(future, started):
+    """The task's result; a task that failed in Dask itself is the environment's failure, not stored."""
+    try:
+        return future.result()
+    except Exception as exc:  # noqa: BLE001 - a lost task is not the solver's failure
+        return failure("error", f"dask task failed: {type(exc).__name__}: {exc}", started_at=started,
+                       environment=True)

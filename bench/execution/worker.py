@@ -1,0 +1,299 @@
+"""Worker side of every executor: cache problems, warm up before any clock, run one cell into a result dict.
+
+A result whose failure is the environment's rather than the solver's (the solver unknown here, an import
+that fails, a problem rebuilt with another key) carries `environment: True`: the run does not store it. A
+cell that ran out of its memory limit carries `replace_worker: True`: its worker is replaced after it."""
+import contextlib
+import importlib
+import json
+import math
+import os
+import signal
+import sys
+import threading
+import time
+
+from roverbench.bench.execution import memory
+
+THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS",
+               "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+WARMUP_BUDGET = 30          # evaluations per solver in the warm-up solve
+ENVIRONMENT_ERRORS = (ImportError,)     # what a plugin raises when the machine fails it (ModuleNotFoundError too)
+CALIBRATION_LIMIT = 30.0    # s for the preload's calibration child
+START_TOPIC = "roverbench-cell-start"   # Dask event: a cell task finished its warm-up and starts the cell
+
+
+class EnvironmentFailure(Exception):
+    """The worker cannot run the cell as the client defined it: not the solver's failure."""
+
+
+class WorkerState:
+    """Per-process state: terrains built once (by recipe), warm-up done once, the calibration time, and the
+    memory limit of a solve (bytes; None: no limit)."""
+
+    def __init__(self):
+        self._bases, self._problems = {}, {}
+        self._warm = set()
+        self.calibration = math.nan
+        self.memory = None
+
+    def problem(self, cell):
+        """The cell's Problem: its terrain built from the recipe once per worker, re-posed once per N."""
+        problem = self._problems.get((cell.recipe, cell.n))
+        if problem is not None:
+            return problem
+        base = self._bases.get(cell.recipe)
+        if base is None:
+            from roverbench import problems
+
+            source, params, m = cell.recipe
+            base = self._bases[cell.recipe] = problems.make(source, n=cell.n, m=m, **json.loads(params))
+        problem = base if base.n == cell.n else base.with_n(cell.n)
+        if problem.key != cell.problem_key:
+            raise EnvironmentFailure(f"problem rebuilt in the worker has key {problem.key}, expected "
+                                     f"{cell.problem_key}")
+        self._problems[(cell.recipe, cell.n)] = problem
+        return problem
+
+    def import_all(self):
+        """Import the libraries and discover the plugins (done before the grid is known)."""
+        import roverbench.bench.cell.solve  # noqa: F401 - imports problems and solvers
+        from roverbench import solvers
+
+        solvers.available()
+
+    def adopt(self, path, environ):
+        """Take the client's sys.path and environment variables (a local worker is forked from a process
+        started before them: plugins installed since, a cache directory set since), and discover the plugins
+        again. Libraries imported earlier keep what they read then (thread counts are 1 everywhere)."""
+        sys.path[:] = path
+        os.environ.clear()
+        os.environ.update(environ)
+        importlib.invalidate_caches()
+        from roverbench import solvers
+
+        solvers.refresh()
+
+    def prepare(self, cells):
+        """Build the cells' problems, evaluate each once (numba kernels compiled or loaded), then time the
+        calibration kernel once."""
+        from roverbench.bench.execution import calibration
+
+        for cell in cells:
+            problem = self.problem(cell)
+            problem.mission_time(problem.straight_line())
+        if math.isnan(self.calibration):
+            self.calibration = calibration.measure()
+        return self.calibration
+
+    def warm_up(self, cells, limit=None):
+        """Compile and import what the cells use (one short solve per solver and gradient mode not yet
+        warm, at most `limit` s in the main thread, under the memory limit; failures are ignored, the cells
+        themselves will show them), then time the calibration kernel once."""
+        from roverbench.bench.cell.solve import solve_one
+
+        for cell in cells:
+            if (cell.solver, cell.gradient) in self._warm:
+                continue
+            self._warm.add((cell.solver, cell.gradient))
+            try:
+                with _time_limit(limit), memory.limit(self.memory):
+                    solve_one(self.problem(cell), cell.solver, seed=0, budget=WARMUP_BUDGET, gradient=cell.gradient)
+            except Exception:  # noqa: BLE001 - warm-up only; the real cell records any failure
+                pass
+        self.prepare([])
+
+    def run(self, cell):
+        """Run one cell (or reference or grad-cost job); never raises: failures come back as status "error".
+        A cell's result carries its problem's straight-line time once the problem is built (the client does
+        not compute it)."""
+        started = time.time()
+        try:
+            result = self._run(cell)
+        except EnvironmentFailure as exc:
+            result = failure("error", str(exc), environment=True)
+        except Exception as exc:  # noqa: BLE001 - a cell's failure is a result, the grid goes on
+            result = failure("error", f"{type(exc).__name__}: {exc}")
+        result["started_at"] = started
+        result["calibration"] = self.calibration
+        return result
+
+    def _run(self, cell):
+        from roverbench import solvers
+        from roverbench.bench import references
+        from roverbench.bench.execution import calibration
+        from roverbench.bench.cell.solve import solve_one
+
+        if isinstance(cell, references.ReferenceJob):
+            return references.compute(cell, self.problem)
+        if isinstance(cell, calibration.GradCostJob):
+            start = time.perf_counter()
+            value = calibration.grad_cost(self.problem(cell))
+            return {"status": "ok", "grad_cost": value, "wall_time": time.perf_counter() - start, "message": ""}
+        try:
+            plugin, _ = solvers.resolve(cell.solver)
+        except solvers.SolverError as exc:
+            raise EnvironmentFailure(f"solver {cell.solver!r} cannot be resolved in the worker: {exc}") from None
+        if str(plugin.version) != cell.solver_version:
+            raise EnvironmentFailure(f"solver {cell.solver!r} is version {plugin.version} in the worker, "
+                                     f"{cell.solver_version} in the client")
+        problem = self.problem(cell)
+        with memory.limit(self.memory):
+            try:
+                outcome = solve_one(problem, cell.solver, seed=cell.seed, budget=cell.budget, gradient=cell.gradient,
+                                    record_iterates=cell.record_iterates)
+                raised, result = outcome.raised, _from_outcome(outcome)
+            except MemoryError as exc:
+                raised, result = MemoryError, failure("error", f"MemoryError: {exc}")
+        result["straight_time"] = problem.straight_time        # known already: the objective's description has it
+        if result["status"] != "error" or raised is None:
+            return result
+        if self.memory is not None and issubclass(raised, MemoryError):
+            result.update(message=f"memory limit: the cell exceeded its {memory.describe(self.memory)} memory "
+                                  f"limit ({result['message']})", replace_worker=True)
+        elif issubclass(raised, ENVIRONMENT_ERRORS):
+            result["environment"] = True
+        return result
+
+
+_PRELOADED = None       # the WorkerState that preload() warmed in the process local workers are forked from
+
+
+def preload(limit):
+    """Warm a WorkerState in this process before it forks the local workers (bench/execution/preload.py): the seed
+    model's kernels loaded, the calibration kernel timed by a child on another core meanwhile, every module the
+    source hash covers imported (so no worker loads one from disk later; the built-in plugins' too) and the
+    fingerprint's snapshot taken, in at most `limit` s. A failure or an overrun here is left to the workers,
+    which then do it themselves."""
+    global _PRELOADED
+    try:
+        with _time_limit(limit):
+            from roverbench import problems
+            from roverbench.bench.execution import fingerprint
+
+            problem = problems.make("gaussian", n=3, seed=0)
+            problem.value_and_grad(problem.straight_line())     # numba initialized: the child's load is quick
+            calibration = _calibrate_in_child()
+            state = WorkerState()
+            try:
+                for name in fingerprint.hashed_modules():      # the built-in plugins' modules among them
+                    if name != "roverbench.bench.execution.preload":
+                        importlib.import_module(name)
+                fingerprint.source_hash()
+            finally:
+                state.calibration = calibration()          # the child reaped and its pipe closed, whatever happened
+            state.prepare([])                              # times the kernel here if the child gave nothing
+        _PRELOADED = state
+    except BaseException:  # noqa: BLE001 - only a head start (a Ctrl-C here too): the workers redo it
+        _PRELOADED = None
+
+
+def _calibrate_in_child():
+    """Fork a child that times the calibration kernel (its least CPU time: another process beside it does not
+    change it) while this process goes on importing; returns a function that waits for the value (NaN if the
+    child gave none)."""
+    from roverbench.bench.execution import calibration
+
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:                    # the child: measure, write, and leave without running anything else
+        try:
+            os.close(read)
+            signal.setitimer(signal.ITIMER_REAL, CALIBRATION_LIMIT)    # a hang ends the child (no value)
+            os.write(write, repr(calibration.measure()).encode())
+        finally:
+            os._exit(0)
+    os.close(write)
+
+    def value():
+        with os.fdopen(read, "rb") as pipe:
+            data = pipe.read()
+        os.waitpid(pid, 0)
+        try:
+            return float(data)
+        except ValueError:
+            return math.nan
+    return value
+
+
+def worker_state():
+    """A local worker's state: the preloaded one it was forked with, else a new one."""
+    return _PRELOADED if _PRELOADED is not None else WorkerState()
+
+
+def failure(status, message, wall_time=math.nan, **extra):
+    """A result for a cell that produced no point (error, timeout, crashed worker)."""
+    return {"status": status, "message": message, "plugin_success": None, "y": None, "evaluation": {},
+            "nfev": None, "ngev": None, "nit": None, "wall_time": wall_time, "cpu_time": math.nan, "trace": [],
+            "iterates": [], **extra}
+
+
+def _from_outcome(out):
+    return {"status": out.status, "message": out.message, "plugin_success": out.plugin_success, "y": out.y,
+            "evaluation": out.evaluation, "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit,
+            "wall_time": out.wall_time, "cpu_time": out.cpu_time, "objective_time": out.objective_time,
+            "uses_reference": out.uses_reference,
+            "ncev": out.ncev, "ncgev": out.ncgev, "constraint_mode": out.constraint_mode,
+            "reference_time": out.reference_time, "trace": out.trace, "iterates": out.iterates or []}
+
+
+class _WarmupTimeout(Exception):
+    pass
+
+
+@contextlib.contextmanager
+def _time_limit(seconds):
+    """Interrupt the block after `seconds` with SIGALRM (main thread only; no limit elsewhere)."""
+    if seconds is None or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def expire(signum, frame):
+        raise _WarmupTimeout()
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+_STATE = None
+
+
+def _dask_state():
+    global _STATE
+    if _STATE is None:
+        _STATE = WorkerState()
+    return _STATE
+
+
+def dask_check(expected, cells, memory_limit):
+    """First task on a Dask worker: its fingerprint and nanny; when the fingerprint is the client's, also the
+    cells' problems built and the calibration timed (the client compares, so old code here cannot lie)."""
+    from distributed import get_worker
+
+    from roverbench.bench.execution import fingerprint
+
+    state = _dask_state()
+    state.import_all()
+    actual = fingerprint.compute()
+    if actual == expected:
+        state.memory = memory.resolve(memory_limit)
+        state.prepare(cells)
+    return {"fingerprint": actual, "nanny": get_worker().nanny}
+
+
+def dask_cell(cell, warmup):
+    """A cell task: warm up its solver (the first time this worker sees it, unless warmup is None), tell the
+    client the cell starts (its deadline runs from there), then run it. Tasks run in threads, so a hanging
+    warm-up cannot be interrupted here: the client replaces the worker."""
+    from distributed import get_worker
+
+    state = _dask_state()
+    if warmup is not None:
+        state.warm_up([warmup])
+    worker = get_worker()
+    worker.log_event(START_TOPIC, worker.get_current_task())
+    return state.run(cell)

@@ -1,0 +1,152 @@
+"""Expand a validated Config into cells (problem x N x solver x gradient x budget x seed), each with a content key."""
+import hashlib
+import itertools
+import json
+from dataclasses import dataclass
+
+from roverbench import problems as problems_lib
+from roverbench import solvers as solvers_lib
+from roverbench.bench.grid.config import POSE_KEYS, ConfigError
+from roverbench.problems.zones.placement import place_circles
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One unit of work; everything a worker needs, and everything a row records about its inputs."""
+    key: str
+    recipe: tuple           # (source, params JSON, m): rebuilds the problem's terrain in a worker
+    n: int
+    problem_key: str
+    source: str
+    problem_params: str     # JSON of the source params
+    terrain_seed: int | None
+    m: int
+    solver: str             # the name as the config spells it (what solve_one resolves)
+    solver_name: str        # canonical: plugin name plus non-default options
+    solver_family: str
+    solver_params: str      # JSON of the full option dict
+    solver_version: str
+    stochastic: bool
+    seed: int
+    gradient: str
+    budget: int             # function-evaluation budget (the config's rule, the same for every solver)
+    record_iterates: bool
+    cost: float             # relative cost estimate, for scheduling and the ETA
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The expanded grid: its cells, and the built problems by problem key (for references)."""
+    cells: tuple
+    problems: dict
+
+
+def expand(config):
+    """Build every problem and resolve every solver (so bad values fail here), then list the cells."""
+    built = _problems(config)
+    plugins = _solvers(config)
+    selected = _iterate_filter(config, plugins)
+    cells, seen = [], {}
+    for (where, problem, problem_key, recipe), (label, plugin, options) in itertools.product(built, plugins):
+        params = json.dumps(recipe, sort_keys=True, default=str)
+        terrain_seed = problem.source_params.get("seed")
+        seeds = range(config.repetitions) if plugin.stochastic else [0]
+        for gradient, budget, seed in itertools.product(config.gradients, config.budgets, seeds):
+            budget = budget.evals(plugin, problem.n)
+            key = content_key(problem_key, plugin, options, seed, budget, gradient)
+            if key in seen:
+                raise ConfigError(f"config key '{where}': problem {problem_key} (n={problem.n}) with solver "
+                                  f"'{label}' duplicates a cell of {seen[key]}")
+            seen[key] = where
+            cells.append(Cell(
+                key=key, recipe=(problem.source, params, config.m), n=problem.n,
+                problem_key=problem_key, source=problem.source, problem_params=params,
+                terrain_seed=terrain_seed, m=config.m,
+                solver=label, solver_name=solvers_lib.canonical_name(plugin, options), solver_family=plugin.family,
+                solver_params=json.dumps(options, sort_keys=True, default=str),
+                solver_version=str(plugin.version), stochastic=bool(plugin.stochastic), seed=seed,
+                gradient=gradient, budget=budget,
+                record_iterates=selected(label, plugin, options, problem.n, terrain_seed, seed),
+                cost=_cost(problem.n, plugin, gradient, budget)))
+    return Grid(cells=tuple(cells), problems={key: p for _, p, key, _ in built})
+
+
+def content_key(problem_key, plugin, options, seed, budget, gradient):
+    """Hash of everything that determines a cell's result (the plugin version stands for its code)."""
+    blob = json.dumps({"problem": problem_key, "solver": plugin.name, "options": options,
+                       "version": str(plugin.version), "seed": seed, "budget": budget,
+                       "gradient": gradient}, sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+def _make(source, n, m, params):
+    """problems.make, with zones = {place = {...}} placed on the built problem (seeded, concrete)."""
+    zones = params.get("zones")
+    if not (isinstance(zones, dict) and "place" in zones):
+        return problems_lib.make(source, n=n, m=m, **params)
+    base = problems_lib.make(source, n=n, m=m, **{k: v for k, v in params.items() if k != "zones"})
+    return base.with_zones(place_circles(base, **zones["place"]))
+
+
+def _problems(config):
+    """Every (where, Problem, its key, make() keywords rebuilding it) of the grid; one terrain per param set."""
+    built = []
+    for axis in config.problems:
+        names = list(axis.params)
+        for combo in itertools.product(*(axis.params[k] for k in names)):
+            params = dict(zip(names, combo))
+            label = f"{axis.where}" + (f" ({', '.join(f'{k}={v}' for k, v in params.items())})" if params else "")
+            try:
+                base = _make(axis.source, axis.n[0], config.m, params)
+                if base.zones:
+                    params = {**params, "zones": base.zone_specs}      # placed zones, as concrete circles
+                for n in axis.n:
+                    problem = base if n == base.n else base.with_n(n)
+                    recipe = {**problem.source_params, **{k: params[k] for k in POSE_KEYS if k in params}}
+                    built.append((axis.where, problem, problem.key, recipe))
+            except (ValueError, TypeError) as exc:
+                raise ConfigError(f"config key '{label}': {exc}") from None
+    return built
+
+
+def _solvers(config):
+    """(config label, plugin, options) per solver; unknown names or options fail naming the key."""
+    resolved, seen = [], {}
+    for i, label in enumerate(config.solvers):
+        try:
+            plugin, options = solvers_lib.resolve(label)
+        except ValueError as exc:
+            raise ConfigError(f"config key 'solvers[{i}]': {exc}") from None
+        name = solvers_lib.canonical_name(plugin, options)
+        if name in seen:
+            raise ConfigError(f"config key 'solvers[{i}]': '{label}' is the same solver as solvers[{seen[name]}]")
+        seen[name] = i
+        resolved.append((label, plugin, options))
+    return resolved
+
+
+def _iterate_filter(config, plugins):
+    """A predicate choosing the cells whose iterates are recorded ([iterates] table)."""
+    spec = config.iterates
+    if spec is None:
+        return lambda *cell: False
+    if "solver" in spec:
+        known = {label for label, _, _ in plugins} | {solvers_lib.canonical_name(p, o) for _, p, o in plugins}
+        for v in spec["solver"]:
+            if v not in known:
+                raise ConfigError(f"config key 'iterates.solver': {v!r} is not one of the grid's solvers")
+
+    def selected(label, plugin, options, n, terrain_seed, seed):
+        values = {"solver": (label, solvers_lib.canonical_name(plugin, options)), "n": (n,),
+                  "terrain_seed": (terrain_seed,), "seed": (seed,)}
+        return all(any(v in spec[key] for v in values[key]) for key in spec)
+    return selected
+
+
+def _cost(n, plugin, gradient, budget):
+    """Rough solve time [s] on one core here, for longest-first scheduling and the ETA: gradient
+    solvers ~2 ms x N, stochastic ones spend their budget (~45x), forward differences cost N+1 per gradient."""
+    cost = 0.002 * n * (45.0 if plugin.stochastic else 1.0)
+    if gradient == "fd" and plugin.uses_gradient:
+        cost *= n + 1
+    return min(cost, budget * 2e-5)

@@ -1,0 +1,82 @@
+"""After a grid: the reference columns of every runs row (t_ref, gap, best_known_n, gap_best, reference_violated).
+
+best_known_n (f_L) is the least mission time of every feasible point the store evaluated for the same
+problem key (the key includes N): final points of rows of any status, and every best-so-far value of the
+traces (a run cut by its budget or ended by an error still found what it found), and the
+reference-seeded optimum of that problem when known; solvers such as reference-polish count like any other.
+
+A reference is a lower bound on every path, so a feasible point below t_ref proves it wrong: then every
+row of that reference (all its problems share its t_ref, any N) gets reference_violated = True.
+"""
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+
+from roverbench.bench.cell.status import FEASIBLE_TOL
+
+COLUMNS = ("t_ref", "gap", "best_known_n", "gap_best")
+FLAG = "reference_violated"
+
+
+def feasible(runs):
+    """Boolean array: the rows (a runs DataFrame) whose point is feasible (by bound_violation for rows predating
+    the feasible column)."""
+    return runs.feasible.astype("boolean").fillna(runs.bound_violation <= FEASIBLE_TOL).to_numpy(bool)
+
+
+def best_known(store):
+    """problem key -> least feasible mission time the store evaluated (rows of every status and traces)."""
+    runs = store.read("runs", columns=["key", "problem_key", "mission_time", "bound_violation",
+                                       "feasible"]).to_pandas()
+    finals = runs[feasible(runs) & np.isfinite(runs.mission_time)]
+    best = finals.groupby("problem_key").mission_time.min()
+    traces = store.read("traces", columns=["key", "best_mission_time"]).to_pandas()
+    problem_of = runs.set_index("key").problem_key
+    traced = traces.assign(problem_key=traces.key.map(problem_of)).dropna(subset=["problem_key"])
+    best = best.combine(traced.groupby("problem_key").best_mission_time.min(), min, fill_value=np.inf)
+    return best[np.isfinite(best)].to_dict()
+
+
+def violations(runs):
+    """The problems of a runs DataFrame whose least feasible mission time is below their t_ref, most below
+    first: problem_key, problem, n, t_ref, mission_time, solver, seed, below (relative to t_ref)."""
+    ok = feasible(runs) & np.isfinite(runs.mission_time.to_numpy(float)) & np.isfinite(runs.t_ref.to_numpy(float))
+    rows = runs[ok & (runs.mission_time < runs.t_ref).to_numpy(bool)]
+    worst = rows.loc[rows.groupby("problem_key").mission_time.idxmin()]
+    worst = worst.assign(below=(worst.t_ref - worst.mission_time) / worst.t_ref)
+    columns = ["problem_key", "problem", "n", "t_ref", "mission_time", "solver", "seed", "below"]
+    return worst[columns].sort_values("below", ascending=False).reset_index(drop=True)
+
+
+def annotate(store, t_refs, seeded=None):
+    """Rewrite the runs parts whose reference columns change; t_refs maps problem key -> t_ref [s],
+    seeded problem key -> the reference-seeded optimum [s] (other problems keep the t_ref their rows have)."""
+    best = best_known(store)
+    for key, value in (seeded or {}).items():
+        best[key] = min(best.get(key, np.inf), value)
+    stored = store.read("runs", columns=["problem_key", "t_ref"]).to_pandas().dropna()
+    refs = {**stored.groupby("problem_key").t_ref.first().to_dict(), **t_refs}
+    violated = [t for key, t in refs.items() if best.get(key, np.inf) < t]
+
+    def update(table):
+        keys = table.column("problem_key").to_pylist()
+        mission = _floats(table, "mission_time")
+        t_ref = np.array([refs.get(k, np.nan) for k in keys], dtype=float)
+        best_n = np.array([best.get(k, np.nan) for k in keys], dtype=float)
+        new = {"t_ref": t_ref, "gap": (mission - t_ref) / t_ref,
+               "best_known_n": best_n, "gap_best": (mission - best_n) / best_n}
+        flag = np.isin(t_ref, violated)
+        old_flag = pc.fill_null(table.column(FLAG), False).to_numpy(zero_copy_only=False)
+        if (all(np.array_equal(new[c], _floats(table, c), equal_nan=True) for c in COLUMNS)
+                and np.array_equal(flag, old_flag)):
+            return None
+        for column in COLUMNS:
+            table = table.set_column(table.schema.get_field_index(column), column, pa.array(new[column]))
+        return table.set_column(table.schema.get_field_index(FLAG), FLAG, pa.array(flag))
+
+    with np.errstate(invalid="ignore", divide="ignore"):
+        store.rewrite_runs(update)
+
+
+def _floats(table, column):
+    return pc.fill_null(table.column(column), np.nan).to_numpy().astype(float)

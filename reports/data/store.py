@@ -1,0 +1,222 @@
+"""Read a results store (runs, traces, iterates parquet dirs + meta.json) into normalized pandas frames.
+
+Optional columns the harness may not have written (reference columns, counts, ...) are added as NaN (flags as
+False), so every figure can rely on them; gaps are recomputed from their reference values where those exist;
+an older store's statuses are read as the new ones; each row gets its feasibility (derived where the store predates
+the column), its problem class, vehicle model and terrain (reports/data/classes.py) and a readable instance label.
+"""
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from roverbench.reports.data.classes import describe, params_of, vehicle_model, zones_of
+
+PAPER_SCHEMES = ("interior-point", "sqp", "active-set", "quasi-newton", "sa")
+STATUSES = ("converged", "budget", "infeasible", "error", "timeout")
+LEGACY_STATUSES = {"ok": "converged", "failed": "budget"}   # what older stores wrote, read as the new statuses
+FAILED_STATUSES = ("infeasible", "error", "timeout")         # no usable answer: marked × on the figures
+REQUIRED = ("solver", "n", "status", "mission_time")
+NUMERIC = ("terrain_seed", "m", "seed", "budget", "straight_time", "improvement", "improvement_pct",
+           "wall_time", "cpu_time", "objective_time", "nfev", "ngev", "nit", "ncev", "ncgev", "min_speed",
+           "bound_violation", "max_violation", "max_slope_deg", "t_ref", "gap", "best_known_n", "gap_best",
+           "calibration", "reference_time")
+FLAGS = ("stochastic", "plugin_success", "uses_reference", "reference_violated")   # False when the store lacks them
+TEXT_DEFAULTS = {"problem": "problem", "problem_key": "", "problem_params": "{}", "solver_family": "",
+                 "gradient": "exact", "message": "", "solver_params": "{}", "constraint_mode": ""}
+BOUND_TOL = 1e-9   # m of bound violation still on the map (the harness's rule), for rows without `feasible`
+ZONE_TOL = 1e-3    # m of keep-out intrusion still feasible (the problem library's rule), likewise
+
+
+class ReportError(ValueError):
+    """A store the report cannot read (missing table, missing required column)."""
+
+
+@dataclass
+class Store:
+    """The normalized tables of one store, plus what the loader had to note about it."""
+    path: Path
+    runs: pd.DataFrame
+    traces: pd.DataFrame
+    iterates: pd.DataFrame
+    meta: dict
+    notes: list = field(default_factory=list)
+    grad_cost: float | None = None       # meta.json's measured cost of a gradient in value evaluations, if any
+
+    @property
+    def labels(self):
+        """Solver labels in report order: the paper's five schemes first, then the rest sorted."""
+        return list(self.runs["label"].cat.categories)
+
+    @property
+    def reference_labels(self):
+        """Labels of the solvers that used the harness's continuous reference (shown as their own category)."""
+        return set(self.runs.loc[self.runs["uses_reference"], "label"])
+
+
+def read_table(directory):
+    """Concatenate every parquet file under `directory` (None when there is none); temp files are skipped."""
+    files = sorted(f for f in Path(directory).rglob("*.parquet")
+                   if not f.name.startswith((".", "_")) and ".tmp" not in f.name)
+    if not files:
+        return None
+    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+
+
+def instance_key(problem, params_json, m):
+    """Identify one problem instance (terrain + vehicle + sampling) independently of N."""
+    try:
+        params = json.loads(params_json) if isinstance(params_json, str) and params_json else {}
+    except json.JSONDecodeError as exc:
+        raise ReportError(f"problem_params is not JSON: {params_json!r}") from exc
+    if not isinstance(params, dict):
+        raise ReportError(f"problem_params is not a JSON object: {params_json!r}")
+    params.pop("n", None)
+    m_part = "" if m is None or (isinstance(m, float) and np.isnan(m)) else f"|m={int(m)}"
+    return f"{problem}|{json.dumps(params, sort_keys=True)}{m_part}"
+
+
+def instance_labels(runs):
+    """Short human label per row: 'gaussian seed 3', then '+ 4 zones' and '[exact]' when they apply, and ' #k'
+    where instances would still share a label."""
+    first = runs.drop_duplicates("instance").set_index("instance")
+    texts = {}
+    for instance, row in first.iterrows():
+        params = params_of(row["problem_params"])
+        seed, zones, model = row["terrain_seed"], len(zones_of(params)), vehicle_model(params)
+        text = f"{row['problem']} seed {int(seed)}" if np.isfinite(seed) else row["problem"]
+        text += f" + {zones} zone{'s' if zones > 1 else ''}" if zones else ""
+        texts[instance] = text + (f" [{model}]" if model != "seed" else "")
+    texts = pd.Series(texts, dtype=str)
+    numbered = texts + " #" + (texts.groupby(texts).cumcount() + 1).astype(str)
+    return runs["instance"].map(texts.where(~texts.duplicated(keep=False), numbered))
+
+
+def solver_order(names):
+    """The paper's schemes in the paper's order, then every other solver alphabetically."""
+    base = {name: name.split("[")[0] for name in names}
+    paper = sorted((n for n in names if base[n] in PAPER_SCHEMES), key=lambda n: (PAPER_SCHEMES.index(base[n]), n))
+    return paper + sorted(n for n in names if base[n] not in PAPER_SCHEMES)
+
+
+def normalize_runs(runs):
+    """Check required columns, add optional ones, derive instance, label and recomputed gaps."""
+    missing = [c for c in REQUIRED if c not in runs.columns]
+    if missing:
+        raise ReportError(f"runs table lacks column(s): {', '.join(missing)}")
+    runs = runs.copy()
+    for col in NUMERIC:
+        runs[col] = pd.to_numeric(runs[col], errors="coerce").astype(float) if col in runs else np.nan
+    for col, default in TEXT_DEFAULTS.items():
+        runs[col] = runs[col].fillna(default).astype(str) if col in runs else default
+    runs["mission_time"] = pd.to_numeric(runs["mission_time"], errors="coerce").astype(float)
+    runs["n"] = pd.to_numeric(runs["n"], errors="raise").astype(int)
+    runs["status"] = runs["status"].astype(str)
+    runs["seed"] = runs["seed"].fillna(0).astype(int)
+    for col in FLAGS:
+        runs[col] = runs[col].fillna(False).astype(bool) if col in runs else False
+    if "key" not in runs:
+        runs["key"] = [f"row{i}" for i in range(len(runs))]
+    if "y" not in runs:
+        runs["y"] = None
+    derive_values(runs)
+    runs["feasible"] = judged_feasible(runs)
+    runs["instance"] = [instance_key(p, q, m) for p, q, m in zip(runs["problem"], runs["problem_params"], runs["m"])]
+    runs["instance_label"] = instance_labels(runs)
+    describe(runs)
+    several_modes = runs["gradient"].nunique() > 1
+    labels = [f"{s} [{g}]" if several_modes and g != "exact" else s for s, g in zip(runs["solver"], runs["gradient"])]
+    runs["label"] = pd.Categorical(labels, categories=solver_order(set(labels)))
+    return runs
+
+
+def derive_values(runs):
+    """Fill improvement from straight_time and recompute gap / gap_best from t_ref / best_known_n (relative)."""
+    mt = runs["mission_time"]
+    runs["improvement"] = runs["improvement"].where(runs["improvement"].notna(), runs["straight_time"] - mt)
+    for gap, ref in (("gap", "t_ref"), ("gap_best", "best_known_n")):
+        recomputed = (mt - runs[ref]) / runs[ref]
+        runs[gap] = recomputed.where(runs[ref].notna() & mt.notna(), runs[gap])
+
+
+def judged_feasible(runs):
+    """The harness's `feasible` (bounds and zones), derived from the violations where a row lacks it; never for
+    an infeasible status."""
+    stored = runs["feasible"].astype("boolean") if "feasible" in runs else pd.Series(pd.NA, runs.index, "boolean")
+    bound, zone = runs["bound_violation"], runs["max_violation"]
+    derived = (bound.isna() | (bound <= BOUND_TOL)) & (zone.isna() | (zone <= ZONE_TOL))
+    return stored.fillna(derived).astype(bool) & (runs["status"] != "infeasible")
+
+
+def migrate_statuses(runs, notes):
+    """Read an older store's statuses as the new ones (ok → converged, failed → budget), with a note."""
+    legacy = runs["status"].isin(list(LEGACY_STATUSES))
+    if legacy.any():
+        counts = runs.loc[legacy, "status"].value_counts().sort_index()
+        notes.append("older statuses read as the new ones: " + ", ".join(
+            f"{k} → {LEGACY_STATUSES[k]} ({v} cell(s))" for k, v in counts.items()))
+        runs["status"] = runs["status"].replace(LEGACY_STATUSES)
+    return runs
+
+
+def declared_grad_cost(meta, notes):
+    """meta.json's grad_cost (time of value+gradient / time of value); None with a note when absent or unusable."""
+    value = meta.get("grad_cost")
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value) and value >= 0:
+        return float(value)
+    why = "has no grad_cost" if value is None else f"has an unusable grad_cost {value!r}"
+    notes.append(f"meta.json {why}: a gradient evaluation is charged 1.0 value evaluation (unless --grad-cost)")
+    return None
+
+
+def dedupe(runs, notes):
+    """Keep one row per cell key (the latest started_at) and note how many repeats were dropped."""
+    if not runs["key"].duplicated().any():
+        return runs
+    order = runs.sort_values("started_at", kind="stable") if "started_at" in runs else runs
+    kept = order.drop_duplicates("key", keep="last").sort_index()
+    notes.append(f"{len(runs) - len(kept)} repeated cell row(s) dropped (kept the latest per key)")
+    return kept.reset_index(drop=True)
+
+
+def attach_cells(table, runs, name, notes):
+    """Join trace/iterate rows to their cell (label, instance, n, seed, straight_time) by key."""
+    if table is None or table.empty:
+        notes.append(f"no {name} table in the store")
+        return pd.DataFrame()
+    if "key" not in table:
+        raise ReportError(f"{name} table lacks column: key")
+    cells = runs[["key", "label", "solver", "problem_key", "instance", "instance_label", "n", "seed", "straight_time"]]
+    own = [c for c in cells.columns if c != "key" and c in table]    # runs is the authority on what a key is
+    joined = table.drop(columns=own).merge(cells, on="key", how="inner")
+    if len(joined) < len(table):
+        notes.append(f"{len(table) - len(joined)} {name} row(s) belong to no cell in runs and are ignored")
+    return joined
+
+
+def load_store(path):
+    """Read the store at `path`; raises FileNotFoundError / ReportError when it has no readable runs."""
+    path = Path(path)
+    if not (path / "runs").is_dir():
+        raise FileNotFoundError(f"no runs table in {path} (expected {path / 'runs'}/*.parquet)")
+    raw = read_table(path / "runs")
+    if raw is None or raw.empty:
+        raise ReportError(f"the runs table in {path} has no rows")
+    notes = []
+    runs = dedupe(migrate_statuses(normalize_runs(raw), notes), notes)
+    meta_file = path / "meta.json"
+    try:
+        meta = json.loads(meta_file.read_text()) if meta_file.is_file() else {}
+    except json.JSONDecodeError as exc:
+        raise ReportError(f"{meta_file} is not valid JSON: {exc}") from exc
+    if not meta:
+        notes.append("no meta.json in the store")
+    traces = attach_cells(read_table(path / "traces") if (path / "traces").is_dir() else None, runs, "traces", notes)
+    if not traces.empty and "ngev" not in traces:
+        traces["ngev"] = 0
+        notes.append("the traces have no ngev (an older store): gradient evaluations before a first hit count as 0")
+    iterates = attach_cells(read_table(path / "iterates") if (path / "iterates").is_dir() else None,
+                            runs, "iterates", notes)
+    return Store(path, runs, traces, iterates, meta, notes, declared_grad_cost(meta, notes))

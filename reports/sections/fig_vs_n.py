@@ -1,0 +1,116 @@
+"""Figures against N: improvement (the paper's Fig. 4, with each terrain's shortfall) and cost (the paper's Fig. 5)."""
+import numpy as np
+from matplotlib.lines import Line2D
+from matplotlib.ticker import MaxNLocator
+
+from roverbench.reports.data.aggregate import F_L_TEXT, feasible, lower_bound_of, per_instance
+from roverbench.reports.artifact import Artifact
+from roverbench.reports.style import (failure_legend_handle, footnote, legend, log_ticks, mark_failures, offsets, plt, save,
+                    solver_markers)
+
+
+def axis_n(ax, runs):
+    """x axis of N: every N as a tick (up to 15), room for the offsets."""
+    ns = np.unique(runs["n"].to_numpy(int))
+    ax.set_xlim(ns[0] - 0.6, ns[-1] + 0.6)            # marks drawn in axes coordinates do not autoscale
+    ax.set_xlabel("N (design waypoints)")
+    if ns.size <= 15:
+        ax.set_xticks(ns)
+    else:
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+
+
+def solver_lines(ax, runs, labels, colors, value, worst=None):
+    """Per solver: the median over terrains of its per-terrain seed medians vs N, with its own marker and a small x
+    offset so that coinciding solvers stay visible; with worst ('max' / 'min') also the worst run as a thin dotted
+    line; failures marked. Returns how many failed cells were marked."""
+    shift, markers, marked = offsets(labels, 0.45), solver_markers(labels), 0
+    widths = dict(zip(labels, np.linspace(2.4, 1.0, max(len(labels), 2))))
+    for label in labels:
+        cells = runs[runs["label"] == label]
+        medians = per_instance(cells, value).groupby("n")[value].median()
+        if len(medians):
+            ax.plot(medians.index + shift[label], medians, marker=markers[label], color=colors[label],
+                    lw=widths[label], ms=5, mfc="none", label=label)
+        if worst and len(medians):
+            extreme = cells[np.isfinite(cells[value])].groupby("n")[value].agg(worst)
+            ax.plot(extreme.index + shift[label], extreme, ls=":", color=colors[label], lw=0.9)
+        marked += mark_failures(ax, cells, value, colors[label], shift[label])
+    axis_n(ax, runs)
+    return marked
+
+
+def continuous_limit(ax, runs):
+    """Each terrain's straight_time − t_ref (thin) and their median (dashed) over the drawn N; the median or None."""
+    ref = runs.dropna(subset=["t_ref", "straight_time"])
+    limit = (ref["straight_time"] - ref["t_ref"]).groupby(ref["instance"]).first()
+    if limit.empty:
+        return None
+    low, high = runs["n"].min() - 0.3, runs["n"].max() + 0.3
+    ax.hlines(limit, low, high, color="0.45", lw=0.7, ls=":")
+    ax.hlines(limit.median(), low, high, color="k", lw=1.3, ls="--")
+    return limit.median()
+
+
+def shortfall(ax, runs, labels, colors):
+    """mission − f_L [s] of each (terrain, N) per solver as dots (feasible points; median over seeds), offset per
+    solver; failures on the top edge."""
+    shift, markers = offsets(labels, 0.45), solver_markers(labels)
+    ok = feasible(runs)
+    ok = ok.assign(short=ok["mission_time"] - lower_bound_of(ok, runs))
+    for label in labels:
+        per = per_instance(ok[ok["label"] == label], "short")
+        ax.scatter(per["n"] + shift[label], per["short"], s=14, marker=markers[label], edgecolors=colors[label],
+                   alpha=0.75, lw=0.8, facecolors="none")
+        mark_failures(ax, runs[runs["label"] == label].assign(short=np.nan), "short", colors[label], shift[label],
+                      edge=0.97)
+    axis_n(ax, runs)
+    ax.set_ylim(bottom=min(-0.02 * max(ax.get_ylim()[1], 1e-9), -1e-3))
+    ax.set_ylabel("mission time − f_L [s] (0: reached f_L)")
+
+
+def fig4(store, options, colors, out):
+    """Improvement over the straight line vs N per solver, the continuous limit, and each terrain's shortfall."""
+    runs, labels = store.runs, store.labels
+    fig, (left, right) = plt.subplots(1, 2, figsize=(13, 4.8))
+    marked = solver_lines(left, runs, labels, colors, "improvement")
+    limit = continuous_limit(left, runs)
+    left.set_ylabel("improvement over straight line [s] (higher is better)")
+    left.set_title("Improvement vs N (median over terrains)")
+    shortfall(right, runs, labels, colors)
+    right.set_title("Each terrain: mission time above f_L (one dot per terrain and solver)")
+    extra = [failure_legend_handle()] if marked else []
+    if limit is not None:
+        extra += [Line2D([], [], color="k", ls="--",
+                         label=f"continuous limit straight − t_ref, median ({limit:.1f} s)"),
+                  Line2D([], [], color="0.45", ls=":", label="continuous limit of each terrain")]
+    legend(left, extra)
+    footnote(fig, F_L_TEXT + ". t_ref: the continuous optimum over all paths (no waypoint limit).")
+    return Artifact("fig4_improvement_vs_n", "figure", "Improvement vs N (paper Fig. 4)",
+                    "Left: straight-line time minus mission time, median over terrains of each terrain's median over "
+                    "seeds; each solver has its own marker and a small horizontal offset, so coinciding solvers stay "
+                    "visible. Dashed: the continuous optimum over all paths, the ceiling any N can reach (dotted: "
+                    "each terrain's). Right: what the medians hide, each terrain's mission time above the best-known "
+                    f"N-waypoint value f_L (0 = reached), one dot per terrain. {F_L_TEXT}.",
+                    save(fig, out, "fig4_improvement_vs_n"),
+                    "" if limit is not None else "the store has no t_ref: the continuous limit is not drawn")
+
+
+def fig5(store, options, colors, out):
+    """Wall time and objective evaluations vs N per solver (median and worst run), log scale."""
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
+    marked = 0
+    for ax, value, ylabel in ((axes[0], "wall_time", "wall time of the solve [s]"),
+                              (axes[1], "nfev", "objective evaluations [count]")):
+        marked += solver_lines(ax, store.runs, store.labels, colors, value, worst="max")
+        ax.set_yscale("log")
+        log_ticks(ax)
+        ax.set_ylabel(ylabel)
+    axes[0].set_title("Computation time vs N (median over terrains; dotted: worst run)")
+    axes[1].set_title("Objective evaluations vs N (median over terrains; dotted: worst run)")
+    worst = Line2D([], [], color="0.3", ls=":", label="dotted: the solver's worst run at that N")
+    legend(axes[0], [worst] + ([failure_legend_handle()] if marked else []))
+    return Artifact("fig5_time_vs_n", "figure", "Computation time and evaluations vs N (paper Fig. 5)",
+                    "Median over terrains of each terrain's median over seeds, and the worst run (dotted). Only the "
+                    "solve is timed; evaluations are counted by the harness, not reported by the solver.",
+                    save(fig, out, "fig5_time_vs_n"))
