@@ -6,7 +6,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: test test-slow bench microbench baseline regress clean
+.PHONY: test test-slow lint bench microbench baseline regress clean
 
 # constraints.txt pins the versions the committed baseline was made with: cell keys carry library
 # versions, so a drifting scipy would make every baseline cell "missing". Update both together.
@@ -23,11 +23,17 @@ test: $(STAMP)
 test-slow: $(STAMP)
 	$(PY) -m pytest -q -m slow
 
+lint: $(STAMP)
+	.venv/bin/ruff check .
+
 bench: $(STAMP)
 	.venv/bin/roverbench run bench/configs/seed.toml
 	.venv/bin/roverbench report results/seed
 
-microbench: $(STAMP)
+microlint: $(STAMP)
+	.venv/bin/ruff check .
+
+bench: $(STAMP)
 	$(PY) -m pytest bench/microbench -q -s -p no:randomly --benchmark-autosave $(BENCH_ARGS)
 
 baseline: $(STAMP)

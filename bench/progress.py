@@ -65,8 +65,8 @@ def summary_table(rows):
     for solver in sorted(by_solver):
         group = by_solver[solver]
         ok = [r for r in group if r["status"] not in FAILED]
-        lines.append(f"{solver:<28} {len(group):>6} {len(group) - len(ok):>8} "
-                     f"{_median(r['improvement'] for r in ok):>16.3f} {_median(r['improvement_pct'] for r in ok):>7.3f} "
+        improvement, percent = _median(r["improvement"] for r in ok), _median(r["improvement_pct"] for r in ok)
+        lines.append(f"{solver:<28} {len(group):>6} {len(group) - len(ok):>8} {improvement:>16.3f} {percent:>7.3f} "
                      f"{_median(r['wall_time'] for r in group):>9.4f}")
     return "\n".join(lines)
 

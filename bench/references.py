@@ -1,4 +1,4 @@
-"""Continuous references for a grid's problems (issue 7): t_ref per terrain, and the reference-seeded
+"""Continuous references for a grid's problems: t_ref per terrain, and the reference-seeded
 N-waypoint optimum per problem, which enters best_known_n. Taken from problems.reference's cache, or
 computed as jobs on the same workers as the cells (one job per distinct terrain/vehicle/endpoints)."""
 import dataclasses
@@ -31,8 +31,8 @@ def plan(grid):
     """(Known for the references already cached, jobs for the missing ones)."""
     known = Known()
     try:
-        from roverbench.problems.reference import compute as reference_lib
         from roverbench.problems.reference import cache as reference_cache
+        from roverbench.problems.reference import compute as reference_lib
     except ImportError:     # the reference module is optional: without it the t_ref columns stay NaN
         return known, []
     groups = {}

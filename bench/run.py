@@ -10,14 +10,13 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-from roverbench.bench.execution import calibration
-from roverbench.bench.grid import config as config_lib
-from roverbench.bench.execution import fingerprint
-from roverbench.bench.grid import expand as grid_lib
-from roverbench.bench.results import meta as meta_lib
 from roverbench.bench import references
-from roverbench.bench.results.annotate import annotate
+from roverbench.bench.execution import calibration, fingerprint
+from roverbench.bench.grid import config as config_lib
+from roverbench.bench.grid import expand as grid_lib
 from roverbench.bench.progress import Progress, summary_table
+from roverbench.bench.results import meta as meta_lib
+from roverbench.bench.results.annotate import annotate
 from roverbench.bench.results.rows import iterate_rows, run_row, trace_rows
 from roverbench.bench.results.store import Store
 from roverbench.bench.results.writer import BackgroundWriter

@@ -1,7 +1,7 @@
 """roverbench problems: terrains, the seed rover, and the exact, fast mission-time objective."""
 from roverbench.problems.errors import ProblemError
-from roverbench.problems.terrain.geotiff import SUFFIXES as GEOTIFF_SUFFIXES
 from roverbench.problems.problem import Problem
+from roverbench.problems.terrain.geotiff import SUFFIXES as GEOTIFF_SUFFIXES
 from roverbench.problems.terrain.sources import build_terrain, register_source, resolve_params, sources
 from roverbench.problems.terrain.surface import Terrain, load_npz
 from roverbench.problems.vehicle import SeedVehicle, make_vehicle

@@ -8,8 +8,13 @@ import math
 import numpy as np
 
 from roverbench.problems.errors import ProblemError
-from roverbench.problems.slopes import (SLOPE_TOLERANCE_DEG, max_slope_deg, node_weights, slope_constraints,
-                                        slope_jacobian)
+from roverbench.problems.slopes import (
+    SLOPE_TOLERANCE_DEG,
+    max_slope_deg,
+    node_weights,
+    slope_constraints,
+    slope_jacobian,
+)
 from roverbench.problems.speed_profile import speeds
 from roverbench.problems.vehicle import make_vehicle
 from roverbench.problems.zones.shapes import FEASIBLE_VIOLATION, ZoneConstraints, parse_zones

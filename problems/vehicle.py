@@ -1,4 +1,5 @@
-"""The rover models `seed`, `exact` and `slope-limited`: their constants as parameters (spec: docs/model.md)."""
+"""The rover models `seed`, `exact` and `slope-limited`: their constants as parameters (the reading of the
+paper they implement: README.md, "How the model reads the paper")."""
 import math
 from dataclasses import asdict, dataclass, field, fields
 from typing import ClassVar

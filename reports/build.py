@@ -2,22 +2,17 @@
 from dataclasses import asdict
 from pathlib import Path
 
-from roverbench.reports.sections import class_sections
-from roverbench.reports.sections import convergence
-from roverbench.reports.sections import ecdf
-from roverbench.reports.sections import model_error
-from roverbench.reports.sections import overhead
-from roverbench.reports.sections import profiles
 from roverbench.reports.artifact import Options
+from roverbench.reports.data.store import Store, load_store
+from roverbench.reports.page import write_page
+from roverbench.reports.sections import class_sections, convergence, ecdf, model_error, overhead, profiles
 from roverbench.reports.sections.best_known import best_known_check
 from roverbench.reports.sections.fig_gap import fig_gap
 from roverbench.reports.sections.fig_paths import fig2, fig3
 from roverbench.reports.sections.fig_vs_n import fig4, fig5
 from roverbench.reports.sections.findings import findings
-from roverbench.reports.page import write_page
-from roverbench.reports.data.store import Store, load_store
-from roverbench.reports.style import solver_colors
 from roverbench.reports.sections.tables import status_table, table2
+from roverbench.reports.style import solver_colors
 
 TABLES = (table2, best_known_check, status_table)
 FIGURES = (fig2, fig3, fig4, fig5, fig_gap, convergence.figure, profiles.figure, profiles.data_figure,

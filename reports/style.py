@@ -2,15 +2,15 @@
 import textwrap
 
 import matplotlib
+import matplotlib.pyplot as plt
+import matplotlib.transforms as mtransforms
+import numpy as np
+from matplotlib.lines import Line2D
+from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullLocator
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
-import matplotlib.transforms as mtransforms  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullLocator  # noqa: E402
+from roverbench.reports.data.store import FAILED_STATUSES, PAPER_SCHEMES
 
-from roverbench.reports.data.store import FAILED_STATUSES, PAPER_SCHEMES  # noqa: E402
+matplotlib.use("Agg")     # files only, never a window: pyplot resolves its backend at the first figure
 
 PALETTE = [*plt.get_cmap("tab10").colors, *plt.get_cmap("Dark2").colors, *plt.get_cmap("tab20b").colors]
 FAIL_MARKER = dict(marker="x", s=36, linewidths=1.6, zorder=5)

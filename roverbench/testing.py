@@ -92,7 +92,7 @@ def run_checks(plugin_or_name):
     for name, check in CHECKS:
         try:
             passed, detail = check(plugin_or_name, plugin, problem)
-        except Exception as exc:  # noqa: BLE001 - the harness itself failing on this plugin is a failed check
+        except Exception as exc:  # the harness itself failing on this plugin is a failed check
             passed, detail = False, f"{type(exc).__name__}: {exc}"
         results.append(Check(name, bool(passed), detail))
     return results

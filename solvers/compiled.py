@@ -16,8 +16,8 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-from roverbench.problems.kernels.seed import mission_time_value
 from roverbench.problems.kernels.exact import exact_time_value
+from roverbench.problems.kernels.seed import mission_time_value
 
 MODELS = {"seed": 0, "exact": 1}        # vehicle model -> the `model` code counted_value dispatches on
 NFEV, MAX_EVALS, EXHAUSTED, NTRACE, LIVE, HAS_START = range(6)               # handle.counts

@@ -12,7 +12,6 @@ import functools
 import numpy as np
 
 from roverbench.problems.zones.shapes import FEASIBLE_VIOLATION
-
 from roverbench.solvers.plugin import BudgetExhausted, SolverResult
 
 W0 = 1e-2          # s/m^2: first weight, small enough that the first round finds the detour's side freely

@@ -39,12 +39,13 @@ def _entry_point_plugins():
         try:
             loaded = ep.load()
             plugins = [loaded] if isinstance(loaded, Plugin) else list(loaded)
-        except Exception as exc:  # noqa: BLE001 - any import-time failure of a third-party package
+        except Exception as exc:  # any import-time failure of a third-party package
             warnings.warn(f"roverbench: skipped solver {origin}: {type(exc).__name__}: {exc}", stacklevel=2)
             continue
         for plugin in plugins:
             if not isinstance(plugin, Plugin):
-                warnings.warn(f"roverbench: skipped solver {origin}: {plugin!r} is not a roverbench.Plugin", stacklevel=2)
+                warnings.warn(f"roverbench: skipped solver {origin}: {plugin!r} is not a roverbench.Plugin",
+                              stacklevel=2)
                 continue
             yield plugin, origin
 
@@ -118,7 +119,8 @@ def _coerce(plugin, key, text):
         if isinstance(default, float):
             return float(text)
     except (ValueError, OverflowError):
-        raise SolverError(f"option {key}={text!r} of solver {plugin.name!r} must be a {type(default).__name__}") from None
+        raise SolverError(f"option {key}={text!r} of solver {plugin.name!r} "
+                          f"must be a {type(default).__name__}") from None
     return text
 
 

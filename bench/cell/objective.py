@@ -12,13 +12,25 @@ import time
 
 import numpy as np
 
-from roverbench.solvers import compiled as compiled_kernel
-from roverbench.solvers.compiled import (BEST, EXHAUSTED, HAS_START, LAST, LIVE, MAX_EVALS, NFEV,
-                                                 NTRACE, SECONDS, START_CLOCK, START_VALUE, ObjectiveError)
 from roverbench.bench.grid.gradients import GRADIENTS
 from roverbench.problems.description import describe
 from roverbench.problems.problem import forward_differences
 from roverbench.solvers import BudgetExhausted
+from roverbench.solvers import compiled as compiled_kernel
+from roverbench.solvers.compiled import (
+    BEST,
+    EXHAUSTED,
+    HAS_START,
+    LAST,
+    LIVE,
+    MAX_EVALS,
+    NFEV,
+    NTRACE,
+    SECONDS,
+    START_CLOCK,
+    START_VALUE,
+    ObjectiveError,
+)
 
 __all__ = ["CountedConstraints", "CountedObjective", "ObjectiveError"]
 

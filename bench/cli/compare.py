@@ -2,7 +2,7 @@
 
 
 def add_arguments(parser):
-    from roverbench.bench.compare.thresholds import Thresholds     # the defaults shown in --help
+    from roverbench.bench.compare.thresholds import Thresholds  # the defaults shown in --help
     defaults = Thresholds()
     parser.description = ("Match the cells of two stores by content key and report, per solver and overall, quality, "
                           "status, cost and speed regressions, improvements and missing cells.")
@@ -31,8 +31,8 @@ def add_arguments(parser):
 
 def handle(args):
     from roverbench.bench.compare.comparison import compare_dirs
-    from roverbench.bench.compare.thresholds import Thresholds
     from roverbench.bench.compare.format import render_json, render_text
+    from roverbench.bench.compare.thresholds import Thresholds
     thresholds = Thresholds(rtol_time=args.rtol_time, rtol_evals=args.rtol_evals, max_slowdown=args.max_slowdown,
                             alpha=args.alpha, min_effect=args.min_effect, success_tau=args.success_tau)
     comparison = compare_dirs(args.baseline, args.current, thresholds, args.fail_on_missing)

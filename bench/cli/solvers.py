@@ -25,9 +25,11 @@ def run(args):
     if args.json:
         print(json.dumps(rows))
         return 0
-    flags = [("uses_gradient", "grad"), ("handles_bounds", "bounds"), ("stochastic", "stoch"), ("uses_reference", "ref")]
+    flags = [("uses_gradient", "grad"), ("handles_bounds", "bounds"), ("stochastic", "stoch"),
+             ("uses_reference", "ref")]
     width = max(len(r["name"]) for r in rows)
-    print(f"{'name':<{width}}  {'family':<10}  {'budget':<7}  {'grad bounds stoch ref':<21}  {'zones':<7}  version / doc")
+    print(f"{'name':<{width}}  {'family':<10}  {'budget':<7}  {'grad bounds stoch ref':<21}  {'zones':<7}  "
+          "version / doc")
     for r in rows:
         marks = " ".join(f"{'yes' if r[key] else '-':<{len(label)}}" for key, label in flags)
         print(f"{r['name']:<{width}}  {r['family']:<10}  {r['budget']:<7}  {marks:<21}  {r['constraint_mode']:<7}  "
@@ -36,5 +38,6 @@ def run(args):
             print(f"{'':<{width}}  from {r['origin']}")
         options = ", ".join(f"{k}={v}" for k, v in r["options"].items())
         if options:
-            print(f"{'':<{width}}  options{' (' + r['selector'] + ' via name:VALUE)' if r['selector'] else ''}: {options}")
+            selector = f" ({r['selector']} via name:VALUE)" if r["selector"] else ""
+            print(f"{'':<{width}}  options{selector}: {options}")
     return 0

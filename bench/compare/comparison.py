@@ -2,14 +2,15 @@
 from dataclasses import dataclass, field
 
 from roverbench.bench.compare.checks import describe_cell, run_checks
-from roverbench.bench.compare.thresholds import Thresholds
 from roverbench.bench.compare.store import StoreError, load_runs
+from roverbench.bench.compare.thresholds import Thresholds
 
 CHECK_NAMES = ("quality", "status", "cost", "speed")
 # Speed is reported, never gated: the baseline's times were taken in another run, on another day, and the
 # noise between two such runs on a shared machine is wider than any useful limit. Gating it needs both sides
 # timed on the same machine in one run.
 GATED = ("quality", "status", "cost")
+DEFAULTS = Thresholds()
 
 
 @dataclass
@@ -63,7 +64,7 @@ def _summary(name, stochastic, matched, findings, ratios, seed_tests):
     return row
 
 
-def compare_runs(base_runs, cur_runs, thresholds=Thresholds(), baseline_dir="", current_dir="",
+def compare_runs(base_runs, cur_runs, thresholds=DEFAULTS, baseline_dir="", current_dir="",
                  fail_on_missing=False):
     """Match two runs tables on `key` and run every check on the matched cells."""
     common = base_runs.index.intersection(cur_runs.index).sort_values()
@@ -90,7 +91,7 @@ def compare_runs(base_runs, cur_runs, thresholds=Thresholds(), baseline_dir="", 
         speed=[f for f in findings if f.check == "speed"], fail_on_missing=fail_on_missing)
 
 
-def compare_dirs(baseline_dir, current_dir, thresholds=Thresholds(), fail_on_missing=False):
+def compare_dirs(baseline_dir, current_dir, thresholds=DEFAULTS, fail_on_missing=False):
     """Load both stores (StoreError on bad input) and compare them."""
     return compare_runs(load_runs(baseline_dir), load_runs(current_dir), thresholds,
                         str(baseline_dir), str(current_dir), fail_on_missing)

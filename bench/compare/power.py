@@ -19,13 +19,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from roverbench.bench.cell.status import FAILED
+from roverbench.bench.compare.checks import INSTANCE
+from roverbench.bench.compare.comparison import compare_runs
+from roverbench.bench.compare.store import load_runs
 from roverbench.bench.grid import config as config_lib
 from roverbench.bench.grid import expand as grid_lib
-from roverbench.bench.compare.comparison import compare_runs
-from roverbench.bench.compare.checks import INSTANCE
-from roverbench.bench.compare.store import load_runs
 from roverbench.bench.run import run
-from roverbench.bench.cell.status import FAILED
 
 TIMES = ["wall_time", "cpu_time"]
 
@@ -127,7 +127,8 @@ def table(rows, trials):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m roverbench.bench.compare.power", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m roverbench.bench.compare.power",
+                                     description=__doc__.split("\n")[0])
     parser.add_argument("--config", default="bench/configs/quick.toml")
     parser.add_argument("--pool", default="results/gate_pool", help="store of the pool run (resumed if present)")
     parser.add_argument("--pool-seeds", type=int, default=200, help="seeds per stochastic cell in the pool")

@@ -34,7 +34,8 @@ def load_runs(directory):
         raise StoreError(f"{root}: runs table lacks column(s) {', '.join(missing)}")
     unknown = sorted(set(runs["status"].fillna("<missing>")) - set(STATUSES))
     if unknown:
-        old = " (a store from before the harness-judged statuses: regenerate it)" if {"ok", "failed"} & set(unknown) else ""
+        legacy = {"ok", "failed"} & set(unknown)
+        old = " (a store from before the harness-judged statuses: regenerate it)" if legacy else ""
         raise StoreError(f"{root}: unknown status value(s) {', '.join(map(str, unknown))}{old}")
     duplicated = runs["key"][runs["key"].duplicated()].unique()
     if len(duplicated):

@@ -201,7 +201,7 @@ class DaskExecutor:
                 continue
             try:
                 answer = worker.check.result()
-            except Exception as exc:  # noqa: BLE001 - e.g. roverbench cannot be imported on the worker
+            except Exception as exc:  # e.g. roverbench cannot be imported on the worker
                 self._refuse(worker, f"the environment check failed ({type(exc).__name__}: {exc})")
                 continue
             mismatch = environment.mismatch(answer["fingerprint"])
@@ -277,7 +277,7 @@ def _kill(client, worker):
             client.restart_workers([worker.address], raise_for_error=False)
         else:
             client.run(os._exit, 1, workers=[worker.address], on_error="return")
-    except Exception:  # noqa: BLE001 - the worker may be gone already; membership notices either way
+    except Exception:  # the worker may be gone already; membership notices either way
         pass
 
 
@@ -285,6 +285,6 @@ def _result(future, started):
     """The task's result; a task that failed in Dask itself is the environment's failure, not stored."""
     try:
         return future.result()
-    except Exception as exc:  # noqa: BLE001 - a lost task is not the solver's failure
+    except Exception as exc:  # a lost task is not the solver's failure
         return failure("error", f"dask task failed: {type(exc).__name__}: {exc}", started_at=started,
                        environment=True)

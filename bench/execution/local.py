@@ -22,8 +22,7 @@ import time
 from collections import deque
 from multiprocessing.connection import wait
 
-from roverbench.bench.execution import fingerprint
-from roverbench.bench.execution import memory
+from roverbench.bench.execution import fingerprint, memory
 from roverbench.bench.execution.worker import THREAD_VARS, failure, worker_state
 
 STARTUP_LIMIT = 120.0       # s for a worker to import, warm up and calibrate
@@ -31,7 +30,7 @@ WARMUP_LIMIT = 10.0         # s at most per warm-up solve
 MAX_START_FAILURES = 3      # per worker slot, before the run gives up
 STOP_GRACE = 2.0            # s for the idle workers to exit on request, together, before they are killed
 PRELOAD = "roverbench.bench.execution.preload"
-PRELOAD_PATH = "ROVERBENCH_PRELOAD_PATH"    # the client's sys.path for the preload (bench/execution/preload.py reads it)
+PRELOAD_PATH = "ROVERBENCH_PRELOAD_PATH"    # the client's sys.path for the preload (execution/preload.py reads it)
 
 
 class ExecutorError(ValueError):

@@ -99,7 +99,7 @@ class WorkerState:
             try:
                 with _time_limit(limit), memory.limit(self.memory):
                     solve_one(self.problem(cell), cell.solver, seed=0, budget=WARMUP_BUDGET, gradient=cell.gradient)
-            except Exception:  # noqa: BLE001 - warm-up only; the real cell records any failure
+            except Exception:  # warm-up only; the real cell records any failure
                 pass
         self.prepare([])
 
@@ -112,7 +112,7 @@ class WorkerState:
             result = self._run(cell)
         except EnvironmentFailure as exc:
             result = failure("error", str(exc), environment=True)
-        except Exception as exc:  # noqa: BLE001 - a cell's failure is a result, the grid goes on
+        except Exception as exc:  # a cell's failure is a result, the grid goes on
             result = failure("error", f"{type(exc).__name__}: {exc}")
         result["started_at"] = started
         result["calibration"] = self.calibration
@@ -121,8 +121,8 @@ class WorkerState:
     def _run(self, cell):
         from roverbench import solvers
         from roverbench.bench import references
-        from roverbench.bench.execution import calibration
         from roverbench.bench.cell.solve import solve_one
+        from roverbench.bench.execution import calibration
 
         if isinstance(cell, references.ReferenceJob):
             return references.compute(cell, self.problem)
@@ -184,7 +184,7 @@ def preload(limit):
                 state.calibration = calibration()          # the child reaped and its pipe closed, whatever happened
             state.prepare([])                              # times the kernel here if the child gave nothing
         _PRELOADED = state
-    except BaseException:  # noqa: BLE001 - only a head start (a Ctrl-C here too): the workers redo it
+    except BaseException:  # only a head start (a Ctrl-C here too): the workers redo it
         _PRELOADED = None
 
 

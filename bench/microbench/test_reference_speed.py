@@ -7,7 +7,7 @@ import pytest
 from roverbench import problems
 from roverbench.problems.reference.compute import compute_reference
 
-TARGET = 10.0       # s of CPU per map (issue 12)
+TARGET = 10.0       # s of CPU per smooth map
 CASES = {"gaussian-0 seed": ("gaussian", {"seed": 0}, None),
          "craters-3 seed": ("craters", {"seed": 3}, None),
          "gaussian-0 slope-limited": ("gaussian", {"seed": 0}, {"model": "slope-limited"}),

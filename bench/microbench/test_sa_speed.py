@@ -1,5 +1,5 @@
 """`sa`'s time per evaluation, compiled and on the Python path, against the kernel's value time in the same run
-(issue 17's limit: compiled `sa` at most 1.3x the kernel's value time per evaluation). A whole solve takes
+(the limit: compiled `sa` at most 1.3x the kernel's value time per evaluation). A whole solve takes
 0.3-1 s, so on a shared machine its wall time counts the time slices other processes took; its CPU time
 (the harness's cpu_time) does not, and the kernel's short calls are timed by their median."""
 import statistics

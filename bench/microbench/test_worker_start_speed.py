@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
-from roverbench.bench.execution import local as executors
 from roverbench.bench.execution import fingerprint
+from roverbench.bench.execution import local as executors
 
 MEDIANS = {}
 WORKER_IMPORTS = "import roverbench.bench.cell.solve; from roverbench import solvers; solvers.available()"

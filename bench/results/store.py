@@ -154,7 +154,7 @@ class Store:
             keys = pq.read_table(part, columns=["key"]).column("key").to_pylist()
             stale = newer.intersection(keys)
             if stale:
-                self._filter_part(part, lambda key: key not in stale)
+                self._filter_part(part, lambda key, stale=stale: key not in stale)
             newer.update(keys)
         for table in ("traces", "iterates"):
             for part in self.parts(table):
@@ -177,7 +177,7 @@ class Store:
         and iterates rows that open() drops)."""
         for table in TABLES:
             for part in self.parts(table):
-                self._filter_part(part, lambda key: keep(part.name, key))
+                self._filter_part(part, lambda key, name=part.name: keep(name, key))
 
     def _filter_part(self, part, keep):
         """Rewrite (or delete) a part to the rows whose key keep(key) accepts; reads only the keys unless some

@@ -43,7 +43,7 @@ class BackgroundWriter:
             if self._error is None:         # after a failed write, later batches are dropped, not reordered
                 try:
                     self._store.write(*batch)
-                except BaseException as exc:  # noqa: BLE001 - re-raised in the run's thread by submit/close
+                except BaseException as exc:  # re-raised in the run's thread by submit/close
                     self._error = exc
 
     def _raise(self):

@@ -30,9 +30,9 @@ import numpy as np
 from scipy.optimize import minimize
 
 from roverbench.problems.reference import cache as reference_cache
+from roverbench.problems.reference.basins import MAX_CORRIDORS, SAME_BASIN, corridors, explore
 from roverbench.problems.reference.cache import METHOD_VERSION
 from roverbench.problems.reference.edge_costs import SlopeLimitedCost, SlownessCost
-from roverbench.problems.reference.basins import MAX_CORRIDORS, SAME_BASIN, corridors, explore
 from roverbench.problems.reference.graph import Graph, cell_size, connectivity
 from roverbench.problems.reference.polyline import arc_lengths, polish
 from roverbench.problems.reference.zones import PENALTY_WEIGHTS, FreeZones, penalized

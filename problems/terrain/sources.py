@@ -6,8 +6,8 @@ from functools import lru_cache
 import numpy as np
 from scipy.ndimage import gaussian_filter
 
-from roverbench.problems.terrain.craters import crater_field, sample_diameters
 from roverbench.problems.errors import ProblemError
+from roverbench.problems.terrain.craters import crater_field, sample_diameters
 from roverbench.problems.terrain.geotiff import METRES_PER_DEGREE, load_geotiff, parse_crop
 from roverbench.problems.terrain.surface import Terrain, load_npz
 
@@ -96,7 +96,8 @@ def _grid(size_x, size_y, cell):
     size_x, size_y, cell = _positive("size_x", size_x), _positive("size_y", size_y), _positive("cell", cell)
     nx, ny = round(size_x / cell) + 1, round(size_y / cell) + 1
     if min(nx, ny) < 4:
-        raise ProblemError(f"terrain cell {cell} m is too coarse for a {size_x} x {size_y} m map (need 4 nodes per axis)")
+        raise ProblemError(f"terrain cell {cell} m is too coarse for a {size_x} x {size_y} m map "
+                           "(need 4 nodes per axis)")
     return np.linspace(0.0, size_x, nx), np.linspace(0.0, size_y, ny)
 
 

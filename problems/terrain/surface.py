@@ -13,7 +13,8 @@ MIN_NODES = 4
 def _real_array(name, values):
     """values as a float array; complex, text, dates and objects are refused by name."""
     values = np.asarray(values)
-    if values.dtype == bool or not (np.issubdtype(values.dtype, np.floating) or np.issubdtype(values.dtype, np.integer)):
+    real = np.issubdtype(values.dtype, np.floating) or np.issubdtype(values.dtype, np.integer)
+    if values.dtype == bool or not real:
         raise ProblemError(f"terrain {name} must hold real numbers, got dtype {values.dtype}")
     return values.astype(float)
 
@@ -39,7 +40,8 @@ class Terrain:
         self.y = _check_axis("y", y)
         z = _real_array("z", z)
         if z.shape != (self.x.size, self.y.size):
-            raise ProblemError(f"terrain z has shape {z.shape}, expected (len(x), len(y)) = {(self.x.size, self.y.size)}")
+            raise ProblemError(f"terrain z has shape {z.shape}, expected (len(x), len(y)) = "
+                               f"{(self.x.size, self.y.size)}")
         if not np.all(np.isfinite(z)):
             raise ProblemError("terrain z contains NaN or inf")
         self.z = z

@@ -113,7 +113,8 @@ def parse_zones(spec):
 
 def _zone(i, item):
     if not isinstance(item, dict) or len(item) != 1 or next(iter(item)) not in ("circle", "polygon"):
-        raise ProblemError(f"zone {i}: expected {{'circle': [cx, cy, r]}} or {{'polygon': [[x, y], ...]}}, got {item!r}")
+        raise ProblemError(f"zone {i}: expected {{'circle': [cx, cy, r]}} or {{'polygon': [[x, y], ...]}}, "
+                           f"got {item!r}")
     kind, value = next(iter(item.items()))
     try:
         array = np.array(value, dtype=float)

@@ -3,8 +3,8 @@ schemes agree with each other (agreement of local solvers is no proof of a globa
 import numpy as np
 import pandas as pd
 
-from roverbench.reports.data.aggregate import F_L_TEXT, instance_order, misses, nearest_n
 from roverbench.reports.artifact import Artifact
+from roverbench.reports.data.aggregate import F_L_TEXT, instance_order, misses, nearest_n
 from roverbench.reports.data.store import PAPER_SCHEMES
 from roverbench.reports.table_io import to_html, write_table
 
@@ -75,7 +75,8 @@ def best_known_check(store, options, out):
         group = store.labels
         notes.append("none of the paper's five schemes is in the store: the verdict is over every solver")
     if runs["best_known_n"].isna().all():
-        notes.append("the store has no best-known values from the harness: f_L is the best final time any solver here found")
+        notes.append("the store has no best-known values from the harness: "
+                     "f_L is the best final time any solver here found")
     at = runs[runs["n"] == n]
     if not (at["solver_family"] == "global").any():
         notes.append("no global solver (multistart, reference-polish) ran at this N: the best-known value can only "

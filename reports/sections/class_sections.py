@@ -3,11 +3,11 @@ the best feasible value f_L over the class, and its paths over one terrain of th
 import numpy as np
 import pandas as pd
 
-from roverbench.reports.data.aggregate import F_L_TEXT, converged, gap_to_bound, instance_order, nearest_n
 from roverbench.reports.artifact import Artifact
+from roverbench.reports.data.aggregate import F_L_TEXT, converged, gap_to_bound, instance_order, nearest_n
 from roverbench.reports.data.classes import CLASSES
-from roverbench.reports.sections.fig_paths import paths_figure, pick_instance
 from roverbench.reports.data.numbers import percent, share
+from roverbench.reports.sections.fig_paths import paths_figure, pick_instance
 from roverbench.reports.table_io import to_html, write_table
 
 NAMES = [f"{kind}_{cls}" for cls in CLASSES for kind in ("class", "paths")]   # every name this module can write
@@ -55,7 +55,8 @@ def class_table(store, cls, options, out):
                     f"{options.tau:g} of f_L by the Moré–Wild test (infeasible results count as failures). Gap to "
                     "f_L over the feasible runs: median over (terrain, N) of the median over seeds, and the worst "
                     f"run. {F_L_TEXT}." + (" Zones handled: native (the solver takes the constraints) or penalty "
-                                           "(the harness's penalty rounds)." if cls == "constrained" else ""), write_table(pd.DataFrame(raw), out, f"class_{cls}", shown),
+                                           "(the harness's penalty rounds)." if cls == "constrained" else ""),
+                    write_table(pd.DataFrame(raw), out, f"class_{cls}", shown),
                     "; ".join(f"{label} did not run on this class" for label in absent), to_html(shown))
 
 

@@ -1,12 +1,11 @@
 """Anytime curves from the traces table: best-so-far mission time vs charged evaluations and vs wall time."""
 import numpy as np
-
 from matplotlib.lines import Line2D
 
-from roverbench.reports.data.aggregate import F_L_TEXT, lower_bound_of, nearest_n
 from roverbench.reports.artifact import Artifact
-from roverbench.reports.sections.fig_gap import FLOOR_TEXT, GAP_FLOOR_PCT
+from roverbench.reports.data.aggregate import F_L_TEXT, lower_bound_of, nearest_n
 from roverbench.reports.data.first_hit import grad_cost, records
+from roverbench.reports.sections.fig_gap import FLOOR_TEXT, GAP_FLOOR_PCT
 from roverbench.reports.style import draw_floor, footnote, legend, log_ticks, plt, save, solver_markers
 
 GRID_POINTS = 300

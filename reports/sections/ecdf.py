@@ -1,8 +1,8 @@
 """COCO-style runtime ECDF: the share of (run, target) pairs reached vs first-hit evaluations and wall time."""
 from roverbench.reports.artifact import Artifact
+from roverbench.reports.data.aggregate import F_L_TEXT
 from roverbench.reports.data.first_hit import PRECISIONS, precision_targets, run_hits
 from roverbench.reports.sections.profiles import MEASURES, cost_caption, draw_labels, rho
-from roverbench.reports.data.aggregate import F_L_TEXT
 from roverbench.reports.style import footnote, legend, plt, reference_handle, save
 from roverbench.reports.table_io import write_table
 

@@ -6,8 +6,8 @@ import pandas as pd
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from roverbench.reports.data.aggregate import F_L_TEXT, converged, gap_to_bound, lower_bound_of
 from roverbench.reports.artifact import Artifact
+from roverbench.reports.data.aggregate import F_L_TEXT, converged, gap_to_bound, lower_bound_of
 from roverbench.reports.sections.fig_vs_n import axis_n
 from roverbench.reports.style import FAIL_MARKER, draw_floor, footnote, log_ticks, plt, save
 from roverbench.reports.table_io import write_table

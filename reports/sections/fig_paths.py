@@ -4,8 +4,8 @@ import json
 import numpy as np
 from matplotlib.patches import Circle, Polygon
 
-from roverbench.reports.data.aggregate import instance_order, nearest_n
 from roverbench.reports.artifact import Artifact
+from roverbench.reports.data.aggregate import instance_order, nearest_n
 from roverbench.reports.data.classes import params_of, zones_of
 from roverbench.reports.data.store import FAILED_STATUSES
 from roverbench.reports.style import legend, plt, save, solver_markers

@@ -3,10 +3,19 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
-from roverbench.reports.data.aggregate import F_L_TEXT, feasible, lower_bound_of, per_instance
 from roverbench.reports.artifact import Artifact
-from roverbench.reports.style import (failure_legend_handle, footnote, legend, log_ticks, mark_failures, offsets, plt, save,
-                    solver_markers)
+from roverbench.reports.data.aggregate import F_L_TEXT, feasible, lower_bound_of, per_instance
+from roverbench.reports.style import (
+    failure_legend_handle,
+    footnote,
+    legend,
+    log_ticks,
+    mark_failures,
+    offsets,
+    plt,
+    save,
+    solver_markers,
+)
 
 
 def axis_n(ax, runs):

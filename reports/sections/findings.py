@@ -4,8 +4,8 @@ import numpy as np
 
 from roverbench.reports.data.aggregate import converged, feasible, misses, nearest_n
 from roverbench.reports.data.classes import model_order
-from roverbench.reports.sections.model_error import model_differences
 from roverbench.reports.data.numbers import sig
+from roverbench.reports.sections.model_error import model_differences
 
 MAX_LISTED = 4           # terrains named per solver group before "and k more"
 REFERENCE_RTOL = 1e-6    # a feasible time this far below t_ref (relative) proves t_ref wrong

@@ -3,11 +3,11 @@ model (seed) evaluated under the others (the problem library evaluates stored pa
 import numpy as np
 import pandas as pd
 
-from roverbench.reports.data.aggregate import feasible
 from roverbench.reports.artifact import Artifact
+from roverbench.reports.data.aggregate import feasible
 from roverbench.reports.data.classes import model_order, params_of
-from roverbench.reports.sections.fig_paths import rebuild_problem
 from roverbench.reports.data.numbers import percent, seconds
+from roverbench.reports.sections.fig_paths import rebuild_problem
 from roverbench.reports.table_io import to_html, write_table
 
 NAME = "model_error"
@@ -47,7 +47,7 @@ def rows_for(best, models, rtol):
     """Raw and shown rows, one per (terrain, n), plus the notes of evaluations that failed."""
     base = models[0]
     raw, shown, notes = [], [], []
-    for (terrain, n), cells in best.groupby(["terrain", "n"], sort=True):
+    for (_, n), cells in best.groupby(["terrain", "n"], sort=True):
         by = {r["vehicle_model"]: r for _, r in cells.iterrows()}
         first = by.get(base, next(iter(by.values())))
         label = first["instance_label"].replace(f" [{first['vehicle_model']}]", "")

@@ -9,8 +9,8 @@ import numpy as np
 import pandas as pd
 
 from roverbench.reports.artifact import Artifact
-from roverbench.reports.data.first_hit import grad_cost, more_wild_targets, run_hits
 from roverbench.reports.data.aggregate import F_L_TEXT
+from roverbench.reports.data.first_hit import grad_cost, more_wild_targets, run_hits
 from roverbench.reports.style import footnote, legend, plt, reference_handle, save, solver_markers
 from roverbench.reports.table_io import write_table
 
@@ -118,7 +118,8 @@ def unknown_start(name, title, store):
     """The skipped artifact when f(x0) is unknown (every cost needs the Moré–Wild test), else None."""
     if store.runs["straight_time"].isna().all():
         return Artifact(name, "figure", title,
-                        note="skipped: the store has no straight-line times, so f(x0) of the convergence test is unknown")
+                        note="skipped: the store has no straight-line times, "
+                             "so f(x0) of the convergence test is unknown")
     return None
 
 

@@ -2,8 +2,16 @@
 import numpy as np
 import pandas as pd
 
-from roverbench.reports.data.aggregate import F_L_TEXT, converged, gap_to_bound, instance_order, nearest_n, per_terrain, status_counts
 from roverbench.reports.artifact import Artifact
+from roverbench.reports.data.aggregate import (
+    F_L_TEXT,
+    converged,
+    gap_to_bound,
+    instance_order,
+    nearest_n,
+    per_terrain,
+    status_counts,
+)
 from roverbench.reports.data.numbers import FEW_TERRAINS, count, percent, seconds, share, sig, spread
 from roverbench.reports.table_io import to_html, write_table
 

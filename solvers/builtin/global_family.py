@@ -10,7 +10,6 @@ cost to their rows (reference_time); the report shows such solvers in their own 
 import numpy as np
 
 from roverbench.problems.reference.cache import METHOD_VERSION
-
 from roverbench.solvers.plugin import BudgetExhausted, Plugin, SolverError, SolverResult
 from roverbench.solvers.registry import resolve
 

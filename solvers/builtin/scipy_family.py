@@ -16,7 +16,7 @@ from roverbench.solvers.builtin.minimize import SCIPY_VERSION, minimize_solver, 
 from roverbench.solvers.plugin import Plugin
 
 VERSION = f"1/{SCIPY_VERSION}"
-BUDGET_CAPPED = f"2/{SCIPY_VERSION}"     # revision 2: every library cap set to the budget (issue 10)
+BUDGET_CAPPED = f"2/{SCIPY_VERSION}"     # revision 2: every library cap set to the budget
 
 
 def _budget(*keys):

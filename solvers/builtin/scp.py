@@ -16,7 +16,6 @@ from importlib.metadata import version
 import numpy as np
 
 from roverbench.problems.zones.shapes import FEASIBLE_VIOLATION
-
 from roverbench.solvers.penalty import constraints_of
 from roverbench.solvers.plugin import Plugin, SolverError, SolverResult
 

@@ -1,0 +1,220 @@
+"""Bad configs are rejected before any cell runs, with one error naming the key; an existing store is untouched."""
+import io
+import textwrap
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from roverbench import bench, problems
+from roverbench.bench.cli import main as cli
+from roverbench.bench.grid import config as config_lib
+from roverbench.bench.grid import expand as grid_lib
+from roverbench.bench.results.store import Store
+from support.harness import write_config
+
+CONFIGS = Path(bench.__file__).parent / "configs"      # the shipped configs, package data of roverbench.bench
+GOOD = textwrap.dedent("""\
+    n = [3, 4]
+    solvers = ["sqp", "sa"]
+    repetitions = 3
+    reference = false
+    [[problems]]
+    source = "gaussian"
+    seed = [0, 1]
+    """)
+
+BAD = [
+    # (what, config text, the key the message must name)
+    ("unknown top-level key", "wrokers = 2\n" + GOOD, "config key 'wrokers'"),
+    ("unknown solver", GOOD.replace('"sa"]', '"no-such-solver"]'), "solvers[1]"),
+    ("unknown solver option", GOOD.replace('"sa"]', '"sa[bogus=1]"]'), "solvers[1]"),
+    ("unknown problem param", GOOD + "sede = 3\n", "problems[0].sede"),
+    ("unknown problem source", GOOD.replace('"gaussian"', '"moon"'), "problems[0].source"),
+    ("empty N axis", GOOD.replace("n = [3, 4]", "n = []"), "'n'"),
+    ("empty param axis", GOOD.replace("seed = [0, 1]", "seed = []"), "problems[0].seed"),
+    ("empty solver list", GOOD.replace('solvers = ["sqp", "sa"]', "solvers = []"), "solvers"),
+    ("N below 1", GOOD.replace("n = [3, 4]", "n = [0, 4]"), "n[0]"),
+    ("bad param value", GOOD.replace("seed = [0, 1]", "seed = [0, -1]"), "problems[0] (seed=-1)"),
+    ("bad gradient", 'gradient = "central"\n' + GOOD, "gradient"),
+    ("bad timeout", "timeout = -1\n" + GOOD, "timeout"),
+    ("bad memory limit", 'memory = "lots"\n' + GOOD, "config key 'memory'"),
+    ("bad budget", 'budget = "lots"\n' + GOOD, "budget"),
+    ("zero budget per waypoint", 'budget = "0*N"\n' + GOOD, "budget"),
+    ("the old budget word", 'budget = "default"\n' + GOOD, "budget"),
+    ("repeated solver", GOOD.replace('"sa"]', '"sqp"]'), "solvers[1]"),
+    ("iterates of a solver not in the grid", GOOD + '[iterates]\nsolver = "quasi-newton"\n', "iterates.solver"),
+    ("not TOML", GOOD + "n = \n", "TOML"),
+]
+
+
+@pytest.mark.parametrize("what, text, key", BAD, ids=[b[0] for b in BAD])
+def test_bad_config_names_the_key(what, text, key):
+    with pytest.raises(config_lib.ConfigError) as error:
+        grid_lib.expand(config_lib.parse(text))
+    assert key in str(error.value)
+    assert "\n" not in str(error.value)
+
+
+def _snapshot(root):
+    return {p.relative_to(root): (p.stat().st_mtime_ns, p.read_bytes() if p.is_file() else None)
+            for p in sorted(root.rglob("*"))}
+
+
+def test_rejected_run_exits_2_and_leaves_the_store_untouched(tmp_path, capsys):
+    store = tmp_path / "store"
+    s = Store(store).open()
+    s.write([{"key": "k1", "status": "converged", "solver": "sqp", "mission_time": 500.0}])
+    s.write_meta({"config_name": "earlier"})
+    s.close()
+    before = _snapshot(store)
+    for i, (what, text, key) in enumerate(BAD):
+        path = tmp_path / f"bad{i}.toml"
+        path.write_text(text)
+        assert cli.main(["run", str(path), "--out", str(store)]) == 2, what
+        assert key in capsys.readouterr().err, what
+    good = write_config(tmp_path / "good.toml", ["sqp"])
+    assert cli.main(["run", str(good), "--out", str(store), "--workers", "0"]) == 2
+    assert cli.main(["run", str(good), "--out", str(store), "--scheduler", "tcp://x:1"]) == 2
+    assert cli.main(["run", str(tmp_path / "missing.toml"), "--out", str(store)]) == 2
+    assert _snapshot(store) == before
+
+
+def test_a_directory_that_is_not_a_store_is_refused(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    good = write_config(tmp_path / "good.toml", ["sqp"])
+    assert cli.main(["run", str(good), "--out", str(tmp_path)]) == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["good.toml", "notes.txt"]
+
+
+def test_good_config_expands_to_the_declared_cells():
+    grid = grid_lib.expand(config_lib.parse(GOOD))
+    # 2 terrains x 2 N x (sqp once + sa 3 seeds) = 16 cells with distinct keys
+    assert len(grid.cells) == 16 and len({c.key for c in grid.cells}) == 16
+    assert sorted({c.seed for c in grid.cells if c.solver == "sa"}) == [0, 1, 2]
+    assert {c.seed for c in grid.cells if c.solver == "sqp"} == {0}
+    assert {c.budget for c in grid.cells if c.solver == "sa" and c.n == 4} == {3000 * 4}
+    assert not any(c.record_iterates for c in grid.cells)
+
+
+@pytest.mark.parametrize("budget, sqp_n4, sa_n4", [('"3000*N"', 12000, 12000), ('"700 * n"', 2800, 2800),
+                                                    ("999", 999, 999), ('"paper"', 2000, 12000)])
+def test_the_budget_is_one_rule_for_every_solver(budget, sqp_n4, sa_n4):
+    cells = grid_lib.expand(config_lib.parse(f"budget = {budget}\n" + GOOD)).cells
+    assert {c.budget for c in cells if c.n == 4 and c.solver == "sqp"} == {sqp_n4}
+    assert {c.budget for c in cells if c.n == 4 and c.solver == "sa"} == {sa_n4}
+
+
+def test_content_key_is_stable_and_sensitive():
+    base = {c.key for c in grid_lib.expand(config_lib.parse(GOOD)).cells}
+    assert base == {c.key for c in grid_lib.expand(config_lib.parse("# a comment\n" + GOOD)).cells}
+    for changed in (GOOD.replace("n = [3, 4]", "n = [3, 5]"), "budget = 77\n" + GOOD,
+                    'gradient = "fd"\n' + GOOD, "m = 500\n" + GOOD, GOOD.replace('"sa"]', '"sa[t0=0.5]"]'),
+                    GOOD + "relief = 6.0\n"):
+        keys = {c.key for c in grid_lib.expand(config_lib.parse(changed)).cells}
+        assert keys != base
+
+
+def test_iterates_select_cells_by_solver_and_n():
+    text = GOOD.replace('"sa"]', '"sa", "quasi-newton"]') + '[iterates]\nsolver = "quasi-newton"\nn = 4\n'
+    chosen = [c for c in grid_lib.expand(config_lib.parse(text)).cells if c.record_iterates]
+    assert sorted((c.solver, c.n, c.terrain_seed) for c in chosen) == [("quasi-newton", 4, 0), ("quasi-newton", 4, 1)]
+
+
+def test_progress_line_counts_and_summary(tmp_path):
+    from roverbench.bench.progress import Progress, summary_table
+
+    cells = grid_lib.expand(config_lib.parse(GOOD)).cells
+    stream = io.StringIO()
+    progress = Progress(cells, skipped=2, stream=stream, every=0)
+    progress.update(cells[0], "converged")
+    progress.update(cells[1], "timeout")
+    progress.draw()
+    assert "[2/16 cells" in stream.getvalue() and "failures 1" in stream.getvalue() and "2 stored" in stream.getvalue()
+    table = summary_table([{"solver": "sqp", "status": "converged", "improvement": 2.0, "improvement_pct": 1.0,
+                            "wall_time": 0.5},
+                           {"solver": "sqp", "status": "error", "improvement": float("nan"),
+                            "improvement_pct": float("nan"), "wall_time": 0.1}])
+    assert table.splitlines()[0].startswith("medians")
+    assert table.splitlines()[3].split() == ["sqp", "2", "1", "2.000", "1.000", "0.3000"]
+
+
+@pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 72), ("full", 774), ("suite", 429), ("physics", 792)])
+def test_shipped_configs_validate(name, cells):
+    # seed: 10 terrains x 13 N x 5 schemes; quick: 2 x 2 x (6 deterministic + 2 sa seeds);
+    # full: 6 problems x 3 N x (24 deterministic + 3 seeds x 7 stochastic [sa, dual_annealing, DE, 4 NLopt])
+    grid = grid_lib.expand(config_lib.load(CONFIGS / f"{name}.toml"))
+    assert len(grid.cells) == cells
+
+
+def test_full_config_covers_every_solver_family():
+    from roverbench import solvers
+
+    grid = grid_lib.expand(config_lib.load(CONFIGS / "full.toml"))
+    built_in = {p.family for name, p in solvers.available().items() if solvers.origin(name).startswith("built in")}
+    assert {c.solver_family for c in grid.cells} == built_in
+
+
+def test_problem_tables_pose_vehicle_and_endpoints():
+    """vehicle (a table or a list of tables), start_y and goal_y reach problems.make and the cell keys."""
+    text = GOOD.replace('solvers = ["sqp", "sa"]', 'solvers = ["sqp"]') + textwrap.dedent("""\
+        start_y = 500.0
+        goal_y = [1000.0, 2000.0]
+        vehicle = [{torque = 50.0}, {v0 = 8.0}]
+        """)
+    grid = grid_lib.expand(config_lib.parse(text))
+    assert len(grid.cells) == 2 * 2 * 2 * 2          # seeds x goal_y x vehicles x N
+    problems_built = list(grid.problems.values())
+    assert {p.start[1] for p in problems_built} == {500.0}
+    assert {p.goal[1] for p in problems_built} == {1000.0, 2000.0}
+    assert {(p.vehicle.torque, p.vehicle.v0) for p in problems_built} == {(50.0, 10.0), (None, 8.0)}
+    assert len({c.key for c in grid.cells}) == len(grid.cells)
+
+
+@pytest.mark.parametrize("extra, key", [
+    ("vehicle = {mass = 3}\n", "problems[0].vehicle"),
+    ("vehicle = 3\n", "problems[0].vehicle"),
+    ("start_y = -10.0\n", "start y = -10.0 is off the map"),
+])
+def test_bad_vehicle_or_endpoints_name_the_key(extra, key):
+    with pytest.raises(config_lib.ConfigError, match=key.replace("[", r"\[").replace("]", r"\]")):
+        grid_lib.expand(config_lib.parse(GOOD + extra))
+
+
+def test_a_posed_grid_runs_and_its_workers_rebuild_the_same_problems(tmp_path):
+    """The cell recipe carries the pose, so a worker's rebuilt problem has the grid's key (else an error row)."""
+    config = write_config(tmp_path / "posed.toml", ["sqp"], extra="start_y = 500.0\nvehicle = {torque = 50.0}\n")
+    assert cli.main(["run", str(config), "--out", str(tmp_path / "store"), "--workers", "1"]) == 0
+    row = pd.read_parquet(tmp_path / "store" / "runs").iloc[0]
+    expected = problems.make("gaussian", n=3, seed=0, start_y=500.0, vehicle={"torque": 50.0})
+    assert row.status == "converged" and row.straight_time == expected.straight_time
+    assert row.mission_time == pytest.approx(expected.mission_time(row.y), rel=1e-12)
+
+
+def test_zones_in_a_problems_table_pose_and_sweep_zone_sets():
+    one = '[{circle = [2500.0, 1250.0, 200.0]}]'
+    two = '[[{circle = [2500.0, 1250.0, 200.0]}], [{polygon = [[1000.0, 1000.0], [1500.0, 1000.0], [1200.0, 1600.0]]}]]'
+    plain = {c.key for c in grid_lib.expand(config_lib.parse(GOOD)).cells}
+    single = grid_lib.expand(config_lib.parse(GOOD + f"zones = {one}\n"))
+    swept = grid_lib.expand(config_lib.parse(GOOD + f"zones = {two}\n"))
+    assert len(swept.cells) == 2 * len(single.cells) and not plain & {c.key for c in single.cells}
+    assert all(p.n_constraints == (p.n + 1) for p in single.problems.values())
+    assert '"zones"' in single.cells[0].problem_params
+    with pytest.raises(config_lib.ConfigError, match="zones.*not convex"):
+        config_lib.parse(GOOD + "zones = [{polygon = [[0, 0], [1, 0], [0, 1], [1, 1]]}]\n")
+
+
+def test_placed_zones_are_seeded_concrete_circles_on_the_chosen_path():
+    text = GOOD + 'zones = [{place = {count = 3, radius = 120.0, seed = 5, on = "straight"}}, []]\n'
+    grid = grid_lib.expand(config_lib.parse(text))
+    again = grid_lib.expand(config_lib.parse(text))
+    assert [c.key for c in grid.cells] == [c.key for c in again.cells]
+    zoned = [p for p in grid.problems.values() if p.zones]
+    assert zoned and all(p.n_constraints == 3 * (p.n + 1) for p in zoned)
+    for p in zoned:
+        line = p.straight_line()
+        assert p.max_violation(line) == pytest.approx(120.0)       # centres on the straight line
+        xs = sorted(z["circle"][0] for z in p.zone_specs)
+        assert min(b - a for a, b in zip(xs, xs[1:])) >= 240.0     # a diameter apart
+    with pytest.raises(config_lib.ConfigError, match="place takes"):
+        config_lib.parse(GOOD + "zones = {place = {count = 3, size = 1}}\n")

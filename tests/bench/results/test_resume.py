@@ -1,0 +1,73 @@
+"""k cells give k rows, each exactly once, across a run SIGKILLed mid-grid (a worker, then the parent) and resumed."""
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from roverbench.bench.grid import config as config_lib
+from roverbench.bench.grid import expand as grid_lib
+from support.harness import python, runs, write_config
+
+CELLS = 30
+
+
+def _children(pid):
+    """Child processes of pid, by /proc."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            if int(stat.read_text().rsplit(")", 1)[1].split()[1]) == pid:
+                found.append(int(stat.parent.name))
+        except (OSError, ValueError):
+            continue
+    return found
+
+
+def _workers(pid):
+    """Worker processes of a run: the children of the forkserver its parent started."""
+    return [worker for child in _children(pid) for worker in _children(child)]
+
+
+def _run(config, store, *extra):
+    return [python(), "-m", "roverbench.bench.cli.main", "run", str(config), "--out", str(store), *extra]
+
+
+def test_killed_run_resumes_to_every_cell_exactly_once(tmp_path, plugins):
+    # 30 cells of 0.2 s on 2 workers: about 3 s of work, killed after the first committed batch (~2 s)
+    config = write_config(tmp_path / "naps.toml", ["t-nap[seconds=0.2]"], repetitions=CELLS)
+    store = tmp_path / "store"
+    expected = {c.key for c in grid_lib.expand(config_lib.load(config)).cells}
+    assert len(expected) == CELLS
+
+    parent = subprocess.Popen(_run(config, store), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              env=os.environ.copy())
+    deadline = time.monotonic() + 60
+    while not list((store / "runs").glob("part-*.parquet")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    workers = _workers(parent.pid)
+    assert workers, "no worker processes found"
+    os.kill(workers[0], signal.SIGKILL)
+    time.sleep(0.3)
+    os.kill(parent.pid, signal.SIGKILL)
+    parent.wait(10)
+    partial = runs(store)
+    assert 0 < len(partial) < CELLS and partial.key.is_unique
+
+    done = subprocess.run(_run(config, store), capture_output=True, text=True, timeout=120, env=os.environ.copy())
+    assert done.returncode == 0, done.stderr
+    rows = runs(store)
+    assert len(rows) == CELLS and set(rows.key) == expected
+    assert rows.status.isin(["converged", "budget"]).all()
+    traces = pd.read_parquet(store / "traces")
+    assert len(traces) == CELLS and set(traces.key) == expected      # one trace point (the start) per cell
+
+    forced = subprocess.run(_run(config, store, "--force"), capture_output=True, text=True, timeout=120,
+                            env=os.environ.copy())
+    assert forced.returncode == 0, forced.stderr
+    rows = runs(store)
+    assert len(rows) == CELLS and set(rows.key) == expected
+    assert len(pd.read_parquet(store / "traces")) == CELLS
+    assert "ran 30 of 30 cells" in forced.stdout

@@ -1,0 +1,79 @@
+"""The reference on rugged maps (crater fields, Jacksboro): the right basin, an honest error estimate, never
+above what the global solvers find."""
+import functools
+
+import pytest
+
+from roverbench import problems, solvers
+from roverbench.bench.cell.solve import solve_one
+from roverbench.problems.reference import cache as reference_cache
+from roverbench.problems.reference.compute import (
+    _polish_free,
+    compute_reference,
+    reference_key,
+    reference_seeded_optimum,
+    slowness_model,
+)
+from roverbench.problems.reference.edge_costs import SlownessCost
+from roverbench.problems.reference.graph import Graph
+
+MAPS = [("craters", seed) for seed in range(10)] + [("jacksboro", None)]
+
+
+@functools.lru_cache(maxsize=None)
+def rugged(source, seed):
+    """The map's N = 6 problem and its reference (computed once per session)."""
+    problem = problems.make(source, n=6) if seed is None else problems.make(source, seed=seed, n=6)
+    return problem, compute_reference(problem)
+
+
+def finer(problem):
+    """A much finer computation: the 368-connected graph, twice the corridors, the best one polished at 1024
+    segments, and the N = 120 waypoint optimum from it; the least of them [s]."""
+    fine = compute_reference(problem, radii=(10, 12), limit=32)
+    _, polished = _polish_free(problem, slowness_model(problem), fine.path_xy, 1024)
+    _, waypoints = reference_seeded_optimum(problem.with_n(120), fine, cache=False)
+    return min(fine.t_ref, polished, waypoints)
+
+
+def old_method(problem):
+    """The first reference method: the 32-connected shortest path polished at 64, 128, 256 segments (least time)."""
+    slowness = slowness_model(problem)
+    graph = Graph(problem.terrain, SlownessCost(lambda h: slowness(h)[0]), problem.start, problem.goal)
+    graph.grow(3)
+    _, pred = graph.distances()
+    xy, times = graph.path(pred, graph.ends[1]), []
+    for segments in (64, 128, 256):
+        xy, t = _polish_free(problem, slowness, xy, segments)
+        times.append(t)
+    return min(times)
+
+
+def test_the_32_connected_corridor_is_a_wrong_basin_the_reference_avoids():
+    """Crater seed 3: the corridor the 16/32-connected graphs agree on polishes 0.12 % above the optimum."""
+    problem, ref = rugged("craters", 3)
+    assert old_method(problem) > ref.t_ref * 1.001
+    assert len(ref.details["basins"]) >= 2
+    assert [level["connectivity"] for level in ref.details["graph"]][:3] == [16, 32, 48]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("source, seed", MAPS)
+def test_error_estimate_covers_a_much_finer_computation(source, seed):
+    problem, ref = rugged(source, seed)
+    assert abs(finer(problem) - ref.t_ref) <= ref.error_estimate * ref.t_ref
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [6, 12, 30])
+@pytest.mark.parametrize("source, seed", MAPS)
+def test_no_global_solver_beats_the_reference(source, seed, n, reference_cache_in_tmp):
+    """dual_annealing, sa and multistart at 4x their default budgets never go below t_ref."""
+    problem, ref = rugged(source, seed)
+    reference_cache.store(reference_key(problem), ref.to_record())      # multistart starts from it
+    problem = problem.with_n(n)
+    for name in ("dual_annealing", "sa", "multistart"):
+        plugin, _ = solvers.resolve(name)
+        outcome = solve_one(problem, name, seed=seed or 0, budget=plugin.default_budget(n) * 4)
+        assert outcome.evaluation["feasible"]
+        assert outcome.evaluation["mission_time"] >= ref.t_ref, (name, outcome.evaluation["mission_time"])

@@ -1,0 +1,61 @@
+"""index.html in a real headless browser (Debian's chromium): offline, every image loads, the findings block is
+shown first and no text mentions issues; takes a screenshot."""
+import re
+import shutil
+import subprocess
+
+import pytest
+
+from roverbench.reports import build_report
+from support.report_store import install_fake_problems, make_store
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+CHECK = """<script>
+window.addEventListener("load", () => {
+  const lines = [...document.images].map(i => `IMG ${i.getAttribute("src")} ${i.complete} ${i.naturalWidth}`);
+  lines.push(...performance.getEntriesByType("resource").map(r => `RES ${r.name}`));
+  const found = document.getElementById("findings");
+  lines.push(...(found ? [...found.querySelectorAll("li")] : []).map(li => `FINDING ${li.innerText}`));
+  lines.push(`FIRST ${document.querySelector("h1 ~ section, h1 ~ p, h1 ~ nav").id || "none"}`);
+  lines.push(`ISSUE ${/issue/i.test(document.body.innerText)}`);
+  const pre = document.createElement("pre"); pre.id = "img-check"; pre.textContent = lines.join("\\n");
+  document.body.appendChild(pre);
+});
+</script></body>"""
+
+
+def chromium(profile, *args):
+    """Run headless chromium with networking features off and every host unresolvable."""
+    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+             f"--user-data-dir={profile}", "--host-resolver-rules=MAP * ~NOTFOUND", "--virtual-time-budget=15000"]
+    done = subprocess.run([CHROMIUM, *flags, *args], capture_output=True, text=True, timeout=90)
+    assert done.returncode == 0, done.stderr[-2000:]
+    return done.stdout
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install -y chromium; "
+                                               ".ci/run installs it): the browser test cannot run")
+def test_every_image_loads_offline_and_a_screenshot_is_taken(tmp_path, monkeypatch):
+    install_fake_problems(monkeypatch)
+    out = tmp_path / "report"
+    figures = [a.name for a in build_report(make_store(tmp_path / "s"), out) if a.kind == "figure" and not a.skipped]
+    # the same page with a probe appended that writes every image's naturalWidth and every fetch into the DOM
+    (out / "check.html").write_text((out / "index.html").read_text().replace("</body>", CHECK))
+    dom = chromium(tmp_path / "profile-a", "--dump-dom", (out / "check.html").as_uri())
+    probe = re.search(r'<pre id="img-check">(.*?)</pre>', dom, flags=re.S)
+    assert probe, "the probe did not run: " + dom[-500:]
+    images = re.findall(r"^IMG (\S+) (\w+) (\d+)$", probe.group(1), flags=re.M)
+    assert sorted(src for src, _, _ in images) == sorted(f"{name}.png" for name in figures)
+    assert all(complete == "true" and int(width) > 300 for _, complete, width in images), images
+    # chromium lists no file:// resources; anything else is a fetch
+    fetched = re.findall(r"^RES (\S+)$", probe.group(1), flags=re.M)
+    assert all(url.startswith("file://") for url in fetched), fetched
+    findings = re.findall(r"^FINDING (.+)$", probe.group(1), flags=re.M)
+    assert len(findings) == 5 and findings[0].startswith("At N = 6, interior-point, sqp, active-set and quasi-newton "
+                                                         "miss the best-known optimum f_L"), findings
+    assert "FIRST findings" in probe.group(1)                  # the first thing under the title
+    assert "ISSUE false" in probe.group(1)                     # no page text mentions issues
+    shot = tmp_path / "screenshot.png"
+    chromium(tmp_path / "profile-b", f"--screenshot={shot}", "--window-size=1280,2400", (out / "index.html").as_uri())
+    assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 50_000

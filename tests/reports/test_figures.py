@@ -1,0 +1,158 @@
+"""The whole report on synthetic stores: every fixed name, and the degraded stores the harness can write."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from roverbench.reports import Options, build_report, load_store
+from roverbench.reports.sections.fig_paths import fig2, improving
+from roverbench.reports.style import mark_failures, plt, solver_colors
+from support.report_store import MULTISTART, install_fake_problems, make_store
+
+FIGURES = ["fig2_paths", "fig3_iterations", "fig4_improvement_vs_n", "fig5_time_vs_n", "fig_gap_vs_n",
+           "convergence", "profiles", "data_profiles", "runtime_ecdf"]
+TABLES = ["table2", "best_known_check", "status_counts", "class_smooth"]
+
+
+def by_name(artifacts):
+    return {a.name: a for a in artifacts}
+
+
+def test_full_store_writes_every_fixed_name(tmp_path, monkeypatch):
+    calls = []
+    install_fake_problems(monkeypatch, calls)
+    arts = by_name(build_report(make_store(tmp_path / "s")))
+    out = tmp_path / "s" / "report"
+    for name in FIGURES:
+        assert (out / f"{name}.png").stat().st_size > 10_000 and (out / f"{name}.svg").is_file(), name
+        assert not arts[name].note, (name, arts[name].note)
+    for name in TABLES:
+        assert (out / f"{name}.csv").is_file() and (out / f"{name}.md").is_file(), name
+    # one class (smooth): its paths would be fig2's terrain and N again, so they are not drawn twice
+    assert "paths_smooth" not in arts and "are in fig2_paths" in arts["class_smooth"].caption
+    # fig2 rebuilds terrain 0 at N = 6 and fig3 its quasi-Newton cell at N = 10, with the stored params and m
+    assert calls == [("gaussian", 6, {"seed": 0, "m": 1000}), ("gaussian", 10, {"seed": 0, "m": 1000})]
+    page = (out / "index.html").read_text()
+    assert all(f'src="{name}.png"' in page for name in FIGURES)
+    assert "deadbeef" in page and "config_text" in page and "http" not in page and "issue" not in page.lower()
+    assert page.index('id="findings"') < page.index('id="run"') and 'class="warning"' not in page
+    assert "<td>62.11</td>" in page and "62.1074" not in page          # meta floats rounded in the run table
+    manifest = json.loads((out / "report.json").read_text())
+    assert [a["name"] for a in manifest["artifacts"]] == TABLES + FIGURES and manifest["notes"] == []
+    assert manifest["warnings"] == [] and len(manifest["findings"]) == 5
+
+
+def test_one_solver_one_n(tmp_path, monkeypatch):
+    install_fake_problems(monkeypatch)
+    store = make_store(tmp_path / "s", solvers=["sqp"], ns=[6], terrain_seeds=[3], traces=True, iterates=True)
+    arts = by_name(build_report(store, tmp_path / "out", Options(paths_n=6)))
+    assert arts["fig3_iterations"].skipped and "no iterates" in arts["fig3_iterations"].note
+    for name in ["fig2_paths", "fig4_improvement_vs_n", "fig5_time_vs_n", "fig_gap_vs_n", "convergence",
+                 "profiles"]:
+        assert not arts[name].skipped, name
+    assert pd.read_csv(tmp_path / "out" / "table2.csv")["solver"].tolist() == ["sqp"]
+
+
+def test_failed_cells_are_marked_not_dropped(tmp_path, monkeypatch):
+    install_fake_problems(monkeypatch)
+    failed = {("sqp", 0, 6, 0): "error", ("sa", 0, 6, 1): "timeout", ("active-set", 0, 6, 0): "infeasible",
+              ("interior-point", 0, 6, 0): "budget"}
+    arts = by_name(build_report(make_store(tmp_path / "s", failed=failed), tmp_path / "out"))
+    assert arts["fig2_paths"].note == "no path for: sqp (error)"
+    store = load_store(tmp_path / "s")
+    fig, ax = plt.subplots()
+    cells = store.runs[store.runs["n"] == 6]
+    # three failed cells (running out of budget is no failure): the infeasible one at its value, the error and
+    # timeout ones on the bottom edge
+    assert mark_failures(ax, cells, "mission_time", "C0") == 3
+    at_value, on_edge = ax.collections
+    assert len(at_value.get_offsets()) == 1 and len(on_edge.get_offsets()) == 2
+    assert np.allclose(on_edge.get_offsets()[:, 1], 0.02)
+    plt.close(fig)
+
+
+def test_store_without_traces_iterates_reference_or_meta(tmp_path, monkeypatch):
+    install_fake_problems(monkeypatch)
+    out = tmp_path / "out"
+    build_report(make_store(tmp_path / "full"), out)
+    assert (out / "convergence.png").is_file()
+    bare = make_store(tmp_path / "bare", traces=False, iterates=False, reference=False, meta=False)
+    arts = by_name(build_report(bare, out))
+    for name in ["convergence", "fig3_iterations"]:
+        assert arts[name].skipped and not (out / f"{name}.png").exists(), name   # stale files are removed
+    assert "no t_ref" in arts["fig4_improvement_vs_n"].note
+    # without best_known_n f_L is the best any solver found: the gap figure still shows every terrain
+    gaps = pd.read_csv(out / "fig_gap_vs_n.csv")
+    assert gaps["f_l_vs_t_ref_pct"].isna().all()
+    assert gaps.query("solver == 'sqp' and n == 6")["gap_pct"].tolist() == pytest.approx([0.0, 2.0, 0.0])
+    assert not arts["profiles"].skipped and not arts["fig2_paths"].skipped
+    page = (out / "index.html").read_text()
+    assert "the store has no meta.json" in page and "skipped: the store has no traces" in page
+
+
+def test_terrain_that_cannot_be_rebuilt_skips_only_the_path_figures(tmp_path, monkeypatch):
+    from roverbench import problems
+
+    def broken(source, n, **params):
+        raise problems.ProblemError("terrain file moved.npz not found")
+    monkeypatch.setattr(problems, "make", broken, raising=False)
+    arts = by_name(build_report(make_store(tmp_path / "s", solvers=["quasi-newton", MULTISTART]), tmp_path / "o"))
+    assert arts["fig2_paths"].skipped and "ProblemError: terrain file moved.npz not found" in arts["fig2_paths"].note
+    assert arts["fig3_iterations"].skipped
+    assert not arts["fig4_improvement_vs_n"].skipped
+
+
+def test_fig3_draws_only_improving_iterates():
+    rows = pd.DataFrame({"iteration": range(6), "mission_time": [540.0, 545.0, 530.0, 530.0, 520.0, 525.0]})
+    assert improving(rows)["iteration"].tolist() == [0, 2, 4]
+
+
+def test_fig2_on_a_real_problem_with_a_zone(tmp_path):
+    from roverbench import problems
+    zones = [{"circle": [2500.0, 1400.0, 150.0]}]
+    p = problems.make("gaussian", n=6, seed=0, zones=zones)
+    path = make_store(tmp_path / "s", solvers=["sqp"], ns=[6], terrain_seeds=[0], traces=False, iterates=False,
+                      problem_of=lambda ts: ("gaussian", {"seed": ts, "zones": zones}))
+    raw = pd.read_parquet(path / "runs").assign(y=[list(p.straight_line() + 100.0)])
+    raw.to_parquet(path / "runs" / "part-0.parquet", index=False)
+    store = load_store(path)
+    art = fig2(store, Options(), solver_colors(store.labels), tmp_path)
+    assert art.files == ["fig2_paths.png", "fig2_paths.svg"] and not art.note
+    # the real terrain grid (201 x 101 nodes at 25 m) is drawn as filled contours, the zone as a hatched circle
+    assert (tmp_path / "fig2_paths.png").stat().st_size > 50_000
+    assert "gaussian seed 0 + 1 zone, N = 6" in (tmp_path / "fig2_paths.svg").read_text()
+
+
+def test_model_error_on_the_real_problem_library(tmp_path):
+    import roverbench
+    from roverbench.reports.sections.model_error import artifacts
+    y = roverbench.make("gaussian", n=4, seed=0).straight_line() + 80.0
+    try:
+        exact = roverbench.make("gaussian", n=4, seed=0, vehicle={"model": "exact"}).mission_time(y)
+    except roverbench.ProblemError as exc:
+        pytest.skip(f"the exact vehicle model is not available: {exc}")
+    models = {0: {"seed": 0}, 1: {"seed": 0, "vehicle": {"model": "exact"}}}
+    path = make_store(tmp_path / "s", solvers=["sqp"], ns=[4], terrain_seeds=[0, 1], traces=False, iterates=False,
+                      problem_of=lambda ts: ("gaussian", models[ts]))
+    raw = pd.read_parquet(path / "runs").assign(y=[list(y)] * 2)
+    raw.to_parquet(path / "runs" / "part-0.parquet", index=False)
+    artifacts(load_store(path), Options(), tmp_path)
+    # the stored seed path, evaluated by the problem library under the exact model
+    table = pd.read_csv(tmp_path / "model_error.csv")
+    assert table["seed_path_under_exact"].tolist() == [pytest.approx(exact)]
+    problem = roverbench.make("gaussian", n=4, seed=0, vehicle={"model": "exact"})
+    assert table["seed_path_max_dv_exact"].tolist() == [pytest.approx(np.max(np.abs(problem.speeds(y) / 10.0 - 1)))]
+
+
+def test_store_where_every_cell_failed(tmp_path, monkeypatch):
+    install_fake_problems(monkeypatch)
+    failed = {("sqp", 0, 6, 0): "error", ("sa", 0, 6, 0): "timeout", ("sa", 0, 6, 1): "error"}
+    arts = by_name(build_report(make_store(tmp_path / "s", solvers=["sqp", "sa"], ns=[6], terrain_seeds=[0],
+                                           failed=failed), tmp_path / "r"))
+    assert arts["fig2_paths"].note == "no path for: sqp (error), sa (timeout)"
+    assert arts["fig_gap_vs_n"].skipped and "no cell has a feasible mission time" in arts["fig_gap_vs_n"].note
+    assert not arts["table2"].note                         # t_ref is there; only the cells have no value
+    assert pd.read_csv(tmp_path / "r" / "profiles.csv")["solved"].tolist() == [0.0] * 4
+    assert "| gaussian seed 0 | 518.50 | no feasible result (error) | no feasible result (error, timeout) | 0 of 2 " \
+        "reached | 0 of 2 reached |" in (tmp_path / "r" / "best_known_check.md").read_text()
