@@ -4,7 +4,7 @@ import statistics
 import sys
 import time
 
-from roverbench.bench.cell.status import FAILED
+from roverbench.bench.results.contract import FAILED
 
 
 class Progress:

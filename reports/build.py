@@ -3,7 +3,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from roverbench.reports.artifact import Options
-from roverbench.reports.data.store import Store, load_store
+from roverbench.reports.data.store import StoreTables, load_store
 from roverbench.reports.page import write_page
 from roverbench.reports.sections import class_sections, convergence, ecdf, model_error, overhead, profiles
 from roverbench.reports.sections.best_known import best_known_check
@@ -28,10 +28,10 @@ def remove_stale(out, name):
 
 
 def build_report(store_dir, out_dir=None, options=None):
-    """Read the store at `store_dir` (or take a loaded Store) and write the report to `out_dir` (default
+    """Read the store at `store_dir` (or take loaded StoreTables) and write the report to `out_dir` (default
     store_dir/report); returns the artifacts."""
     options = options or Options()
-    store = store_dir if isinstance(store_dir, Store) else load_store(store_dir)
+    store = store_dir if isinstance(store_dir, StoreTables) else load_store(store_dir)
     out = Path(out_dir) if out_dir else store.path / "report"
     out.mkdir(parents=True, exist_ok=True)
     colors = solver_colors(store.labels)

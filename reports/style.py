@@ -8,7 +8,8 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullLocator
 
-from roverbench.reports.data.store import FAILED_STATUSES, PAPER_SCHEMES
+from roverbench.bench.results.contract import FAILED
+from roverbench.reports.data.store import PAPER_SCHEMES
 
 matplotlib.use("Agg")     # files only, never a window: pyplot resolves its backend at the first figure
 
@@ -46,7 +47,7 @@ def save(fig, out_dir, name):
 def mark_failures(ax, cells, value, color, offset=0.0, edge=0.02):
     """Mark infeasible, error and timeout cells: an x at their value, or at height `edge` of the axes (the bottom
     edge by default) when they have none; returns the count."""
-    bad = cells[cells["status"].isin(FAILED_STATUSES)]
+    bad = cells[cells["status"].isin(FAILED)]
     if bad.empty:
         return 0
     x = bad["n"].to_numpy(float) + offset

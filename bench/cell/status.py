@@ -5,17 +5,12 @@ budget      the budget ran out: the harness refused an evaluation, or the plugin
             (fewer than slack(n, budget) = max(n + 1, 1 % of the budget) evaluations left: not even one
             forward-difference gradient, or a population step that no longer fits)
 infeasible  the final point is not feasible as the problem judges it (evaluation["feasible"]: off the
-            bounds, or inside a keep-out zone by more than problems.zones.FEASIBLE_VIOLATION = 1e-3 m)
+            bounds, or inside a keep-out zone by more than results.contract.ZONE_TOL = 1e-3 m)
 error       the plugin raised, returned a malformed or non-finite result, or no point exists, or a compiled
             plugin changed the harness's fields of its counted handle (objective.tampered)
 timeout     the cell exceeded its wall-clock limit (set by the executor)
 """
 import math
-
-STATUSES = ("converged", "budget", "infeasible", "error", "timeout")
-COMPLETED = ("converged", "budget", "infeasible")   # the solve ran to an end: its counts and times mean something
-FAILED = ("infeasible", "error", "timeout")          # no usable answer
-FEASIBLE_TOL = 1e-9     # m of bound violation still counted as feasible
 
 
 def slack(n, max_evals):

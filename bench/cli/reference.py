@@ -55,15 +55,12 @@ def run(args):
 
 def check(store, as_json):
     """Print the store's violated references (per problem, and the rows flagged for sharing one); 1 if any."""
-    import pandas as pd
-
     from roverbench.bench.results.annotate import FLAG, violations
-    from roverbench.bench.results.store import SCHEMAS
+    from roverbench.bench.results.contract import read_table
 
-    path = Path(store) / "runs"
-    if not path.is_dir():
+    if not (Path(store) / "runs").is_dir():
         raise FileNotFoundError(f"results store {store}: not found (no runs/ directory)")
-    runs = pd.read_parquet(path, schema=SCHEMAS["runs"])        # parts predating a column read it as nulls
+    runs = read_table(store, "runs").to_pandas()        # parts predating a column read it as nulls
     found = violations(runs)
     flagged = runs[runs[FLAG].fillna(False).astype(bool)]
     shared = sorted(set(flagged.problem_key) - set(found.problem_key))

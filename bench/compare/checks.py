@@ -4,7 +4,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from roverbench.bench.cell.status import COMPLETED, FAILED
 from roverbench.bench.compare.stats import (
     holm,
     mean_shift,
@@ -13,6 +12,7 @@ from roverbench.bench.compare.stats import (
     stratified_exact_test,
     stratified_rank_test,
 )
+from roverbench.bench.results.contract import COMPLETED, FAILED
 
 # Status severity: moving right is a regression, moving left an improvement.
 STATUS_RANK = {"converged": 0, "budget": 1, "infeasible": 2, "timeout": 3, "error": 3}

@@ -2,8 +2,9 @@
 from dataclasses import dataclass, field
 
 from roverbench.bench.compare.checks import describe_cell, run_checks
-from roverbench.bench.compare.store import StoreError, load_runs
+from roverbench.bench.compare.store import load_runs
 from roverbench.bench.compare.thresholds import Thresholds
+from roverbench.bench.results.contract import StoreError
 
 CHECK_NAMES = ("quality", "status", "cost", "speed")
 # Speed is reported, never gated: the baseline's times were taken in another run, on another day, and the

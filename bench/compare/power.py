@@ -19,12 +19,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from roverbench.bench.cell.status import FAILED
 from roverbench.bench.compare.checks import INSTANCE
 from roverbench.bench.compare.comparison import compare_runs
 from roverbench.bench.compare.store import load_runs
 from roverbench.bench.grid import config as config_lib
 from roverbench.bench.grid import expand as grid_lib
+from roverbench.bench.results.contract import FAILED
 from roverbench.bench.run import run
 
 TIMES = ["wall_time", "cpu_time"]

@@ -1,9 +1,7 @@
 """Load a results store's runs table for `compare`, rejecting anything that is not a store."""
 from pathlib import Path
 
-import pandas as pd
-
-from roverbench.bench.cell.status import STATUSES
+from roverbench.bench.results.contract import STATUSES, StoreError, read_table
 
 # The runs-table columns compare reads: identity of a cell, its outcome, its cost and its timing.
 IDENTITY = ["key", "problem", "problem_params", "terrain_seed", "n", "m", "solver", "stochastic",
@@ -13,25 +11,18 @@ OUTCOME = ["status", "mission_time", "straight_time", "best_known_n", "nfev", "n
 REQUIRED = IDENTITY + OUTCOME
 
 
-class StoreError(ValueError):
-    """A directory given to compare is missing, is not a store, or its runs table is malformed."""
-
-
 def load_runs(directory):
     """The runs table of the store at `directory`, one row per cell, indexed by the content key."""
     root = Path(directory)
     if not root.is_dir():
         raise StoreError(f"{root}: no such store directory")
-    runs_dir = root / "runs"
-    if not runs_dir.is_dir() or not any(runs_dir.glob("*.parquet")):
+    table = read_table(root, "runs", conform=False) if (root / "runs").is_dir() else None
+    if table is None:
         raise StoreError(f"{root}: not a roverbench store (no runs/*.parquet)")
-    try:
-        runs = pd.read_parquet(runs_dir)
-    except Exception as exc:  # pyarrow raises several unrelated types for corrupt files
-        raise StoreError(f"{root}: runs table unreadable: {exc}") from exc
-    missing = [column for column in REQUIRED if column not in runs.columns]
+    missing = [column for column in REQUIRED if column not in table.column_names]
     if missing:
         raise StoreError(f"{root}: runs table lacks column(s) {', '.join(missing)}")
+    runs = table.to_pandas()
     unknown = sorted(set(runs["status"].fillna("<missing>")) - set(STATUSES))
     if unknown:
         legacy = {"ok", "failed"} & set(unknown)

@@ -12,7 +12,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
-from roverbench.bench.cell.status import FEASIBLE_TOL
+from roverbench.bench.results.contract import BOUND_TOL
 
 COLUMNS = ("t_ref", "gap", "best_known_n", "gap_best")
 FLAG = "reference_violated"
@@ -21,7 +21,7 @@ FLAG = "reference_violated"
 def feasible(runs):
     """Boolean array: the rows (a runs DataFrame) whose point is feasible (by bound_violation for rows predating
     the feasible column)."""
-    return runs.feasible.astype("boolean").fillna(runs.bound_violation <= FEASIBLE_TOL).to_numpy(bool)
+    return runs.feasible.astype("boolean").fillna(runs.bound_violation <= BOUND_TOL).to_numpy(bool)
 
 
 def best_known(store):

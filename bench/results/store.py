@@ -16,31 +16,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-TABLES = ("runs", "traces", "iterates")
-_STR, _F, _I, _B = pa.string(), pa.float64(), pa.int64(), pa.bool_()
-SCHEMAS = {
-    "runs": pa.schema([
-        ("key", _STR), ("config_hash", _STR), ("problem", _STR), ("problem_key", _STR),
-        ("problem_params", _STR), ("terrain_seed", _I), ("n", _I), ("m", _I), ("solver", _STR),
-        ("solver_family", _STR), ("solver_params", _STR), ("solver_version", _STR), ("stochastic", _B),
-        ("seed", _I), ("gradient", _STR), ("budget", _I), ("status", _STR), ("message", _STR),
-        ("plugin_success", _B),
-        ("mission_time", _F), ("straight_time", _F), ("improvement", _F), ("improvement_pct", _F),
-        ("wall_time", _F), ("cpu_time", _F), ("objective_time", _F), ("nfev", _I), ("ngev", _I), ("nit", _I),
-        ("ncev", _I), ("ncgev", _I), ("constraint_mode", _STR), ("min_speed", _F), ("stalled", _B),
-        ("bound_violation", _F), ("max_violation", _F), ("max_slope_deg", _F), ("feasible", _B), ("y", pa.list_(_F)),
-        ("t_ref", _F), ("gap", _F), ("best_known_n", _F), ("gap_best", _F), ("uses_reference", _B),
-        ("reference_time", _F), ("calibration", _F), ("reference_violated", _B),
-        ("started_at", pa.timestamp("us", tz="UTC"))]),
-    "traces": pa.schema([("key", _STR), ("problem_key", _STR), ("n", _I), ("solver", _STR), ("seed", _I),
-                         ("nfev", _I), ("ngev", _I), ("wall_time", _F), ("best_mission_time", _F)]),
-    "iterates": pa.schema([("key", _STR), ("solver", _STR), ("iteration", _I), ("y", pa.list_(_F)),
-                           ("mission_time", _F)]),
-}
-
-
-class StoreError(ValueError):
-    """A results directory that cannot be used (not a store, or in use by another run)."""
+from roverbench.bench.results.contract import SCHEMAS, TABLES, StoreError, committed_parts, conformed, read_table
 
 
 class Store:
@@ -80,21 +56,13 @@ class Store:
 
     def parts(self, table):
         """Committed part files of a table, oldest first."""
-        return sorted(p for p in (self.root / table).glob("part-*.parquet"))
+        return committed_parts(self.root, table)
 
     def read(self, table_name, columns=None):
-        """One table as a pyarrow Table (empty with the schema when there are no parts); columns a part
-        predates read as nulls."""
+        """One table as a pyarrow Table in the contract's columns (empty when there are no parts); columns a
+        part predates read as nulls."""
         self._settle()
-        parts = self.parts(table_name)
-        if not parts:       # from_batches: an empty table without pyarrow's first-table import of pandas (0.3 s)
-            schema = SCHEMAS[table_name]
-            schema = schema if columns is None else pa.schema([schema.field(c) for c in columns])
-            return pa.Table.from_batches([], schema)
-        tables = [pq.read_table(p, columns=None if columns is None else
-                                [c for c in columns if c in pq.read_schema(p).names]) for p in parts]
-        table = pa.concat_tables(tables, promote_options="default")
-        return _conform(table, SCHEMAS[table_name], columns)
+        return read_table(self.root, table_name, columns)
 
     def keys(self, table="runs"):
         """The set of cell keys present in a table."""
@@ -129,7 +97,7 @@ class Store:
         """Replace each runs part by update(pyarrow Table), unless it returns None (atomic per part)."""
         self._settle()
         for part in self.parts("runs"):
-            new = update(_conform(pq.read_table(part), SCHEMAS["runs"]))
+            new = update(conformed(pq.read_table(part), SCHEMAS["runs"]))
             if new is not None:
                 _write_atomic(part, new.cast(SCHEMAS["runs"]))
 
@@ -189,16 +157,6 @@ class Store:
             _write_atomic(part, pq.read_table(part).filter(pa.array(mask)))
         else:
             part.unlink()
-
-
-def _conform(table, schema, columns=None):
-    """The table with the schema's columns (or `columns` of it) in order; a column written before it existed
-    in the schema (an older part) comes back as nulls."""
-    for name in columns or schema.names:
-        if name not in table.column_names:
-            field = schema.field(name)
-            table = table.append_column(field, pa.nulls(len(table), field.type))
-    return table.select(columns or schema.names)
 
 
 def _write_atomic(path, table):

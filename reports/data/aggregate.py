@@ -2,7 +2,7 @@
 import numpy as np
 import pandas as pd
 
-from roverbench.reports.data.store import STATUSES
+from roverbench.bench.results.contract import STATUSES
 
 F_L_TEXT = ("f_L: the best-known N-waypoint mission time of the terrain, the least feasible time the store evaluated "
             "there (any solver, any evaluation)")

@@ -12,12 +12,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from roverbench.bench.results.contract import BOUND_TOL, LEGACY_STATUSES, ZONE_TOL, StoreError, read_table
 from roverbench.reports.data.classes import describe, params_of, vehicle_model, zones_of
 
 PAPER_SCHEMES = ("interior-point", "sqp", "active-set", "quasi-newton", "sa")
-STATUSES = ("converged", "budget", "infeasible", "error", "timeout")
-LEGACY_STATUSES = {"ok": "converged", "failed": "budget"}   # what older stores wrote, read as the new statuses
-FAILED_STATUSES = ("infeasible", "error", "timeout")         # no usable answer: marked × on the figures
 REQUIRED = ("solver", "n", "status", "mission_time")
 NUMERIC = ("terrain_seed", "m", "seed", "budget", "straight_time", "improvement", "improvement_pct",
            "wall_time", "cpu_time", "objective_time", "nfev", "ngev", "nit", "ncev", "ncgev", "min_speed",
@@ -26,16 +24,14 @@ NUMERIC = ("terrain_seed", "m", "seed", "budget", "straight_time", "improvement"
 FLAGS = ("stochastic", "plugin_success", "uses_reference", "reference_violated")   # False when the store lacks them
 TEXT_DEFAULTS = {"problem": "problem", "problem_key": "", "problem_params": "{}", "solver_family": "",
                  "gradient": "exact", "message": "", "solver_params": "{}", "constraint_mode": ""}
-BOUND_TOL = 1e-9   # m of bound violation still on the map (the harness's rule), for rows without `feasible`
-ZONE_TOL = 1e-3    # m of keep-out intrusion still feasible (the problem library's rule), likewise
 
 
-class ReportError(ValueError):
+class ReportError(StoreError):
     """A store the report cannot read (missing table, missing required column)."""
 
 
 @dataclass
-class Store:
+class StoreTables:
     """The normalized tables of one store, plus what the loader had to note about it."""
     path: Path
     runs: pd.DataFrame
@@ -56,13 +52,10 @@ class Store:
         return set(self.runs.loc[self.runs["uses_reference"], "label"])
 
 
-def read_table(directory):
-    """Concatenate every parquet file under `directory` (None when there is none); temp files are skipped."""
-    files = sorted(f for f in Path(directory).rglob("*.parquet")
-                   if not f.name.startswith((".", "_")) and ".tmp" not in f.name)
-    if not files:
-        return None
-    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+def read_frame(root, table):
+    """A table of the store as the parts hold it (None when it has no parts): older stores lack columns."""
+    parts = read_table(root, table, conform=False)
+    return None if parts is None else parts.to_pandas()
 
 
 def instance_key(problem, params_json, m):
@@ -201,7 +194,7 @@ def load_store(path):
     path = Path(path)
     if not (path / "runs").is_dir():
         raise FileNotFoundError(f"no runs table in {path} (expected {path / 'runs'}/*.parquet)")
-    raw = read_table(path / "runs")
+    raw = read_frame(path, "runs")
     if raw is None or raw.empty:
         raise ReportError(f"the runs table in {path} has no rows")
     notes = []
@@ -213,10 +206,9 @@ def load_store(path):
         raise ReportError(f"{meta_file} is not valid JSON: {exc}") from exc
     if not meta:
         notes.append("no meta.json in the store")
-    traces = attach_cells(read_table(path / "traces") if (path / "traces").is_dir() else None, runs, "traces", notes)
+    traces = attach_cells(read_frame(path, "traces"), runs, "traces", notes)
     if not traces.empty and "ngev" not in traces:
         traces["ngev"] = 0
         notes.append("the traces have no ngev (an older store): gradient evaluations before a first hit count as 0")
-    iterates = attach_cells(read_table(path / "iterates") if (path / "iterates").is_dir() else None,
-                            runs, "iterates", notes)
-    return Store(path, runs, traces, iterates, meta, notes, declared_grad_cost(meta, notes))
+    iterates = attach_cells(read_frame(path, "iterates"), runs, "iterates", notes)
+    return StoreTables(path, runs, traces, iterates, meta, notes, declared_grad_cost(meta, notes))

@@ -4,10 +4,10 @@ import json
 import numpy as np
 from matplotlib.patches import Circle, Polygon
 
+from roverbench.bench.results.contract import FAILED
 from roverbench.reports.artifact import Artifact
 from roverbench.reports.data.aggregate import instance_order, nearest_n
 from roverbench.reports.data.classes import params_of, zones_of
-from roverbench.reports.data.store import FAILED_STATUSES
 from roverbench.reports.style import legend, plt, save, solver_markers
 
 MAX_ITERATES = 8   # intermediate paths drawn in fig3 (evenly spaced, first and last included)
@@ -114,7 +114,7 @@ def paths_figure(store, instance, wanted_n, colors, out, name, title, notes=(), 
             missing += [f"{label} ({r['status']})" for r in rows[:1]]
             continue
         xs, ys = polyline(problem, drawn["y"])
-        failed = drawn["status"] in FAILED_STATUSES
+        failed = drawn["status"] in FAILED
         ax.plot(xs, ys, ":" if failed else "-", marker="x" if failed else markers[label], color=colors[label],
                 lw=width, ms=width + 3,
                 label=f"{label}: {drawn['mission_time']:.2f} s" + (f" [{drawn['status']}]" if failed else ""))

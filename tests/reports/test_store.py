@@ -78,7 +78,7 @@ def test_gradient_modes_get_distinct_labels(tmp_path):
 def test_repeated_keys_keep_the_latest_row(tmp_path):
     path = make_store(tmp_path / "s", solvers=["sqp"], ns=[6], terrain_seeds=[0], traces=False, iterates=False)
     raw = pd.read_parquet(path / "runs")
-    newer = raw.assign(mission_time=500.0, started_at="2026-12-13T11:00:00")
+    newer = raw.assign(mission_time=500.0, started_at=pd.Timestamp("2026-12-13T11:00:00", tz="UTC"))
     newer.to_parquet(path / "runs" / "part-1.parquet", index=False)
     store = load_store(path)
     assert len(store.runs) == 1 and store.runs["mission_time"].iloc[0] == 500.0

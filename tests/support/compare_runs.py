@@ -5,18 +5,12 @@ import json
 import numpy as np
 import pandas as pd
 
+from support.stores import STARTED, write_store
+
 DETERMINISTIC = ["scipy:SLSQP", "nlopt:LN_COBYLA"]
-
-
 STOCHASTIC = "sa"
-
-
 SEEDS = range(5)
-
-
 CALIBRATION = 0.05  # s: the calibration kernel time recorded by the run
-
-
 TIMES = ["wall_time", "cpu_time"]  # a single-threaded solve that gets slower takes longer on both clocks
 
 
@@ -47,12 +41,10 @@ def make_runs(rng_seed=0, seeds=SEEDS):
                     "nfev": nfev, "ngev": nfev if solver == "scipy:SLSQP" else 0, "nit": nfev // 3,
                     "min_speed": 8.0, "stalled": False, "bound_violation": 0.0, "y": list(rng.random(n)),
                     "t_ref": np.nan, "gap": np.nan, "best_known_n": np.nan, "gap_best": np.nan,
-                    "calibration": CALIBRATION, "started_at": "2024-01-01T00:00:00"})
+                    "calibration": CALIBRATION, "started_at": STARTED})
     return pd.DataFrame(rows)
 
 
-def write_store(directory, runs):
-    (directory / "runs").mkdir(parents=True)
-    runs.to_parquet(directory / "runs" / "part-0.parquet", index=False)
-    (directory / "meta.json").write_text(json.dumps({"config": {"name": "synthetic"}}))
-    return directory
+def write_runs(directory, runs):
+    """A store at `directory` holding the runs table `runs`."""
+    return write_store(directory, runs, meta={"config": {"name": "synthetic"}})

@@ -3,6 +3,8 @@ import json
 
 import pandas as pd
 
+from support.stores import write_store
+
 # key: solver, N, seed, stochastic, status, final mission time, nfev, ngev, wall time, uses_reference, reference_time
 RUNS = {"da0": ("dual_annealing", 4, 0, True, "budget", 500.0, 12000, 500, 12.0, False, 0.0),
         "da1": ("dual_annealing", 4, 1, True, "budget", 500.0, 12000, 300, 12.0, False, 0.0),
@@ -17,8 +19,6 @@ TRACES = {"da0": [(1, 0, 0.0, 600.0), (100, 10, 0.1, 520.0), (300, 20, 0.3, 500.
           "qn": [(1, 0, 0.0, 600.0), (20, 20, 0.02, 510.0), (40, 40, 0.04, 500.02)],
           "rp": [(1, 0, 0.0, 600.0), (10, 5, 0.01, 500.0)],
           "qn9": [(1, 0, 0.0, 600.0), (60, 50, 0.06, 490.0)]}
-
-
 BEST_KNOWN = {4: 500.0, 9: 490.0}     # f_L; the straight line f(x0) takes 600 s at both N
 
 
@@ -34,10 +34,10 @@ def first_hit_store(path, grad_cost=1.5, legacy_traces=False, **changes):
     traces = pd.DataFrame([dict(key=key, solver=RUNS[key][0], problem_key="gaussian|0", n=RUNS[key][1],
                                 seed=RUNS[key][2], nfev=nfev, ngev=ngev, wall_time=wall, best_mission_time=best)
                            for key, recs in TRACES.items() for nfev, ngev, wall, best in recs])
-    if legacy_traces:
-        traces = traces[["key", "solver", "nfev", "wall_time", "best_mission_time"]]
-    for table, frame in (("runs", pd.DataFrame(rows)), ("traces", traces)):
-        (path / table).mkdir(parents=True)
-        frame.to_parquet(path / table / "part-0.parquet", index=False)
-    (path / "meta.json").write_text(json.dumps({} if grad_cost is None else {"grad_cost": grad_cost}))
+    if legacy_traces:       # an older store: traces written before they had ngev, n, seed and problem_key
+        write_store(path, rows, meta={} if grad_cost is None else {"grad_cost": grad_cost})
+        traces[["key", "solver", "nfev", "wall_time", "best_mission_time"]].to_parquet(
+            path / "traces" / "part-legacy.parquet", index=False)
+        return path
+    write_store(path, rows, traces, meta={} if grad_cost is None else {"grad_cost": grad_cost})
     return path

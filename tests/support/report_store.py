@@ -4,18 +4,12 @@ import json
 import numpy as np
 import pandas as pd
 
+from support.stores import STARTED, write_store
+
 PAPER = ["interior-point", "sqp", "active-set", "quasi-newton", "sa"]
-
-
 MULTISTART = "multistart[local=quasi-newton,k=8]"
-
-
 WALL = {"interior-point": 0.4, "sqp": 0.3, "active-set": 0.2, "quasi-newton": 0.1, "sa": 2.0, MULTISTART: 0.8}
-
-
 EVALS = {"interior-point": 40, "sqp": 30, "active-set": 25, "quasi-newton": 20, "sa": 500, MULTISTART: 160}
-
-
 REFERENCE_COLUMNS = ["t_ref", "gap", "best_known_n", "gap_best"]
 
 
@@ -75,7 +69,7 @@ def cell_rows(solvers, ns, terrain_seeds, failed, problem_of):
                         t_ref=st - 30.0 - ts,
                         gap=(t - (st - 30.0 - ts)) / (st - 30.0 - ts), best_known_n=best_known(ts, n),
                         gap_best=(t - best_known(ts, n)) / best_known(ts, n), calibration=0.01,
-                        started_at="2026-12-13T10:00:00"))
+                        started_at=STARTED))
     return pd.DataFrame(rows)
 
 
@@ -107,23 +101,13 @@ def make_store(path, solvers=(*PAPER, MULTISTART), ns=(3, 6, 10), terrain_seeds=
     problem_of(ts) = (source, params) and has the times of straight_time(ts), best_known(ts, n) and miss()."""
     runs = cell_rows(list(solvers), list(ns), list(terrain_seeds), failed or {}, problem_of)
     if not reference:
-        runs = runs.drop(columns=REFERENCE_COLUMNS)
-    (path / "runs").mkdir(parents=True)
-    for i, part in enumerate(np.array_split(np.arange(len(runs)), parts)):
-        runs.iloc[part].to_parquet(path / "runs" / f"part-{i}.parquet", index=False)
-    if traces:
-        (path / "traces").mkdir()
-        trace_rows(runs).to_parquet(path / "traces" / "part-0.parquet", index=False)
-    if iterates and len(iterate_rows(runs)):
-        (path / "iterates").mkdir()
-        iterate_rows(runs).to_parquet(path / "iterates" / "part-0.parquet", index=False)
-    if meta:
-        (path / "meta.json").write_text(json.dumps({
-            "config_name": "synthetic", "config_hash": "abc123", "config_text": "[grid]\nn = [3, 6, 10]\n",
+        runs[REFERENCE_COLUMNS] = np.nan
+    meta = {"config_name": "synthetic", "config_hash": "abc123", "config_text": "[grid]\nn = [3, 6, 10]\n",
             "started_at": "2026-12-13T10:00:00", "finished_at": "2026-12-13T10:01:00", "git_commit": "deadbeef",
             "packages": {"numpy": np.__version__}, "cpu": "test cpu", "workers": 2, "executor": "local",
-            "grad_cost": 1.5, "wall_time": 62.107485843999996}))
-    return path
+            "grad_cost": 1.5, "wall_time": 62.107485843999996} if meta else None
+    return write_store(path, runs, trace_rows(runs) if traces else (), iterate_rows(runs) if iterates else (),
+                       parts, meta)
 
 
 class FakeTerrain:

@@ -7,17 +7,17 @@ import pytest
 
 from roverbench.bench.cli.main import main
 from roverbench.bench.compare.comparison import compare_dirs
-from support.compare_runs import DETERMINISTIC, SEEDS, STOCHASTIC, TIMES, make_runs, write_store
+from support.compare_runs import DETERMINISTIC, SEEDS, STOCHASTIC, TIMES, make_runs, write_runs
 
 
 @pytest.fixture
 def stores(tmp_path):
     """(baseline dir, a function writing a modified copy of its runs as the current store)."""
     base_runs = make_runs()
-    baseline = write_store(tmp_path / "baseline", base_runs)
+    baseline = write_runs(tmp_path / "baseline", base_runs)
 
     def current(modify=lambda runs: runs):
-        return write_store(tmp_path / "current", modify(base_runs.copy()))
+        return write_runs(tmp_path / "current", modify(base_runs.copy()))
     return baseline, current
 
 
@@ -117,7 +117,7 @@ def test_json_stays_strict_when_a_count_rises_from_zero(stores, capsys):
     key = first_key(make_runs())
     base_runs = make_runs()
     base_runs.loc[base_runs["key"] == key, "ngev"] = 0
-    zero = write_store(baseline.parent / "zero", base_runs)
+    zero = write_runs(baseline.parent / "zero", base_runs)
     code, out = run_cli(capsys, zero, baseline, "--json")
 
     def refuse(constant):
@@ -255,9 +255,12 @@ def test_a_directory_without_runs_is_not_a_store(stores, capsys, tmp_path):
     assert code == 2 and "not a roverbench store" in out.err
 
 
-def test_a_runs_table_without_required_columns_is_bad_input(stores, capsys):
-    baseline, current = stores
-    code, out = run_cli(capsys, baseline, current(lambda runs: runs.drop(columns=["calibration", "nfev"])))
+def test_a_runs_table_without_required_columns_is_bad_input(stores, capsys, tmp_path):
+    # Not written by the harness (its schema has every column): a table another tool wrote.
+    baseline, _ = stores
+    (tmp_path / "other" / "runs").mkdir(parents=True)
+    make_runs().drop(columns=["calibration", "nfev"]).to_parquet(tmp_path / "other" / "runs" / "part-0.parquet")
+    code, out = run_cli(capsys, baseline, tmp_path / "other")
     assert code == 2 and "lacks column(s) nfev, calibration" in out.err
 
 
@@ -314,8 +317,8 @@ def converged_sa(runs, worse_seeds=(), factor=1.0, jitter=0.0):
 
 def test_differences_below_the_tolerance_are_ties_not_evidence(tmp_path, capsys):
     # Every current sa run 1e-9 above its baseline seed: ranked raw, the 6 instances would be fully separated.
-    baseline = write_store(tmp_path / "baseline", converged_sa(make_runs(), jitter=1e-10))
-    current = write_store(tmp_path / "current", converged_sa(make_runs(), SEEDS, 1 + 1e-9, jitter=1e-10))
+    baseline = write_runs(tmp_path / "baseline", converged_sa(make_runs(), jitter=1e-10))
+    current = write_runs(tmp_path / "current", converged_sa(make_runs(), SEEDS, 1 + 1e-9, jitter=1e-10))
     code, out = run_cli(capsys, baseline, current, "--json")
     [seeds] = [row["seeds"] for row in json.loads(out.out)["solvers"] if row["solver"] == STOCHASTIC]
     assert code == 0 and seeds["mission time"]["p_worse"] is None
@@ -324,8 +327,8 @@ def test_differences_below_the_tolerance_are_ties_not_evidence(tmp_path, capsys)
 def test_a_lower_success_rate_is_caught_below_the_min_effect(tmp_path, capsys):
     # Seeds 0 and 1 of 5 miss f_L by 0.2 % (beyond tau 1e-3 of the 20 % gap): success 100 % -> 60 %, but the
     # mean shift, 0.08 %, is below min effect 1 %: only the success test sees it.
-    baseline = write_store(tmp_path / "baseline", converged_sa(make_runs()))
-    current = write_store(tmp_path / "current", converged_sa(make_runs(), (0, 1), 1.002))
+    baseline = write_runs(tmp_path / "baseline", converged_sa(make_runs()))
+    current = write_runs(tmp_path / "current", converged_sa(make_runs(), (0, 1), 1.002))
     code, out = run_cli(capsys, baseline, current, "--json")
     [finding] = json.loads(out.out)["regressions"]
     assert code == 1 and (finding["check"], finding["solver"]) == ("quality", STOCHASTIC)

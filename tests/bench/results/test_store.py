@@ -7,7 +7,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from roverbench.bench.results.annotate import annotate
-from roverbench.bench.results.store import SCHEMAS, TABLES, Store, StoreError
+from roverbench.bench.results.contract import SCHEMAS, TABLES, StoreError
+from roverbench.bench.results.store import Store
 
 
 def _row(key, problem_key="p", mission_time=500.0, status="converged"):
