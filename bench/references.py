@@ -5,6 +5,9 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
+from typing import ClassVar
+
+from roverbench.bench.cell.result import ReferenceResult
 
 REFERENCE_COST = 4.0        # s: a 5 x 2.5 km map at 25 m cells takes 1.7-4.9 s CPU here, plus its polishes
 
@@ -12,6 +15,10 @@ REFERENCE_COST = 4.0        # s: a 5 x 2.5 km map at 25 m cells takes 1.7-4.9 s 
 @dataclass(frozen=True)
 class ReferenceJob:
     """Compute one reference, then the seeded optimum of every grid problem that shares it."""
+    kind: ClassVar[str] = "reference"
+    alone: ClassVar[bool] = False
+    result_type: ClassVar[type] = ReferenceResult
+    warm_up_as: ClassVar[None] = None
     key: str
     recipe: tuple
     n: int
@@ -63,14 +70,14 @@ def compute(job, problem_of):
     seeded = {key: reference_lib.reference_seeded_optimum(problem_of(dataclasses.replace(job, n=n, problem_key=key)),
                                                           ref)[1]
               for n, key in job.variants}
-    return {"status": "ok", "t_ref": ref.t_ref, "seeded": seeded, "error_estimate": ref.error_estimate,
-            "wall_time": time.perf_counter() - start, "message": ""}
+    return ReferenceResult("ok", t_ref=ref.t_ref, seeded=seeded, error_estimate=ref.error_estimate,
+                           wall_time=time.perf_counter() - start)
 
 
 def absorb(job, result, known):
     """Add a finished job's values to `known`; False when it gave no usable t_ref."""
-    if result.get("status") != "ok" or not math.isfinite(result.get("t_ref", math.nan)):
+    if result.status != "ok" or not math.isfinite(result.t_ref):
         return False
-    known.t_ref.update({key: result["t_ref"] for _, key in job.variants})
-    known.seeded.update(result["seeded"])
+    known.t_ref.update({key: result.t_ref for _, key in job.variants})
+    known.seeded.update(result.seeded)
     return True

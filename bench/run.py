@@ -17,7 +17,6 @@ from roverbench.bench.grid import expand as grid_lib
 from roverbench.bench.progress import Progress, summary_table
 from roverbench.bench.results import meta as meta_lib
 from roverbench.bench.results.annotate import annotate
-from roverbench.bench.results.rows import iterate_rows, run_row, trace_rows
 from roverbench.bench.results.store import Store
 from roverbench.bench.results.writer import BackgroundWriter
 
@@ -155,79 +154,93 @@ def _executor(name, workers, config, scheduler, connect_timeout):
 
 def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, stream, start):
     """Run reference jobs and cells (longest first), then the gradient-cost job, committing rows every
-    FLUSH_SECONDS / FLUSH_ROWS on a background thread (every batch committed before this returns); a cell the
-    environment failed gets no row. A row whose worker never built its problem (a timeout, a dead worker)
-    takes the straight-line time from the client's problem (its kernel loaded then: the client's only use)."""
+    FLUSH_SECONDS / FLUSH_ROWS on a background thread (every batch committed before this returns)."""
     jobs = sorted([*ref_jobs, *todo], key=lambda j: -j.cost)
     jobs += [calibration.GradCostJob.of(grid.cells[0])] if jobs else []
-    progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream)
-    batch, calibrations, not_stored = ([], [], []), [], []
-    job_time, reference_time, grad_cost, last_flush = 0.0, 0.0, None, time.monotonic()
-    straight_times = {}         # problem key -> straight-line time, as the workers report them
-
-    writer = BackgroundWriter(store)
-
-    def flush():
-        nonlocal batch, last_flush
-        writer.submit(*batch)
-        batch, last_flush = ([], [], []), time.monotonic()
-
+    collected = _Collected(grid, config, known, Progress(todo, skipped=len(grid.cells) - len(todo),
+                                                         references=ref_jobs, stream=stream), stream)
+    writer, last_flush = BackgroundWriter(store), time.monotonic()
     try:
         for event in executor.run(jobs, _warmup(todo), environment) if jobs else ():
             if event is not None:
                 job, result = event
-                if isinstance(job, calibration.GradCostJob):
-                    grad_cost = _grad_cost(result, stream)
-                    continue
-                job_time += _seconds(result.get("wall_time"))
-                if isinstance(job, references.ReferenceJob):
-                    reference_time += _seconds(result.get("wall_time"))
-                    if not references.absorb(job, result, known):
-                        print(f"roverbench: warning: reference {job.key} failed ({result.get('status')}: "
-                              f"{result.get('message')}); its t_ref and gap stay NaN", file=stream)
-                    progress.update(job)
-                    continue
-                if result.get("environment"):
-                    not_stored.append((job, " ".join(str(result.get("message")).split())))
-                    progress.update(job, "error")
-                    continue
-                if "straight_time" in result:
-                    straight_times[job.problem_key] = result["straight_time"]
-                else:
-                    result["straight_time"] = straight_times.get(job.problem_key)
-                    if result["straight_time"] is None:
-                        result["straight_time"] = straight_times[job.problem_key] = \
-                            grid.problems[job.problem_key].straight_time
-                batch[0].append(run_row(job, result, config.hash))
-                batch[1].extend(trace_rows(job, result))
-                batch[2].extend(iterate_rows(job, result))
-                calibrations.append(result.get("calibration"))
-                progress.update(job, result["status"])
-            if len(batch[0]) >= FLUSH_ROWS or (batch[0] and time.monotonic() - last_flush >= FLUSH_SECONDS):
-                flush()
-            progress.draw()
+                getattr(collected, HANDLERS[job.kind])(job, result)
+            if collected.rows >= FLUSH_ROWS or (collected.rows and time.monotonic() - last_flush >= FLUSH_SECONDS):
+                writer.submit(*collected.take_batch())
+                last_flush = time.monotonic()
+            collected.progress.draw()
     finally:
         try:
-            flush()
+            writer.submit(*collected.take_batch())
         finally:
             writer.close()
     wall = time.monotonic() - start
     if jobs:
-        progress.finish()
-    calibrations = [c for c in calibrations if c is not None and math.isfinite(c)]
-    return RunReport(store=store.root, cells=len(grid.cells), ran=len(todo), wall_time=wall, job_time=job_time,
-                     slots=executor.slots, references=len(ref_jobs), reference_time=reference_time,
-                     not_stored=tuple(not_stored), grad_cost=grad_cost), calibrations
+        collected.progress.finish()
+    return RunReport(store=store.root, cells=len(grid.cells), ran=len(todo), wall_time=wall,
+                     job_time=collected.job_time, slots=executor.slots, references=len(ref_jobs),
+                     reference_time=collected.reference_time, not_stored=tuple(collected.not_stored),
+                     grad_cost=collected.grad_cost), [c for c in collected.calibrations if math.isfinite(c)]
 
 
-def _grad_cost(result, stream):
-    """The gradient-cost job's value, or None with a warning (the store keeps its previous grad_cost)."""
-    value = result.get("grad_cost")
-    if result.get("status") == "ok" and value is not None and math.isfinite(value):
-        return value
-    print(f"roverbench: warning: the gradient cost was not measured ({result.get('status')}: "
-          f"{result.get('message')}); meta.json keeps the previous grad_cost, if any", file=stream)
-    return None
+HANDLERS = {"cell": "on_cell", "reference": "on_reference", "grad-cost": "on_grad_cost"}   # by job kind
+
+
+class _Collected:
+    """What the finished jobs of a run add up to: the batch of rows not yet committed, the job times, the
+    calibrations, the cells not stored, the references and the gradient cost; one handler per job kind."""
+
+    def __init__(self, grid, config, known, progress, stream):
+        self.grid, self.config, self.known, self.progress, self.stream = grid, config, known, progress, stream
+        self.batch, self.calibrations, self.not_stored = ([], [], []), [], []
+        self.job_time = self.reference_time = 0.0
+        self.grad_cost = None
+        self.straight_times = {}        # problem key -> straight-line time, as the workers report them
+
+    @property
+    def rows(self):
+        return len(self.batch[0])
+
+    def take_batch(self):
+        batch, self.batch = self.batch, ([], [], [])
+        return batch
+
+    def on_cell(self, cell, result):
+        """A cell's rows; none when the environment failed it. A row whose worker never built its problem (a
+        timeout, a dead worker) takes the straight-line time from the client's problem (its kernel loaded
+        then: the client's only use)."""
+        self.job_time += _seconds(result.wall_time)
+        if result.environment:
+            self.not_stored.append((cell, " ".join(str(result.message).split())))
+            self.progress.update(cell, "error")
+            return
+        if result.straight_time is not None:
+            self.straight_times[cell.problem_key] = result.straight_time
+        else:
+            if cell.problem_key not in self.straight_times:
+                self.straight_times[cell.problem_key] = self.grid.problems[cell.problem_key].straight_time
+            result.straight_time = self.straight_times[cell.problem_key]
+        self.batch[0].append(result.to_row(cell, self.config.hash))
+        self.batch[1].extend(result.trace_rows(cell))
+        self.batch[2].extend(result.iterate_rows(cell))
+        self.calibrations.append(result.calibration)
+        self.progress.update(cell, result.status)
+
+    def on_reference(self, job, result):
+        self.job_time += _seconds(result.wall_time)
+        self.reference_time += _seconds(result.wall_time)
+        if not references.absorb(job, result, self.known):
+            print(f"roverbench: warning: reference {job.key} failed ({result.status}: {result.message}); its "
+                  f"t_ref and gap stay NaN", file=self.stream)
+        self.progress.update(job)
+
+    def on_grad_cost(self, job, result):
+        """The gradient-cost job's value, or None with a warning (the store keeps its previous grad_cost)."""
+        if result.status == "ok" and math.isfinite(result.grad_cost):
+            self.grad_cost = result.grad_cost
+            return
+        print(f"roverbench: warning: the gradient cost was not measured ({result.status}: {result.message}); "
+              f"meta.json keeps the previous grad_cost, if any", file=self.stream)
 
 
 def _seconds(value):

@@ -13,16 +13,31 @@ class BudgetExhausted(Exception):
     """Raised by the counted objective when the evaluation budget is spent."""
 
 
+class Constraints(Protocol):
+    """The keep-out constraints of a problem with zones, counted like the objective (c <= 0 is feasible)."""
+
+    m: int                              # number of constraints
+    ncev: int                           # constraint evaluations counted so far
+    ncgev: int                          # Jacobian evaluations counted so far
+
+    def c(self, y) -> np.ndarray: ...               # (m,) values [m]
+    def jac(self, y) -> np.ndarray: ...             # (m, n) exact Jacobian (forward differences under "fd")
+
+
 class Objective(Protocol):
-    """The counted objective a plugin receives (built by bench/cell/objective.py)."""
+    """The counted objective a plugin receives (built by bench/cell/objective.py): everything a plugin may
+    read or call; nothing else is part of the interface."""
 
     description: object                 # problems.description.ProblemDescription: data, nothing callable
     reference: object                   # ReferencePath for plugins declaring uses_reference, else None
+    constraints: Constraints | None     # the keep-out zones' constraints, None without zones
     n: int
     x0: np.ndarray                      # start point: the straight line
     bounds: tuple                       # (lo, hi) arrays of shape (n,)
     max_evals: int                      # function-evaluation budget
     nfev: int                           # evaluations counted so far
+    ngev: int                           # gradient evaluations counted so far
+    exhausted: bool                     # the harness refused an evaluation: the budget is spent
 
     def f(self, y) -> float: ...
     def f_batch(self, ys) -> np.ndarray: ...        # as many rows as the budget allows, in order

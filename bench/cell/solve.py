@@ -4,46 +4,14 @@ The status comes from bench/cell/status.py's rule (what the harness observed); t
 and message are kept in `plugin_success` and `message` and decide nothing."""
 import time
 import warnings
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 
 import numpy as np
 
 from roverbench import solvers
 from roverbench.bench.cell.objective import CountedObjective
+from roverbench.bench.cell.result import CellResult
 from roverbench.bench.cell.status import judge
-
-
-@dataclass
-class Outcome:
-    """What one solve produced. On status "error" with no evaluated point, y is None and evaluation {}."""
-
-    status: str                 # one of bench.cell.status.STATUSES
-    message: str
-    plugin_success: bool | None  # the plugin's own flag (None when it returned no result)
-    exhausted: bool              # the harness refused an evaluation the plugin asked for (the budget cut it)
-    y: list | None
-    evaluation: dict
-    nfev: int
-    ngev: int
-    nit: int | None
-    wall_time: float
-    cpu_time: float
-    budget: int
-    solver_name: str
-    solver_family: str
-    solver_options: dict
-    solver_version: str
-    stochastic: bool
-    ncev: int = 0                # constraint evaluations (keep-out zones), counted like nfev
-    ncgev: int = 0               # constraint Jacobian evaluations
-    constraint_mode: str = ""    # "native" | "penalty" when the problem has constraints
-    uses_reference: bool = False
-    reference_time: float = 0.0  # s of computing the reference a uses_reference plugin received
-    objective_time: float = 0.0  # s inside the counted objective's calls, part of wall_time
-    raised: type | None = None   # the class of the exception the plugin raised (the worker tells by it whether
-                                 # the failure is the machine's: an ImportError, or MemoryError under a limit)
-    trace: list = field(default_factory=list)
-    iterates: list | None = None
 
 
 def _run_plugin(plugin, options, objective, seed):
@@ -122,7 +90,7 @@ def _constraint_counts(plugin, objective):
 
 
 def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", record_iterates=False):
-    """Solve problem with the named solver (e.g. "sa[t0=0.01]") and return its Outcome."""
+    """Solve problem with the named solver (e.g. "sa[t0=0.01]") and return its CellResult."""
     plugin, options = solvers.resolve(solver_name)
     budget = plugin.default_budget(problem.n) if budget is None else budget
     reference = _reference_for(plugin, problem)
@@ -142,13 +110,13 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
     if objective.tampered:
         note += f"; {objective.tampered}"
     note += _warnings_note(caught)
-    return Outcome(status=judge(objective, evaluation, errored=errored), message=message + note,
-                   plugin_success=None if result is None else bool(result.success), exhausted=objective.exhausted,
-                   y=None if y is None else y.tolist(), evaluation=evaluation,
-                   nfev=objective.nfev, ngev=objective.ngev, nit=None if result is None else result.nit,
-                   wall_time=wall, cpu_time=cpu, objective_time=objective.objective_time, budget=budget,
-                   solver_name=solvers.canonical_name(plugin, options), solver_family=plugin.family,
-                   solver_options=options, solver_version=plugin.version, stochastic=plugin.stochastic,
-                   uses_reference=plugin.uses_reference, **_constraint_counts(plugin, objective),
-                   reference_time=0.0 if reference is None else reference.seconds,
-                   trace=objective.trace, iterates=objective.iterates, raised=raised)
+    return CellResult(status=judge(objective, evaluation, errored=errored), message=message + note,
+                      plugin_success=None if result is None else bool(result.success), exhausted=objective.exhausted,
+                      y=None if y is None else y.tolist(), evaluation=evaluation,
+                      nfev=objective.nfev, ngev=objective.ngev, nit=None if result is None else result.nit,
+                      wall_time=wall, cpu_time=cpu, objective_time=objective.objective_time, budget=budget,
+                      solver_name=solvers.canonical_name(plugin, options), solver_family=plugin.family,
+                      solver_options=options, solver_version=plugin.version, stochastic=plugin.stochastic,
+                      uses_reference=plugin.uses_reference, **_constraint_counts(plugin, objective),
+                      reference_time=0.0 if reference is None else reference.seconds,
+                      trace=objective.trace, iterates=objective.iterates or [], raised=raised)

@@ -3,8 +3,11 @@
 on one of the grid's problems as the run's last job (GradCostJob). numba is imported on first use only."""
 import time
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
+
+from roverbench.bench.cell.result import GradCostResult
 
 SAMPLES = 1000      # like a path sampled at M = 1000 points
 PASSES = 800        # kernel passes per timing (about 10 ms on one core here)
@@ -15,11 +18,15 @@ class GradCostJob:
     """Measure grad_cost on the problem of a cell (its recipe and N): a harness job, neither a cell nor a
     reference, run last and alone (the executors hold it until no other job runs: the other cores idle, as
     when the client measured it at the start)."""
+    kind: ClassVar[str] = "grad-cost"
+    alone: ClassVar[bool] = True
+    result_type: ClassVar[type] = GradCostResult
+    warm_up_as: ClassVar[None] = None
     key: str
     recipe: tuple
     n: int
     problem_key: str
-    alone: bool = True
+    cost: float = 0.0
 
     @classmethod
     def of(cls, cell):

@@ -20,8 +20,9 @@ from dataclasses import dataclass, field
 import dask
 from distributed import Client, LocalCluster, wait
 
-from roverbench.bench.execution.local import STARTUP_LIMIT, WARMUP_LIMIT, ExecutorError, limit_threads, take
-from roverbench.bench.execution.worker import START_TOPIC, dask_cell, dask_check, failure
+from roverbench.bench.execution.jobs import Retries, lost, take
+from roverbench.bench.execution.local import STARTUP_LIMIT, WARMUP_LIMIT, ExecutorError, limit_threads
+from roverbench.bench.execution.worker import START_TOPIC, dask_cell, dask_check
 
 WARMUP_SLACK = 1.0          # s beyond the warm-up limit before a cell that never started is sent again, cold
 MEMBERSHIP_EVERY = 0.2      # s between polls of the scheduler's worker list
@@ -61,6 +62,7 @@ class DaskExecutor:
         self.slots = workers
         self._cluster = self._client = None
         self._workers, self._starts, self._killers = {}, {}, []
+        self._pending, self._running, self._retries, self._cold, self._warm = deque(), {}, Retries(), set(), {}
         self._ever_ready = False
         self._config = contextlib.ExitStack()
 
@@ -97,61 +99,73 @@ class DaskExecutor:
     def run(self, jobs, warmup, environment):
         if self._client is None:
             self.start()
-        warm = {_kind(w): w for w in warmup}
-        pending, running, retried, cold = deque(jobs), {}, set(), set()
+        self._warm = {w.warm_up_as: w for w in warmup}
+        self._pending, self._running, self._retries, self._cold = deque(jobs), {}, Retries(), set()
         self.slots = 1
         last_tick = last_poll = time.monotonic() - self.tick
         none_since = time.monotonic()
-        while pending or running:
+        while self._pending or self._running:
             now = time.monotonic()
             if now - last_poll >= MEMBERSHIP_EVERY:
                 last_poll = now
-                yield from self._membership(environment, warmup, running, pending, retried, cold)
+                yield from self._membership(environment, warmup)
             self._checked(environment)
             none_since = self._give_up_when_none(none_since)
-            for worker in self._workers.values():
-                used = len(_tasks_of(worker, running))
-                while (worker.state == "ready" and used < worker.threads
-                       and (job := take(pending, bool(running))) is not None):
-                    start = None if _kind(job) in cold else warm.get(_kind(job))
-                    future = self._client.submit(dask_cell, job, start, pure=False, workers=[worker.address],
-                                                 allow_other_workers=False, key=f"cell-{job.key}-{time.time_ns()}")
-                    running[future] = _Task(job, worker, time.monotonic(), time.time(), start is not None)
-                    used += 1
-            self._wait(running, last_tick)
-            for future in [f for f in running if f.done()]:
-                if future not in running:               # sent again: its worker was replaced meanwhile
-                    continue
-                task = running.pop(future)
-                result = _result(future, task.sent_at)
-                self._starts.pop(future.key, None)
-                if result.get("replace_worker"):
-                    self._replace(task.worker, running, pending)
-                yield task.job, result
-            now = time.monotonic()
-            for future, task in list(running.items()):
-                if future not in running:
-                    continue
-                started = self._starts.get(future.key)      # None: still warming up
-                deadline = (task.sent + min(self.timeout, WARMUP_LIMIT) + WARMUP_SLACK if started is None
-                            else started + self.timeout)
-                if now < deadline:
-                    continue
-                self._drop(future, running)
-                self._replace(task.worker, running, pending)
-                if started is not None:
-                    yield task.job, failure("timeout", f"exceeded the {self.timeout:g} s cell timeout; Dask worker "
-                                            f"{task.worker.address} replaced", wall_time=now - started,
-                                            started_at=task.sent_at)
-                    continue
-                if task.warm_up:
-                    print(f"roverbench: a warm-up overran on Dask worker {task.worker.address} ({task.job.key});"
-                          f" worker replaced, the cells of its solver run without warm-up", file=sys.stderr)
-                yield from self._again(task, cold, retried, pending,
-                                       f"the cell never started on Dask worker {task.worker.address} (twice)")
-            if now - last_tick >= self.tick:
-                last_tick = now
+            self._submit()
+            self._wait(self._running, last_tick)
+            yield from self._collect()
+            yield from self._expire(time.monotonic())
+            if time.monotonic() - last_tick >= self.tick:
+                last_tick = time.monotonic()
                 yield None
+
+    def _submit(self):
+        """Give each ready worker jobs up to its threads; a job's warm-up goes with it unless its kind runs
+        cold (a warm-up of it overran)."""
+        for worker in self._workers.values():
+            used = len(_tasks_of(worker, self._running))
+            while (worker.state == "ready" and used < worker.threads
+                   and (job := take(self._pending, bool(self._running))) is not None):
+                start = None if job.warm_up_as in self._cold else self._warm.get(job.warm_up_as)
+                future = self._client.submit(dask_cell, job, start, pure=False, workers=[worker.address],
+                                             allow_other_workers=False, key=f"cell-{job.key}-{time.time_ns()}")
+                self._running[future] = _Task(job, worker, time.monotonic(), time.time(), start is not None)
+                used += 1
+
+    def _collect(self):
+        """The finished tasks' results (a worker past its memory limit is replaced)."""
+        for future in [f for f in self._running if f.done()]:
+            if future not in self._running:             # sent again: its worker was replaced meanwhile
+                continue
+            task = self._running.pop(future)
+            result = _result(future, task)
+            self._starts.pop(future.key, None)
+            if result.replace_worker:
+                self._replace(task.worker)
+            yield task.job, result
+
+    def _expire(self, now):
+        """Tasks past their deadline: a started cell is a timeout row, one that never started (its warm-up
+        overran) is sent again; their workers are replaced."""
+        for future, task in list(self._running.items()):
+            if future not in self._running:
+                continue
+            started = self._starts.get(future.key)      # None: still warming up
+            deadline = (task.sent + min(self.timeout, WARMUP_LIMIT) + WARMUP_SLACK if started is None
+                        else started + self.timeout)
+            if now < deadline:
+                continue
+            self._drop(future)
+            self._replace(task.worker)
+            if started is not None:
+                yield task.job, lost(task.job, "timeout", f"exceeded the {self.timeout:g} s cell timeout; Dask "
+                                     f"worker {task.worker.address} replaced", wall_time=now - started,
+                                     started_at=task.sent_at)
+                continue
+            if task.warm_up:
+                print(f"roverbench: a warm-up overran on Dask worker {task.worker.address} ({task.job.key});"
+                      f" worker replaced, the cells of its solver run without warm-up", file=sys.stderr)
+            yield from self._again(task, f"the cell never started on Dask worker {task.worker.address} (twice)")
 
     def _wait(self, running, last_tick):
         """Block until a task or check finishes, the nearest known deadline, or the next tick."""
@@ -167,7 +181,7 @@ class DaskExecutor:
         except TimeoutError:
             pass
 
-    def _membership(self, environment, warmup, running, pending, retried, cold):
+    def _membership(self, environment, warmup):
         """Check workers that joined; for workers that left, yield or resend the cells they were running. A
         replaced worker is forgotten once its restart returns (if its address stays, it is checked as a new one)."""
         for address in [a for a, w in self._workers.items() if w.killer is not None and not w.killer.is_alive()]:
@@ -183,11 +197,10 @@ class DaskExecutor:
             worker = self._workers.pop(address)
             if worker.state == "checking":
                 worker.check.cancel()
-            for future, task in _tasks_of(worker, running):
-                if self._drop(future, running) is not None:
+            for future, task in _tasks_of(worker, self._running):
+                if self._drop(future) is not None:
                     task.warm_up = False                    # it had started the cell: its warm-up is not to blame
-                yield from self._again(task, cold, retried, pending,
-                                       f"Dask worker {address} died while running the cell (twice)")
+                yield from self._again(task, f"Dask worker {address} died while running the cell (twice)")
         self.slots = max(self.slots, sum(w.threads for w in self._workers.values() if w.state == "ready"))
 
     def _checked(self, environment):
@@ -226,35 +239,34 @@ class DaskExecutor:
             raise ExecutorError(f"no usable Dask worker for {STARTUP_LIMIT:g} s ({len(refused)} refused)")
         return none_since
 
-    def _replace(self, worker, running, pending):
+    def _replace(self, worker):
         """Restart a worker in a background thread (the fresh one is checked when it joins); the other cells it
         was running are sent again."""
         if worker.state == "replacing":
             return
         worker.state = "replacing"
-        for future, task in _tasks_of(worker, running):
-            self._drop(future, running)
-            pending.appendleft(task.job)
+        for future, task in _tasks_of(worker, self._running):
+            self._drop(future)
+            self._pending.appendleft(task.job)
         worker.killer = threading.Thread(target=_kill, args=(self._client, worker), daemon=True,
                                          name=f"roverbench-replace-{worker.address}")
         worker.killer.start()
         self._killers = [t for t in self._killers if t.is_alive()] + [worker.killer]
 
-    def _again(self, task, cold, retried, pending, message):
-        """A cell lost with its worker: sent again without warm-up if the warm-up may be to blame, sent again
-        once otherwise, then an error row."""
+    def _again(self, task, message):
+        """A cell lost with its worker: sent again without warm-up if the warm-up may be to blame, else by the
+        retry policy (once more, then an error row)."""
         if task.warm_up:
-            cold.add(_kind(task.job))
-            pending.appendleft(task.job)
-        elif task.job.key not in retried:
-            retried.add(task.job.key)
-            pending.appendleft(task.job)
+            self._cold.add(task.job.warm_up_as)
+            self._pending.appendleft(task.job)
+        elif self._retries.again(task.job):
+            self._pending.appendleft(task.job)
         else:
-            yield task.job, failure("error", message, started_at=task.sent_at)
+            yield task.job, lost(task.job, "error", message, started_at=task.sent_at)
 
-    def _drop(self, future, running):
+    def _drop(self, future):
         """Forget a task that will not be collected (cancelled on the cluster); its start time, or None."""
-        running.pop(future)
+        self._running.pop(future)
         future.cancel()
         return self._starts.pop(future.key, None)
 
@@ -262,11 +274,6 @@ class DaskExecutor:
 def _tasks_of(worker, running):
     """(future, task) of the tasks running on a worker."""
     return [(f, t) for f, t in running.items() if t.worker is worker]
-
-
-def _kind(job):
-    """(solver, gradient) of a cell, what its warm-up is for; None for a harness job (reference, gradient cost)."""
-    return (job.solver, job.gradient) if hasattr(job, "solver") else None
 
 
 def _kill(client, worker):
@@ -281,10 +288,10 @@ def _kill(client, worker):
         pass
 
 
-def _result(future, started):
+def _result(future, task):
     """The task's result; a task that failed in Dask itself is the environment's failure, not stored."""
     try:
         return future.result()
     except Exception as exc:  # a lost task is not the solver's failure
-        return failure("error", f"dask task failed: {type(exc).__name__}: {exc}", started_at=started,
-                       environment=True)
+        return lost(task.job, "error", f"dask task failed: {type(exc).__name__}: {exc}", started_at=task.sent_at,
+                    environment=True)

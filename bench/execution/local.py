@@ -23,7 +23,8 @@ from collections import deque
 from multiprocessing.connection import wait
 
 from roverbench.bench.execution import fingerprint, memory
-from roverbench.bench.execution.worker import THREAD_VARS, failure, worker_state
+from roverbench.bench.execution.jobs import Retries, lost, take
+from roverbench.bench.execution.worker import THREAD_VARS, worker_state
 
 STARTUP_LIMIT = 120.0       # s for a worker to import, warm up and calibrate
 WARMUP_LIMIT = 10.0         # s at most per warm-up solve
@@ -35,14 +36,6 @@ PRELOAD_PATH = "ROVERBENCH_PRELOAD_PATH"    # the client's sys.path for the prel
 
 class ExecutorError(ValueError):
     """The executor cannot run the grid: an unreachable scheduler, or workers whose environment differs."""
-
-
-def take(pending, busy):
-    """The next job for an idle worker, or None: a job marked `alone` (a measurement) waits until no job runs
-    (`busy` False), so that nothing else runs on the machine while it times."""
-    if pending and not (busy and getattr(pending[0], "alone", False)):
-        return pending.popleft()
-    return None
 
 
 def limit_threads():
@@ -73,6 +66,7 @@ class LocalExecutor:
         self.slots = workers
         self._context = multiprocessing.get_context("forkserver")
         self._workers, self._hello = [], None
+        self._pending, self._retries, self._start_failures = deque(), Retries(), 0
 
     def start(self):
         start_forkserver()
@@ -97,70 +91,83 @@ class LocalExecutor:
         self.start()
         self._hello = self.hello(environment.fingerprint, warmup)
         self._workers = [self._spawn() for _ in range(self.workers)]
-        slots, pending = self._workers, deque(jobs)
-        retried, start_failures = set(), 0
-        last_tick = time.monotonic()
-        while pending or _busy(slots):
+        self._pending, self._retries, self._start_failures = deque(jobs), Retries(), 0
+        slots, last_tick = self._workers, time.monotonic()
+        while self._pending or _busy(slots):
             for slot in slots:
-                if slot.ready and slot.job is None and (job := take(pending, _busy(slots))) is not None:
+                if slot.ready and slot.job is None and (job := take(self._pending, _busy(slots))) is not None:
                     slot.dispatch(job, self.timeout)
             timeout = min([last_tick + self.tick, *(s.deadline for s in slots)]) - time.monotonic()
             wait([s.conn for s in slots], timeout=max(0.0, timeout))
             for i, slot in enumerate(slots):
                 message = slot.poll()
                 if message == "died":
-                    job, code = slot.job, slot.process.exitcode
-                    if job is None:
-                        start_failures = self._start_failed(start_failures, f"died (exit code {code})")
-                    slots[i] = self._spawn()
-                    if job is None:
-                        continue
-                    if job.key not in retried:
-                        retried.add(job.key)
-                        pending.appendleft(job)
-                    elif code == -signal.SIGKILL:
-                        yield job, failure("error", "worker process killed by SIGKILL from outside twice while "
-                                           "running the cell (the OOM killer or an operator)", environment=True)
-                    else:
-                        yield job, failure("error", f"worker process died (exit code {code}) while running the cell",
-                                           started_at=slot.started_at, calibration=slot.calibration)
+                    yield from self._died(i)
                 elif message is not None and message[0] == "refused":
                     raise ExecutorError(f"a worker's environment differs from this process's: "
                                         f"{environment.mismatch(message[1])}")
                 elif message is not None and message[0] == "result":
-                    job, slot.job = slot.job, None
-                    if message[1].get("replace_worker"):
-                        slot.kill()
-                        slots[i] = self._spawn()
-                    elif (after := take(pending, _busy(slots))) is not None:   # sent before this row is made
-                        slot.dispatch(after, self.timeout)
-                    yield job, message[1]
+                    yield self._finished(i, message[1])
             now = time.monotonic()
             for i, slot in enumerate(slots):
                 if now >= slot.deadline:
-                    job = slot.job
-                    slot.kill()
-                    if job is None:
-                        start_failures = self._start_failed(start_failures, f"overran the {STARTUP_LIMIT:g} s start-up")
-                    slots[i] = self._spawn()
-                    if job is not None:
-                        yield job, failure("timeout", f"exceeded the {self.timeout:g} s cell timeout; worker killed",
-                                           wall_time=now - slot.sent, started_at=slot.started_at,
-                                           calibration=slot.calibration)
+                    yield from self._overran(i, now)
             if now - last_tick >= self.tick:
                 last_tick = now
                 yield None
 
-    def _start_failed(self, failures, what):
+    def _died(self, i):
+        """A worker's process is gone: replace it; its job runs once more, then is an error row (killed by
+        SIGKILL from outside both times, an environment failure: not stored)."""
+        slot = self._workers[i]
+        job, code = slot.job, slot.process.exitcode
+        if job is None:
+            self._start_failed(f"died (exit code {code})")
+        self._workers[i] = self._spawn()
+        if job is None:
+            return
+        if self._retries.again(job):
+            self._pending.appendleft(job)
+        elif code == -signal.SIGKILL:
+            yield job, lost(job, "error", "worker process killed by SIGKILL from outside twice while running "
+                            "the cell (the OOM killer or an operator)", environment=True)
+        else:
+            yield job, lost(job, "error", f"worker process died (exit code {code}) while running the cell",
+                            started_at=slot.started_at, calibration=slot.calibration)
+
+    def _finished(self, i, result):
+        """A job's result: the worker gets its next job before the row is made (or is replaced, when the
+        job ran out of its memory limit)."""
+        slot = self._workers[i]
+        job, slot.job = slot.job, None
+        if result.replace_worker:
+            slot.kill()
+            self._workers[i] = self._spawn()
+        elif (after := take(self._pending, _busy(self._workers))) is not None:
+            slot.dispatch(after, self.timeout)
+        return job, result
+
+    def _overran(self, i, now):
+        """A deadline passed: a busy worker timed out its job (a timeout row), a starting one its start-up."""
+        slot = self._workers[i]
+        job = slot.job
+        slot.kill()
+        if job is None:
+            self._start_failed(f"overran the {STARTUP_LIMIT:g} s start-up")
+        self._workers[i] = self._spawn()
+        if job is not None:
+            yield job, lost(job, "timeout", f"exceeded the {self.timeout:g} s cell timeout; worker killed",
+                            wall_time=now - slot.sent, started_at=slot.started_at, calibration=slot.calibration)
+
+    def _start_failed(self, what):
         """A worker failed before it was ready: the next workers start cold (no warm-up solves, which may be
         what kills them: the cells then record the failure); give up only when even cold workers keep failing."""
-        failures += 1
+        self._start_failures += 1
         if self._hello["warmup"]:
             print(f"roverbench: a worker {what} while warming up; starting workers without warm-up", file=sys.stderr)
             self._hello = {**self._hello, "warmup": []}
-        if failures > MAX_START_FAILURES * self.workers:
+        if self._start_failures > MAX_START_FAILURES * self.workers:
             raise RuntimeError(f"worker processes keep failing before they start (last: {what})")
-        return failures
 
     def _spawn(self):
         parent, child = self._context.Pipe()

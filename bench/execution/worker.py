@@ -1,8 +1,8 @@
-"""Worker side of every executor: cache problems, warm up before any clock, run one cell into a result dict.
+"""Worker side of every executor: cache problems, warm up before any clock, run one job into its typed result.
 
 A result whose failure is the environment's rather than the solver's (the solver unknown here, an import
-that fails, a problem rebuilt with another key) carries `environment: True`: the run does not store it. A
-cell that ran out of its memory limit carries `replace_worker: True`: its worker is replaced after it."""
+that fails, a problem rebuilt with another key) has `environment` set: the run does not store it. A cell
+that ran out of its memory limit has `replace_worker` set: its worker is replaced after it."""
 import contextlib
 import importlib
 import json
@@ -13,7 +13,9 @@ import sys
 import threading
 import time
 
+from roverbench.bench.cell.result import CellResult, GradCostResult
 from roverbench.bench.execution import memory
+from roverbench.bench.execution.jobs import lost
 
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS",
                "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
@@ -21,6 +23,7 @@ WARMUP_BUDGET = 30          # evaluations per solver in the warm-up solve
 ENVIRONMENT_ERRORS = (ImportError,)     # what a plugin raises when the machine fails it (ModuleNotFoundError too)
 CALIBRATION_LIMIT = 30.0    # s for the preload's calibration child
 START_TOPIC = "roverbench-cell-start"   # Dask event: a cell task finished its warm-up and starts the cell
+RUNNERS = {"cell": "_run_cell", "reference": "_run_reference", "grad-cost": "_run_grad_cost"}   # by job kind
 
 
 class EnvironmentFailure(Exception):
@@ -93,9 +96,9 @@ class WorkerState:
         from roverbench.bench.cell.solve import solve_one
 
         for cell in cells:
-            if (cell.solver, cell.gradient) in self._warm:
+            if cell.warm_up_as in self._warm:
                 continue
-            self._warm.add((cell.solver, cell.gradient))
+            self._warm.add(cell.warm_up_as)
             try:
                 with _time_limit(limit), memory.limit(self.memory):
                     solve_one(self.problem(cell), cell.solver, seed=0, budget=WARMUP_BUDGET, gradient=cell.gradient)
@@ -103,33 +106,38 @@ class WorkerState:
                 pass
         self.prepare([])
 
-    def run(self, cell):
-        """Run one cell (or reference or grad-cost job); never raises: failures come back as status "error".
-        A cell's result carries its problem's straight-line time once the problem is built (the client does
-        not compute it)."""
+    def run(self, job):
+        """Run one job (a cell, a reference, the grad-cost measurement) by its kind; never raises: failures
+        come back as its result type with status "error"."""
         started = time.time()
         try:
-            result = self._run(cell)
+            result = getattr(self, RUNNERS[job.kind])(job)
         except EnvironmentFailure as exc:
-            result = failure("error", str(exc), environment=True)
-        except Exception as exc:  # a cell's failure is a result, the grid goes on
-            result = failure("error", f"{type(exc).__name__}: {exc}")
-        result["started_at"] = started
-        result["calibration"] = self.calibration
+            result = lost(job, "error", str(exc), environment=True)
+        except Exception as exc:  # a job's failure is a result, the grid goes on
+            result = lost(job, "error", f"{type(exc).__name__}: {exc}")
+        result.started_at, result.calibration = started, self.calibration
         return result
 
-    def _run(self, cell):
-        from roverbench import solvers
+    def _run_reference(self, job):
         from roverbench.bench import references
-        from roverbench.bench.cell.solve import solve_one
+
+        return references.compute(job, self.problem)
+
+    def _run_grad_cost(self, job):
         from roverbench.bench.execution import calibration
 
-        if isinstance(cell, references.ReferenceJob):
-            return references.compute(cell, self.problem)
-        if isinstance(cell, calibration.GradCostJob):
-            start = time.perf_counter()
-            value = calibration.grad_cost(self.problem(cell))
-            return {"status": "ok", "grad_cost": value, "wall_time": time.perf_counter() - start, "message": ""}
+        start = time.perf_counter()
+        value = calibration.grad_cost(self.problem(job))
+        return GradCostResult("ok", grad_cost=value, wall_time=time.perf_counter() - start)
+
+    def _run_cell(self, cell):
+        """A cell's result, with its problem's straight-line time once the problem is built (the client does
+        not compute it) and the plugin's exception class read here and cleared (the client need not import
+        the plugin to unpickle the result)."""
+        from roverbench import solvers
+        from roverbench.bench.cell.solve import solve_one
+
         try:
             plugin, _ = solvers.resolve(cell.solver)
         except solvers.SolverError as exc:
@@ -140,19 +148,20 @@ class WorkerState:
         problem = self.problem(cell)
         with memory.limit(self.memory):
             try:
-                outcome = solve_one(problem, cell.solver, seed=cell.seed, budget=cell.budget, gradient=cell.gradient,
-                                    record_iterates=cell.record_iterates)
-                raised, result = outcome.raised, _from_outcome(outcome)
+                result = solve_one(problem, cell.solver, seed=cell.seed, budget=cell.budget, gradient=cell.gradient,
+                                   record_iterates=cell.record_iterates)
             except MemoryError as exc:
-                raised, result = MemoryError, failure("error", f"MemoryError: {exc}")
-        result["straight_time"] = problem.straight_time        # known already: the objective's description has it
-        if result["status"] != "error" or raised is None:
+                result = CellResult("error", f"MemoryError: {exc}", raised=MemoryError)
+        raised, result.raised = result.raised, None
+        result.straight_time = problem.straight_time        # known already: the objective's description has it
+        if result.status != "error" or raised is None:
             return result
         if self.memory is not None and issubclass(raised, MemoryError):
-            result.update(message=f"memory limit: the cell exceeded its {memory.describe(self.memory)} memory "
-                                  f"limit ({result['message']})", replace_worker=True)
+            result.message = (f"memory limit: the cell exceeded its {memory.describe(self.memory)} memory "
+                              f"limit ({result.message})")
+            result.replace_worker = True
         elif issubclass(raised, ENVIRONMENT_ERRORS):
-            result["environment"] = True
+            result.environment = True
         return result
 
 
@@ -219,22 +228,6 @@ def _calibrate_in_child():
 def worker_state():
     """A local worker's state: the preloaded one it was forked with, else a new one."""
     return _PRELOADED if _PRELOADED is not None else WorkerState()
-
-
-def failure(status, message, wall_time=math.nan, **extra):
-    """A result for a cell that produced no point (error, timeout, crashed worker)."""
-    return {"status": status, "message": message, "plugin_success": None, "y": None, "evaluation": {},
-            "nfev": None, "ngev": None, "nit": None, "wall_time": wall_time, "cpu_time": math.nan, "trace": [],
-            "iterates": [], **extra}
-
-
-def _from_outcome(out):
-    return {"status": out.status, "message": out.message, "plugin_success": out.plugin_success, "y": out.y,
-            "evaluation": out.evaluation, "nfev": out.nfev, "ngev": out.ngev, "nit": out.nit,
-            "wall_time": out.wall_time, "cpu_time": out.cpu_time, "objective_time": out.objective_time,
-            "uses_reference": out.uses_reference,
-            "ncev": out.ncev, "ncgev": out.ncgev, "constraint_mode": out.constraint_mode,
-            "reference_time": out.reference_time, "trace": out.trace, "iterates": out.iterates or []}
 
 
 class _WarmupTimeout(Exception):

@@ -3,9 +3,11 @@ import hashlib
 import itertools
 import json
 from dataclasses import dataclass
+from typing import ClassVar
 
 from roverbench import problems as problems_lib
 from roverbench import solvers as solvers_lib
+from roverbench.bench.cell.result import CellResult
 from roverbench.bench.grid.config import POSE_KEYS, ConfigError
 from roverbench.problems.zones.placement import place_circles
 
@@ -13,6 +15,9 @@ from roverbench.problems.zones.placement import place_circles
 @dataclass(frozen=True)
 class Cell:
     """One unit of work; everything a worker needs, and everything a row records about its inputs."""
+    kind: ClassVar[str] = "cell"
+    alone: ClassVar[bool] = False
+    result_type: ClassVar[type] = CellResult
     key: str
     recipe: tuple           # (source, params JSON, m): rebuilds the problem's terrain in a worker
     n: int
@@ -32,6 +37,11 @@ class Cell:
     budget: int             # function-evaluation budget (the config's rule, the same for every solver)
     record_iterates: bool
     cost: float             # relative cost estimate, for scheduling and the ETA
+
+    @property
+    def warm_up_as(self):
+        """A worker warms up each (solver, gradient) once before its first cell."""
+        return self.solver, self.gradient
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,6 @@ import pandas as pd
 import pytest
 
 from roverbench.bench.cell.solve import solve_one
-from roverbench.bench.results.rows import run_row
 from roverbench.reports import Options, build_report, load_store
 from roverbench.reports.sections.overhead import artifacts, per_evaluation, summary
 from roverbench.reports.style import solver_colors
@@ -60,5 +59,4 @@ def test_rows_carry_the_objective_time_the_harness_measured(small_default_proble
     class Cell:
         def __getattr__(self, name):
             return None
-    row = run_row(Cell(), {"status": out.status, "objective_time": out.objective_time}, "hash")
-    assert row["objective_time"] == out.objective_time
+    assert out.to_row(Cell(), "hash")["objective_time"] == out.objective_time

@@ -83,9 +83,10 @@ def test_failures_of_the_environment_are_marked_and_failures_of_the_solver_are_n
               "failed import": missing, "an ImportError subclass (told by its class)": library}
     for what, cell in broken.items():
         result = state.run(cell)
-        assert result["status"] == "error" and result.get("environment") is True, what
-    assert "ModuleNotFoundError" in state.run(missing)["message"]
-    assert state.run(sqp)["status"] == "converged" and "environment" not in state.run(sqp)
+        assert result.status == "error" and result.environment, what
+    assert "ModuleNotFoundError" in state.run(missing).message
+    solved = state.run(sqp)
+    assert solved.status == "converged" and not solved.environment and solved.raised is None
 
 
 def test_a_failed_import_and_a_worker_killed_from_outside_are_not_stored_and_exit_1(tmp_path, hostile, capsys):

@@ -5,12 +5,9 @@ import json
 import subprocess
 import sys
 import textwrap
-from collections import deque
 
 import numpy as np
 
-from roverbench.bench.execution.calibration import GradCostJob
-from roverbench.bench.execution.local import take
 from roverbench.bench.run import run
 from support.harness import runs, write_config
 
@@ -71,11 +68,3 @@ def test_the_gradient_cost_is_measured_by_the_last_job_and_kept_by_a_rerun_with_
     kept = json.loads((tmp_path / "store" / "meta.json").read_text())
     assert again.ran == 0 and again.grad_cost is None and kept["grad_cost"] == meta["grad_cost"]
 
-
-def test_a_job_marked_alone_waits_until_no_other_job_runs():
-    alone, cell = GradCostJob(key="g", recipe=(), n=3, problem_key="p"), object()
-    pending = deque([alone])
-    assert take(pending, busy=True) is None and list(pending) == [alone]
-    assert take(pending, busy=False) is alone and not pending
-    pending = deque([cell, alone])
-    assert take(pending, busy=True) is cell and list(pending) == [alone]
