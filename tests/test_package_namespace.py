@@ -3,6 +3,8 @@ import subprocess
 import sys
 import zipfile
 
+import pytest
+
 import roverbench
 from roverbench import problems, solvers
 
@@ -13,6 +15,7 @@ def test_public_api_is_the_subpackages_own():
     assert all(hasattr(roverbench, name) for name in roverbench.__all__)
 
 
+@pytest.mark.slow   # builds a wheel (pip, setuptools): packaging changes rarely, CI runs it
 def test_wheel_holds_only_the_roverbench_package(tmp_path):
     subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
                     "-w", str(tmp_path), "."], check=True, capture_output=True)

@@ -104,7 +104,7 @@ PLUGINS = textwrap.dedent('''
 
 
 def install_hostile_plugins(root, monkeypatch):
-    """The hostile plugins, installed (test_harness_support.install_plugin_package)."""
+    """The hostile plugins, installed (support.harness.install_plugin_package)."""
     install_plugin_package(root, monkeypatch, "rbhostile", PLUGINS, "hostile")
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from roverbench import solvers
 from roverbench.bench.cli import main as cli
 from support.harness import runs
 from support.hostile import grid_config, install_hostile_plugins
@@ -65,7 +66,9 @@ def test_a_worker_started_before_a_plugin_existed_is_refused_and_the_grid_runs_o
         refused = [line for line in err.splitlines() if line.startswith("roverbench: refused Dask worker")]
         missing = "; ".join(f"plugin {name} missing on the worker" for name in ("t-slowstart", "t-chaos", "t-hog",
                                                                                   "t-import"))
-        assert len(refused) == 1 and refused[0].endswith(f": {missing}; and 2 more")
+        hostile = [name for name in solvers.available() if name.startswith("t-")]    # what the second one has
+        others = len(hostile) - 4                   # the grid's plugin first, then three more, then a count
+        assert len(refused) == 1 and refused[0].endswith(f": {missing}; and {others} more")
         rows = runs(tmp_path / "store")
         assert len(rows) == 4 and (rows.status == "converged").all()
         assert rows[rows.solver != "sqp"].message.nunique() == 1                 # one worker (pid) ran them all

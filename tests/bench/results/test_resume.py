@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
 from roverbench.bench.grid import config as config_lib
 from roverbench.bench.grid import expand as grid_lib
@@ -35,6 +36,7 @@ def _run(config, store, *extra):
     return [python(), "-m", "roverbench.bench.cli.main", "run", str(config), "--out", str(store), *extra]
 
 
+@pytest.mark.slow   # subprocesses killed mid-run; test_store's forced rerun killed at any moment is the fast check
 def test_killed_run_resumes_to_every_cell_exactly_once(tmp_path, plugins):
     # 30 cells of 0.2 s on 2 workers: about 3 s of work, killed after the first committed batch (~2 s)
     config = write_config(tmp_path / "naps.toml", ["t-nap[seconds=0.2]"], repetitions=CELLS)
