@@ -33,11 +33,24 @@ def solver_colors(labels):
     return colors
 
 
+def tight_bbox(fig):
+    """The bounding box [in] that savefig(bbox_inches="tight") finds for the PNG at DPI: the extents of every artist
+    with the Agg renderer, padded by savefig.pad_inches."""
+    fig.set_dpi(DPI)
+    return fig.get_tightbbox(fig.canvas.get_renderer()).padded(matplotlib.rcParams["savefig.pad_inches"])
+
+
 def save(fig, out_dir, name):
-    """Write `name`.png and `name`.svg (no timestamps, so reruns give identical files); returns the file names."""
+    """Write `name`.png and `name`.svg (no timestamps, so reruns give identical files); returns the file names.
+
+    The tight box is found once, from the artists' extents, and given to both formats: "tight" would lay the
+    figure out twice more per format (a draw that renders nothing, then the extents), most of the time a report
+    takes. The PNG is byte for byte the one "tight" writes (tests/reports/test_figures.py); the SVG's margins
+    follow the PNG's text metrics (a point or two from the ones its own would give)."""
+    bbox = tight_bbox(fig)
     files = []
     for ext in ("png", "svg"):
-        fig.savefig(out_dir / f"{name}.{ext}", dpi=DPI, bbox_inches="tight", metadata={"Date": None} if ext == "svg"
+        fig.savefig(out_dir / f"{name}.{ext}", dpi=DPI, bbox_inches=bbox, metadata={"Date": None} if ext == "svg"
                     else {"Software": None})
         files.append(f"{name}.{ext}")
     plt.close(fig)

@@ -20,10 +20,28 @@ def terrain_file(tmp_path):
 
 @pytest.fixture
 def reference_cache_in_tmp(tmp_path, monkeypatch):
-    """The continuous-reference cache (disk and memory) private to the test."""
+    """The continuous-reference cache (disk and memory) private to the test: for tests that count computations,
+    write cache files or store records of their own."""
     monkeypatch.setenv("ROVERBENCH_CACHE", str(tmp_path))
     reference_cache.forget()
     yield tmp_path
+    reference_cache.forget()
+
+
+@pytest.fixture(scope="session")
+def shared_reference_dir(tmp_path_factory):
+    """One reference cache directory for the whole session (see reference_cache_shared)."""
+    return tmp_path_factory.mktemp("reference-cache")
+
+
+@pytest.fixture
+def reference_cache_shared(shared_reference_dir, monkeypatch):
+    """The reference cache shared by every test that only reads references: the cache is keyed by content
+    (terrain, vehicle, endpoints, zones, method), so a terrain's reference is computed once per session, by
+    whichever test asks first, and never taken from the user's cache."""
+    monkeypatch.setenv("ROVERBENCH_CACHE", str(shared_reference_dir))
+    reference_cache.forget()            # the in-process entries are reread from that directory only
+    yield shared_reference_dir
     reference_cache.forget()
 
 

@@ -98,7 +98,7 @@ def test_cli_zones_file(tmp_path, capsys):
     assert "start" in capsys.readouterr().err
 
 
-def test_placed_circles_sit_on_the_unconstrained_optimum(reference_cache_in_tmp):
+def test_placed_circles_sit_on_the_unconstrained_optimum(reference_cache_shared):
     from roverbench.problems.reference.compute import reference
     from roverbench.problems.zones.placement import place_circles
 

@@ -6,9 +6,6 @@ import subprocess
 
 import pytest
 
-from roverbench.reports import build_report
-from support.report_store import install_fake_problems, make_store
-
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 CHECK = """<script>
 window.addEventListener("load", () => {
@@ -36,10 +33,9 @@ def chromium(profile, *args):
 
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install -y chromium; "
                                                ".ci/run installs it): the browser test cannot run")
-def test_every_image_loads_offline_and_a_screenshot_is_taken(tmp_path, monkeypatch):
-    install_fake_problems(monkeypatch)
-    out = tmp_path / "report"
-    figures = [a.name for a in build_report(make_store(tmp_path / "s"), out) if a.kind == "figure" and not a.skipped]
+def test_every_image_loads_offline_and_a_screenshot_is_taken(full_report, tmp_path):
+    out = full_report.copy_to(tmp_path / "report")
+    figures = [a.name for a in full_report.artifacts.values() if a.kind == "figure" and not a.skipped]
     # the same page with a probe appended that writes every image's naturalWidth and every fetch into the DOM
     (out / "check.html").write_text((out / "index.html").read_text().replace("</body>", CHECK))
     dom = chromium(tmp_path / "profile-a", "--dump-dom", (out / "check.html").as_uri())

@@ -1,21 +1,28 @@
 """`roverbench report`: writes the report where asked, and exits 2 with a one-line message on bad input."""
+import json
+
 import pandas as pd
 
+import roverbench.reports.build as report_build
 from roverbench.bench.cli.main import main
+from roverbench.reports.sections.fig_paths import fig2, fig3
 from support.report_store import install_fake_problems, make_store
 
 
-def test_report_command_writes_to_default_and_chosen_dirs(tmp_path, monkeypatch, capsys):
+def test_report_command_writes_to_the_default_dir_with_the_options_given(tmp_path, monkeypatch, capsys):
     install_fake_problems(monkeypatch)
+    # the figures the options reach: fig2 (--paths-n) and fig3 (--iterations-n); every figure: test_figures.py
+    monkeypatch.setattr(report_build, "FIGURES", (fig2, fig3))
     store = make_store(tmp_path / "s", solvers=["quasi-newton", "sa"], ns=[6, 10], terrain_seeds=[0, 1])
-    assert main(["report", str(store)]) == 0
+    assert main(["report", str(store), "--paths-n", "10", "--iterations-n", "6"]) == 0
     assert (store / "report" / "index.html").is_file()
     out = capsys.readouterr().out
-    assert f"report: {store / 'report' / 'index.html'}" in out and "fig3_iterations          fig3_iterations.png" in out
-    assert main(["report", str(store), "--out", str(tmp_path / "r"), "--paths-n", "10", "--iterations-n", "6"]) == 0
-    out = capsys.readouterr().out
-    assert "fig3_iterations          skipped: no iterates of quasi-newton at N = 6" in out
-    assert pd.read_csv(tmp_path / "r" / "table2.csv")["n"].tolist() == [10, 10]
+    assert f"report: {store / 'report' / 'index.html'}" in out
+    assert "fig2_paths               fig2_paths.png, fig2_paths.svg" in out          # written: its files
+    titles = {a["name"]: a["title"] for a in json.loads((store / "report" / "report.json").read_text())["artifacts"]}
+    assert titles["fig2_paths"] == "Optimal paths at N = 10 (paper Fig. 2)"        # --paths-n reached it
+    assert "fig3_iterations          skipped: no iterates of quasi-newton at N = 6" in out   # skipped: why
+    assert pd.read_csv(store / "report" / "table2.csv")["n"].tolist() == [10, 10]
 
 
 def test_bad_input_exits_2_with_the_problem_named(tmp_path, capsys):
@@ -48,8 +55,12 @@ def test_options_the_store_does_not_match_are_errors_when_given_and_warnings_by_
         assert err.startswith(f"roverbench: error: {message}") and err.count("\n") == 1, err
     assert not (store / "report").exists()
     other = make_store(tmp_path / "o", solvers=["sqp"], ns=[4, 8], terrain_seeds=[0], traces=False, iterates=False)
-    assert main(["report", str(other)]) == 0
-    err = capsys.readouterr().err.splitlines()
+    monkeypatch.setattr(report_build, "FIGURES", ())   # the warnings and --out, not the figures (the test above)
+    assert main(["report", str(other), "--out", str(tmp_path / "r")]) == 0     # --out: there, not in other/report
+    assert (tmp_path / "r" / "index.html").is_file() and not (other / "report").exists()
+    std = capsys.readouterr()
+    assert f"report: {tmp_path / 'r' / 'index.html'}" in std.out
+    err = std.err.splitlines()
     assert err == ["roverbench: warning: N = 6 is not in the store (its N: 4, 8); Table 2, the paths, the convergence "
                    "figure and the best-known check use N = 4",
                    "roverbench: warning: N = 10 is not in the store (its N: 4, 8); fig3 is skipped",

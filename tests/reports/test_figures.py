@@ -1,13 +1,19 @@
 """The whole report on synthetic stores: every fixed name, and the degraded stores the harness can write."""
 import json
+import re
 
 import numpy as np
 import pandas as pd
 import pytest
 
+import roverbench.reports.build as report_build
 from roverbench.reports import Options, build_report, load_store
-from roverbench.reports.sections.fig_paths import fig2, improving
-from roverbench.reports.style import mark_failures, plt, solver_colors
+from roverbench.reports.sections import convergence, fig_paths, profiles
+from roverbench.reports.sections import fig_gap as fig_gap_module
+from roverbench.reports.sections.fig_gap import fig_gap
+from roverbench.reports.sections.fig_paths import fig2, fig3, improving
+from roverbench.reports.sections.fig_vs_n import fig4, fig5
+from roverbench.reports.style import DPI, mark_failures, plt, solver_colors
 from support.report_store import MULTISTART, install_fake_problems, make_store
 
 FIGURES = ["fig2_paths", "fig3_iterations", "fig4_improvement_vs_n", "fig5_time_vs_n", "fig_gap_vs_n",
@@ -19,11 +25,20 @@ def by_name(artifacts):
     return {a.name: a for a in artifacts}
 
 
-def test_full_store_writes_every_fixed_name(tmp_path, monkeypatch):
-    calls = []
-    install_fake_problems(monkeypatch, calls)
-    arts = by_name(build_report(make_store(tmp_path / "s")))
-    out = tmp_path / "s" / "report"
+def asserted_figures(*makers):
+    """Parameters of a degraded-store test: in every run, only the figures it asserts on (the tables, class
+    sections and page are always built); in CI's slow run, every figure (None)."""
+    return pytest.mark.parametrize("makers", [pytest.param(makers, id="asserted"),
+                                              pytest.param(None, id="every-figure", marks=pytest.mark.slow)])
+
+
+def only(monkeypatch, makers):
+    if makers is not None:
+        monkeypatch.setattr(report_build, "FIGURES", makers)
+
+
+def test_full_store_writes_every_fixed_name(full_report):
+    arts, out = full_report.artifacts, full_report.out
     for name in FIGURES:
         assert (out / f"{name}.png").stat().st_size > 10_000 and (out / f"{name}.svg").is_file(), name
         assert not arts[name].note, (name, arts[name].note)
@@ -32,7 +47,7 @@ def test_full_store_writes_every_fixed_name(tmp_path, monkeypatch):
     # one class (smooth): its paths would be fig2's terrain and N again, so they are not drawn twice
     assert "paths_smooth" not in arts and "are in fig2_paths" in arts["class_smooth"].caption
     # fig2 rebuilds terrain 0 at N = 6 and fig3 its quasi-Newton cell at N = 10, with the stored params and m
-    assert calls == [("gaussian", 6, {"seed": 0, "m": 1000}), ("gaussian", 10, {"seed": 0, "m": 1000})]
+    assert full_report.calls == [("gaussian", 6, {"seed": 0, "m": 1000}), ("gaussian", 10, {"seed": 0, "m": 1000})]
     page = (out / "index.html").read_text()
     assert all(f'src="{name}.png"' in page for name in FIGURES)
     assert "deadbeef" in page and "config_text" in page and "http" not in page and "issue" not in page.lower()
@@ -43,8 +58,22 @@ def test_full_store_writes_every_fixed_name(tmp_path, monkeypatch):
     assert manifest["warnings"] == [] and len(manifest["findings"]) == 5
 
 
-def test_one_solver_one_n(tmp_path, monkeypatch):
+def test_the_svg_has_the_png_s_bounding_box(full_report):
+    """One tight box serves both formats: the SVG [pt] has the PNG's size [px at DPI]."""
+    from PIL import Image
+    for name in FIGURES:
+        width, height = Image.open(full_report.out / f"{name}.png").size
+        head = re.search(r'<svg[^>]*width="([0-9.]+)pt" height="([0-9.]+)pt"',
+                         (full_report.out / f"{name}.svg").read_text())
+        assert head, name
+        assert float(head.group(1)) * DPI / 72 == pytest.approx(width, abs=1.0), name
+        assert float(head.group(2)) * DPI / 72 == pytest.approx(height, abs=1.0), name
+
+
+@asserted_figures(fig2, fig3, fig4, fig5, fig_gap, convergence.figure, profiles.figure)
+def test_one_solver_one_n(tmp_path, monkeypatch, makers):
     install_fake_problems(monkeypatch)
+    only(monkeypatch, makers)
     store = make_store(tmp_path / "s", solvers=["sqp"], ns=[6], terrain_seeds=[3], traces=True, iterates=True)
     arts = by_name(build_report(store, tmp_path / "out", Options(paths_n=6)))
     assert arts["fig3_iterations"].skipped and "no iterates" in arts["fig3_iterations"].note
@@ -58,9 +87,9 @@ def test_failed_cells_are_marked_not_dropped(tmp_path, monkeypatch):
     install_fake_problems(monkeypatch)
     failed = {("sqp", 0, 6, 0): "error", ("sa", 0, 6, 1): "timeout", ("active-set", 0, 6, 0): "infeasible",
               ("interior-point", 0, 6, 0): "budget"}
-    arts = by_name(build_report(make_store(tmp_path / "s", failed=failed), tmp_path / "out"))
-    assert arts["fig2_paths"].note == "no path for: sqp (error)"
-    store = load_store(tmp_path / "s")
+    store = load_store(make_store(tmp_path / "s", failed=failed))
+    # fig2 as build_report makes it (the whole report on these cells: test_the_whole_report_builds_with_failed_cells)
+    assert fig2(store, Options(), solver_colors(store.labels), tmp_path).note == "no path for: sqp (error)"
     fig, ax = plt.subplots()
     cells = store.runs[store.runs["n"] == 6]
     # three failed cells (running out of budget is no failure): the infeasible one at its value, the error and
@@ -72,11 +101,24 @@ def test_failed_cells_are_marked_not_dropped(tmp_path, monkeypatch):
     plt.close(fig)
 
 
-def test_store_without_traces_iterates_reference_or_meta(tmp_path, monkeypatch):
+@pytest.mark.slow
+def test_the_whole_report_builds_with_failed_cells(tmp_path, monkeypatch):
+    """Every figure and table over failed cells among good ones (fast: fig2 and mark_failures above, the all-failed
+    store in test_store_where_every_cell_failed)."""
     install_fake_problems(monkeypatch)
-    out = tmp_path / "out"
-    build_report(make_store(tmp_path / "full"), out)
-    assert (out / "convergence.png").is_file()
+    failed = {("sqp", 0, 6, 0): "error", ("sa", 0, 6, 1): "timeout", ("active-set", 0, 6, 0): "infeasible",
+              ("interior-point", 0, 6, 0): "budget"}
+    arts = by_name(build_report(make_store(tmp_path / "s", failed=failed), tmp_path / "out"))
+    assert arts["fig2_paths"].note == "no path for: sqp (error)"
+    assert all(not arts[name].skipped for name in FIGURES), [name for name in FIGURES if arts[name].skipped]
+
+
+@asserted_figures(fig2, fig3, fig4, fig_gap, convergence.figure, profiles.figure)
+def test_store_without_traces_iterates_reference_or_meta(full_report, tmp_path, monkeypatch, makers):
+    install_fake_problems(monkeypatch)
+    only(monkeypatch, makers)
+    out = full_report.copy_to(tmp_path / "out")          # a full store's report is there before
+    assert (out / "convergence.png").is_file() and (out / "fig3_iterations.png").is_file()
     bare = make_store(tmp_path / "bare", traces=False, iterates=False, reference=False, meta=False)
     arts = by_name(build_report(bare, out))
     for name in ["convergence", "fig3_iterations"]:
@@ -97,10 +139,30 @@ def test_terrain_that_cannot_be_rebuilt_skips_only_the_path_figures(tmp_path, mo
     def broken(source, n, **params):
         raise problems.ProblemError("terrain file moved.npz not found")
     monkeypatch.setattr(problems, "make", broken, raising=False)
+    # the path figures and one that draws no terrain (none of the others rebuilds one: they all draw in
+    # test_full_store_writes_every_fixed_name)
+    monkeypatch.setattr(report_build, "FIGURES", (fig2, fig3, fig4))
     arts = by_name(build_report(make_store(tmp_path / "s", solvers=["quasi-newton", MULTISTART]), tmp_path / "o"))
     assert arts["fig2_paths"].skipped and "ProblemError: terrain file moved.npz not found" in arts["fig2_paths"].note
     assert arts["fig3_iterations"].skipped
     assert not arts["fig4_improvement_vs_n"].skipped
+
+
+@pytest.mark.parametrize("module, make", [(fig_paths, fig2), (fig_gap_module, fig_gap)], ids=["fig2", "fig_gap"])
+def test_save_writes_the_png_that_savefig_tight_writes(full_report, tmp_path, monkeypatch, module, make):
+    """The one tight box style.save finds without a layout draw: fig2 (filled contours, colour bar, equal aspect,
+    legend under the axes) and the gap figure (panels with twin axes, annotations, a legend under the figure, a
+    footnote above it) crop exactly as matplotlib's own "tight" does, byte for byte."""
+    install_fake_problems(monkeypatch)
+
+    def tight(fig, out, name):
+        fig.savefig(out / f"{name}.png", dpi=DPI, bbox_inches="tight", metadata={"Software": None})
+        plt.close(fig)
+        return [f"{name}.png"]
+    monkeypatch.setattr(module, "save", tight)
+    store = load_store(full_report.store)
+    [png] = make(store, Options(), solver_colors(store.labels), tmp_path).files[:1]
+    assert (tmp_path / png).read_bytes() == (full_report.out / png).read_bytes()
 
 
 def test_fig3_draws_only_improving_iterates():
@@ -145,8 +207,10 @@ def test_model_error_on_the_real_problem_library(tmp_path):
     assert table["seed_path_max_dv_exact"].tolist() == [pytest.approx(np.max(np.abs(problem.speeds(y) / 10.0 - 1)))]
 
 
-def test_store_where_every_cell_failed(tmp_path, monkeypatch):
+@asserted_figures(fig2, fig_gap, profiles.figure)
+def test_store_where_every_cell_failed(tmp_path, monkeypatch, makers):
     install_fake_problems(monkeypatch)
+    only(monkeypatch, makers)
     failed = {("sqp", 0, 6, 0): "error", ("sa", 0, 6, 0): "timeout", ("sa", 0, 6, 1): "error"}
     arts = by_name(build_report(make_store(tmp_path / "s", solvers=["sqp", "sa"], ns=[6], terrain_seeds=[0],
                                            failed=failed), tmp_path / "r"))

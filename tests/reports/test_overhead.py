@@ -4,6 +4,7 @@ import json
 import pandas as pd
 import pytest
 
+import roverbench.reports.build as report_build
 from roverbench.bench.cell.solve import solve_one
 from roverbench.reports import Options, build_report, load_store
 from roverbench.reports.sections.overhead import artifacts, per_evaluation, summary
@@ -35,11 +36,13 @@ def test_each_solver_splits_its_time_per_charged_evaluation(tmp_path):
     assert list(table.index) == ["sqp", "sa"] and table.loc["sa", "runs"] == 2 * 3
 
 
-def test_the_report_shows_it_only_when_the_store_has_objective_times(tmp_path, monkeypatch):
+def test_the_report_shows_it_only_when_the_store_has_objective_times(full_report, tmp_path, monkeypatch):
+    # the full synthetic store has no objective_time column
+    assert "overhead" not in full_report.artifacts and not list(full_report.out.glob("overhead.*"))
     install_fake_problems(monkeypatch)
+    monkeypatch.setattr(report_build, "FIGURES", ())   # its own artifact; the other figures play no part
     path = make_store(tmp_path / "s", solvers=["sqp", "sa"], ns=[6])
     out = tmp_path / "out"
-    assert "overhead" not in {a.name for a in build_report(path, out, Options(paths_n=6))}
     build_report(with_objective_time(path), out, Options(paths_n=6))
     assert all((out / f"overhead.{ext}").is_file() for ext in ("png", "svg", "csv", "md"))
     assert 'id="overhead"' in (out / "index.html").read_text()

@@ -4,6 +4,7 @@ import json
 import pandas as pd
 import pytest
 
+import roverbench.reports.build as report_build
 from roverbench.reports import Options, build_report, load_store
 from roverbench.reports.sections.class_sections import class_table
 from roverbench.reports.sections.fig_gap import gap_table
@@ -61,6 +62,7 @@ def test_constrained_class_counts_infeasible_results_as_failures(tmp_path):
 def test_every_class_gets_a_section_with_its_paths(tmp_path, monkeypatch):
     calls = []
     install_fake_problems(monkeypatch, calls)
+    monkeypatch.setattr(report_build, "FIGURES", ())   # the class sections draw their own paths; the rest: below
     arts = {a.name: a for a in build_report(mixed_store(tmp_path / "s"), tmp_path / "out")}
     for cls in ("smooth", "rugged", "constrained", "real"):
         assert (tmp_path / "out" / f"class_{cls}.md").is_file(), cls
@@ -71,6 +73,19 @@ def test_every_class_gets_a_section_with_its_paths(tmp_path, monkeypatch):
     assert "model_error" not in arts                # one vehicle model: no model table
     page = (tmp_path / "out" / "index.html").read_text()
     assert "Keep-out zones (any terrain with zones): every solver" in page
+
+
+@pytest.mark.slow
+def test_the_whole_report_of_every_class(tmp_path, monkeypatch):
+    """Every figure on the four classes' store (fast: the class sections above, every figure of one class in
+    test_figures.py)."""
+    install_fake_problems(monkeypatch)
+    arts = {a.name: a for a in build_report(mixed_store(tmp_path / "s"), tmp_path / "out")}
+    drawn = ["fig2_paths", "fig4_improvement_vs_n", "fig5_time_vs_n", "fig_gap_vs_n", "profiles", "data_profiles",
+             "runtime_ecdf", "paths_rugged", "paths_constrained", "paths_real"]
+    for name in drawn:
+        assert (tmp_path / "out" / f"{name}.png").stat().st_size > 10_000, (name, arts[name].note)
+    assert arts["convergence"].skipped and arts["fig3_iterations"].skipped         # the store has no traces
 
 
 def test_zones_are_drawn_as_circles_and_polygons():
@@ -129,6 +144,7 @@ def test_findings_name_the_misses_success_and_speed(tmp_path):
 
 def test_a_wrong_reference_is_a_red_warning_at_the_top(tmp_path, monkeypatch):
     install_fake_problems(monkeypatch)
+    monkeypatch.setattr(report_build, "FIGURES", ())          # the warning comes from the runs, not from any figure
     path = make_store(tmp_path / "s", solvers=["sqp", MULTISTART], traces=False, iterates=False)
     raw = pd.read_parquet(path / "runs")
     raw.loc[raw["terrain_seed"] == 0, "t_ref"] = 600.0                 # above every feasible time found there

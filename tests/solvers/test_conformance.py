@@ -17,10 +17,11 @@ NAMES = sorted(solvers.available()) + [f"nlopt:{a}" for a in NLOPT[1:]]
 
 
 @pytest.fixture(scope="module")
-def problem(tmp_path_factory):
-    """N = 3, M = 200 on the default terrain; the reference cache (used by the global family) in tmp."""
+def problem(shared_reference_dir):
+    """N = 3, M = 200 on the default terrain; the reference cache (used by the global family) the session's shared
+    one: the default terrain's reference is computed once (tests/problems/reference/test_gaussian.py reads it)."""
     with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("ROVERBENCH_CACHE", str(tmp_path_factory.mktemp("cache")))
+        mp.setenv("ROVERBENCH_CACHE", str(shared_reference_dir))
         reference_cache.forget()
         yield problems.make("gaussian", n=3, m=200, seed=0)
     reference_cache.forget()

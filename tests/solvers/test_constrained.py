@@ -135,15 +135,34 @@ FOUR_ARGS = ["--problem", "gaussian", "--seed", "8", "--n", "6"]
 @pytest.fixture(scope="module")
 def four_circles():
     """Gaussian seed 8, N = 6, four circles of 250 m centred 30 m below the straight line, where the
-    unconstrained optimum runs 50-310 m above it: (problem, its best feasible mission time over seven solvers)."""
-    problem = problems.make("gaussian", n=6, seed=8, zones=FOUR)
-    runs = [solve_one(problem, name, seed=0) for name in
-            ["sqp", "interior-point", "scp", "multistart[reference=false]", "sa", "dual_annealing", "nlopt:LD_SLSQP"]]
-    return problem, min(out.evaluation["mission_time"] for out in runs if out.evaluation["feasible"])
+    unconstrained optimum runs 50-310 m above it."""
+    return problems.make("gaussian", n=6, seed=8, zones=FOUR)
+
+
+BEST_OF = ["sqp", "interior-point", "scp", "sa", "nlopt:LD_SLSQP"]
+GLOBAL_CHECK = ["multistart[reference=false]", "dual_annealing"]   # find nothing better (slow test below)
+
+
+def best_feasible(problem, names):
+    runs = [solve_one(problem, name, seed=0) for name in names]
+    return min(out.evaluation["mission_time"] for out in runs if out.evaluation["feasible"])
+
+
+@pytest.fixture(scope="module")
+def four_circles_best(four_circles):
+    """(The four-circle problem, its best feasible mission time over five solvers): sa's 549.6147 s, below the
+    local schemes' 549.6150 s; multistart (549.6148 s) and dual_annealing (549.6150 s) add nothing to it."""
+    return four_circles, best_feasible(four_circles, BEST_OF)
+
+
+@pytest.mark.slow
+def test_the_global_solvers_find_no_better_four_circle_path(four_circles_best):
+    problem, best = four_circles_best
+    assert best_feasible(problem, GLOBAL_CHECK) >= best
 
 
 def test_the_four_circles_cross_the_straight_line_and_the_unconstrained_optimum(four_circles):
-    problem, _ = four_circles
+    problem = four_circles
     free = problem.with_zones(None)
     local, best = solve_one(free, "sqp"), solve_one(free, "multistart[reference=false]")
     assert local.evaluation["mission_time"] == pytest.approx(best.evaluation["mission_time"], rel=1e-9)
@@ -151,11 +170,13 @@ def test_the_four_circles_cross_the_straight_line_and_the_unconstrained_optimum(
         assert min(dense_violation(problem, y, [zone]) for zone in FOUR) > 50.0
 
 
-@pytest.mark.parametrize("name, within", [("sqp", 1e-3), ("interior-point", 1e-3), ("scp", 1e-3), ("sa", 1e-2)])
-def test_solve_with_zones_returns_a_feasible_near_best_path(four_circles, tmp_path, capsys, name, within):
+# sa through the command line repeats the fixture's sa solve (sa on a zone in every run: the derived-optimum test)
+@pytest.mark.parametrize("name, within", [("sqp", 1e-3), ("interior-point", 1e-3), ("scp", 1e-3),
+                                          pytest.param("sa", 1e-2, marks=pytest.mark.slow)])
+def test_solve_with_zones_returns_a_feasible_near_best_path(four_circles_best, tmp_path, capsys, name, within):
     """Feasible by an independent dense distance check, within 0.1 % of the best feasible
     value any solver found (sa: 1 %)."""
-    problem, best = four_circles
+    problem, best = four_circles_best
     path = tmp_path / "zones.json"
     path.write_text(json.dumps(FOUR))
     assert main(["solve", *FOUR_ARGS, "--zones", str(path), "--solver", name, "--json"]) == 0

@@ -14,24 +14,26 @@ LOCAL = PAPER[:-1]
 
 @pytest.fixture(scope="module")
 def results():
+    """result(seed, name): each solve runs once per module, when a test first asks for it."""
     found = {}
-    for seed in range(5):
-        problem = problems.make("gaussian", n=6, seed=seed)
-        for name in PAPER + ["dual_annealing"]:
+
+    def result(seed, name):
+        if (seed, name) not in found:
             budget = 3000 * 6 if name == "dual_annealing" else None       # SA's budget, for an equal match
-            found[seed, name] = solve_one(problem, name, budget=budget)
-    return found
+            found[seed, name] = solve_one(problems.make("gaussian", n=6, seed=seed), name, budget=budget)
+        return found[seed, name]
+    return result
 
 
 def mission(results, seed, name):
-    return results[seed, name].evaluation["mission_time"]
+    return results(seed, name).evaluation["mission_time"]
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3, 4])
 def test_all_five_schemes_reach_the_best_within_0_1_percent(results, seed):
     best = min(mission(results, seed, name) for name in PAPER)
     for name in PAPER:
-        assert results[seed, name].status in ("converged", "budget"), results[seed, name].message
+        assert results(seed, name).status in ("converged", "budget"), results(seed, name).message
         assert mission(results, seed, name) <= best * 1.001, name
 
 
@@ -42,12 +44,20 @@ def test_on_seed_0_the_local_schemes_agree_but_stop_in_the_straight_lines_basin(
     assert min(local) == pytest.approx(681.5801, abs=1e-3)                  # 9.2 % slower than sa's route
 
 
+def within_budget(out, name):
+    assert out.nfev <= out.budget == (3000 if name in ("sa", "dual_annealing") else 500) * 6
+    assert out.evaluation["bound_violation"] == 0.0
+
+
 def test_paper_schemes_use_table_1_budgets_and_stay_in_bounds(results):
-    for (_, name), out in results.items():
-        assert out.nfev <= out.budget == (3000 if name in ("sa", "dual_annealing") else 500) * 6
-        assert out.evaluation["bound_violation"] == 0.0
+    for seed in range(5):
+        for name in PAPER:
+            within_budget(results(seed, name), name)
+    within_budget(results(0, "dual_annealing"), "dual_annealing")   # the other seeds': the test below
 
 
-@pytest.mark.parametrize("seed", range(5))
+# dual_annealing takes 3-4 s a seed: seed 0 (where sa leaves the straight line's basin) in every run, all five in CI
+@pytest.mark.parametrize("seed", [0, *(pytest.param(seed, marks=pytest.mark.slow) for seed in range(1, 5))])
 def test_sa_at_least_matches_dual_annealing_at_equal_budget(results, seed):
+    within_budget(results(seed, "dual_annealing"), "dual_annealing")
     assert mission(results, seed, "sa") <= mission(results, seed, "dual_annealing") * (1 + 1e-9)

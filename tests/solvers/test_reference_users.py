@@ -7,8 +7,8 @@ from roverbench.problems.reference.compute import reference_seeded_optimum
 
 
 @pytest.fixture(autouse=True)
-def cache_in_tmp(reference_cache_in_tmp):
-    """Every test here gets its own reference cache."""
+def cache_shared(reference_cache_shared):
+    """The trap's reference, computed once for the session (no test here counts computations)."""
 
 
 @pytest.fixture(scope="module")

@@ -10,17 +10,19 @@ from roverbench.problems.reference import compute as reference_module
 from roverbench.problems.reference.compute import reference, reference_key, reference_seeded_optimum
 
 
-@pytest.fixture(autouse=True)
-def cache_in_tmp(reference_cache_in_tmp):
-    """Every test here gets its own reference cache."""
-
-
 def small_problem(n=6, **kwargs):
     return problems.make("gaussian", n=n, seed=2, size_x=2000.0, size_y=1000.0, smoothing=200.0, **kwargs)
 
 
-def test_reference_is_computed_once_and_reused_from_memory_and_disk(tmp_path, monkeypatch):
-    problem = small_problem()
+def level_problem(n=6):
+    """small_problem's map without relief: its reference takes a fraction of a second, for the tests of the cache's
+    mechanics, which compute in a cache of their own."""
+    return small_problem(n, relief=0.0)
+
+
+def test_reference_is_computed_once_and_reused_from_memory_and_disk(reference_cache_in_tmp, monkeypatch):
+    tmp_path = reference_cache_in_tmp
+    problem = level_problem()
     first = reference(problem)
     files = list((tmp_path / "reference").glob("ref-*.json"))
     assert len(files) == 1 and not list((tmp_path / "reference").glob(".*.tmp"))
@@ -43,8 +45,9 @@ def test_key_depends_on_terrain_vehicle_and_endpoints_not_on_n():
                                                                  size_y=1000.0, smoothing=200.0))
 
 
-def test_a_corrupt_cache_file_is_recomputed(tmp_path):
-    problem = small_problem()
+def test_a_corrupt_cache_file_is_recomputed(reference_cache_in_tmp):
+    tmp_path = reference_cache_in_tmp
+    problem = level_problem()
     folder = tmp_path / "reference"
     folder.mkdir()
     (folder / f"{reference_key(problem)}.json").write_text("{not json")
@@ -52,7 +55,7 @@ def test_a_corrupt_cache_file_is_recomputed(tmp_path):
     assert json.loads((folder / f"{reference_key(problem)}.json").read_text())["t_ref"] == ref.t_ref
 
 
-def test_seeded_optimum_is_a_local_optimum_between_t_ref_and_the_straight_line():
+def test_seeded_optimum_is_a_local_optimum_between_t_ref_and_the_straight_line(reference_cache_shared):
     problem = small_problem()
     ref = reference(problem)
     y, t = reference_seeded_optimum(problem, ref)
@@ -63,14 +66,14 @@ def test_seeded_optimum_is_a_local_optimum_between_t_ref_and_the_straight_line()
     assert reference_seeded_optimum(problem)[1] == t                       # cached by problem key
 
 
-def test_fine_waypoint_optimum_from_the_reference_matches_t_ref():
+def test_fine_waypoint_optimum_from_the_reference_matches_t_ref(reference_cache_shared):
     problem = small_problem()
     ref = reference(problem)
     _, t = reference_seeded_optimum(problem.with_n(127), ref)
     assert t == pytest.approx(ref.t_ref, rel=1e-4)
 
 
-def test_non_cruise_torque_gives_a_flagged_best_effort_reference():
+def test_non_cruise_torque_gives_a_flagged_best_effort_reference(reference_cache_shared):
     problem = small_problem(vehicle={"torque": 50.0})
     ref = reference(problem)
     assert ref.details["exact"] is False and "not a global minimum" in ref.details["note"]

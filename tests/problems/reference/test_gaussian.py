@@ -3,14 +3,21 @@ import pytest
 from scipy.optimize import minimize
 
 from roverbench import problems
-from roverbench.problems.reference.compute import compute_reference, reference_seeded_optimum, sample_at_x
+from roverbench.problems.reference import cache as reference_cache
+from roverbench.problems.reference.compute import reference, reference_seeded_optimum, sample_at_x
 
 
 @pytest.fixture(scope="module")
-def seed0():
-    """Default gaussian seed 0 (5 x 2.5 km, 25 m cells: 201 x 101 nodes) and its reference."""
+def seed0(shared_reference_dir):
+    """Default gaussian seed 0 (5 x 2.5 km, 25 m cells: 201 x 101 nodes) and its reference, through the session's
+    shared cache (the global solvers' conformance tests on this map read the same one)."""
     problem = problems.make("gaussian", n=6, seed=0)
-    return problem, compute_reference(problem)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("ROVERBENCH_CACHE", str(shared_reference_dir))
+        reference_cache.forget()
+        ref = reference(problem)
+    reference_cache.forget()
+    return problem, ref
 
 
 def test_default_map_reference_converges_with_connectivity(seed0):

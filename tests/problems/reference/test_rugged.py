@@ -49,6 +49,10 @@ def old_method(problem):
     return min(times)
 
 
+# 7 s, nearly all of it the crater map's reference. Every run checks that the reference takes the better of two
+# corridors (test_known.py, mirrored hills); the slow error-estimate test below holds this map's t_ref to a much
+# finer computation within 0.018 %, tighter than the 0.12 % the wrong corridor costs.
+@pytest.mark.slow
 def test_the_32_connected_corridor_is_a_wrong_basin_the_reference_avoids():
     """Crater seed 3: the corridor the 16/32-connected graphs agree on polishes 0.12 % above the optimum."""
     problem, ref = rugged("craters", 3)

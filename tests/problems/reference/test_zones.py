@@ -9,7 +9,7 @@ import pytest
 from roverbench import problems
 from roverbench.bench import references
 from roverbench.bench.cli.main import main
-from roverbench.problems.reference.compute import compute_reference, reference, reference_key, reference_seeded_optimum
+from roverbench.problems.reference.compute import reference, reference_key, reference_seeded_optimum
 from roverbench.problems.reference.polyline import resample
 from roverbench.problems.reference.zones import FreeZones, separating_planes
 from roverbench.problems.zones.shapes import parse_zones
@@ -17,11 +17,6 @@ from roverbench.problems.zones.shapes import parse_zones
 LX, LY, V0 = 2000.0, 1000.0, problems.SeedVehicle().v0
 SQUARE = {"polygon": [[900, 300], [1100, 300], [1100, 700], [900, 700]]}
 CIRCLE = {"circle": [1000.0, 500.0, 200.0]}
-
-
-@pytest.fixture(autouse=True)
-def cache_in_tmp(reference_cache_in_tmp):
-    """Every test here gets its own reference cache."""
 
 
 def flat(zones, **kwargs):
@@ -67,9 +62,9 @@ def test_offsets_within_the_bounds_keep_every_segment_out():
     assert np.isfinite(hi).sum() > 20            # the circle above and the triangle bound the upward moves
 
 
-def test_around_a_circle_is_two_tangents_and_an_arc():
+def test_around_a_circle_is_two_tangents_and_an_arc(reference_cache_shared):
     problem = flat([CIRCLE])
-    ref = compute_reference(problem)
+    ref = reference(problem)
     d, r = LX / 2, 200.0
     exact = (2 * math.sqrt(d * d - r * r) + r * (math.pi - 2 * math.acos(r / d))) / V0
     assert exact < ref.t_ref <= exact * (1 + ref.error_estimate) and ref.error_estimate < 2e-4
@@ -81,15 +76,16 @@ def test_around_a_circle_is_two_tangents_and_an_arc():
 
 @pytest.mark.parametrize("spec, length", [
     (SQUARE, 2 * math.hypot(900, 200) + 200),                                  # round two corners
-    ({"polygon": [[700, 350], [1300, 350], [1000, 800]]}, 2 * math.hypot(700, 150) + 600),
+    pytest.param({"polygon": [[700, 350], [1300, 350], [1000, 800]]}, 2 * math.hypot(700, 150) + 600,
+                 marks=pytest.mark.slow),                                      # the same rule, in CI's slow run
 ])
-def test_around_a_polygon_is_the_taut_string_over_its_corners(spec, length):
-    ref = compute_reference(flat([spec]))
+def test_around_a_polygon_is_the_taut_string_over_its_corners(spec, length, reference_cache_shared):
+    ref = reference(flat([spec]))
     assert ref.t_ref == pytest.approx(length / V0, rel=1e-7)
     assert ref.details["max_violation"] <= 1e-9
 
 
-def test_zones_key_the_cache_and_the_seeded_optimum_stays_out():
+def test_zones_key_the_cache_and_the_seeded_optimum_stays_out(reference_cache_shared):
     plain, boxed = flat(None), flat([SQUARE])
     assert len({reference_key(plain), reference_key(boxed), reference_key(flat([CIRCLE]))}) == 3
     assert reference(boxed).t_ref > reference(plain).t_ref
@@ -97,7 +93,7 @@ def test_zones_key_the_cache_and_the_seeded_optimum_stays_out():
     assert boxed.feasible(y) and reference(boxed).t_ref <= t < 1.01 * reference(boxed).t_ref
 
 
-def test_reference_command_takes_zones(tmp_path, capsys):
+def test_reference_command_takes_zones(tmp_path, capsys, reference_cache_shared):
     path = tmp_path / "zones.json"
     path.write_text(json.dumps([CIRCLE]))
     args = ["reference", "--problem", "gaussian", "--param", "relief=0", "--param", "size_x=2000",
@@ -107,7 +103,7 @@ def test_reference_command_takes_zones(tmp_path, capsys):
     assert out["zones"] == 1 and out["max_violation"] <= 1e-3 and out["t_ref"] > LX / V0
 
 
-def test_grid_problems_with_zones_get_a_reference_job():
+def test_grid_problems_with_zones_get_a_reference_job(reference_cache_in_tmp):
     problem = flat([CIRCLE])
     grid = SimpleNamespace(problems={"p": problem}, cells=[SimpleNamespace(problem_key="p", recipe=("r",))])
     known, jobs = references.plan(grid)
