@@ -12,6 +12,7 @@ from pathlib import Path
 
 from roverbench.bench import references
 from roverbench.bench.execution import calibration, fingerprint
+from roverbench.bench.execution.worker import straight_feasible
 from roverbench.bench.grid import config as config_lib
 from roverbench.bench.grid import expand as grid_lib
 from roverbench.bench.progress import Progress, summary_table
@@ -134,12 +135,12 @@ def _cells_to_run(store, grid, force, keep_errors, retry_timeouts):
 
 
 def _warmup(cells):
-    """One cell per (solver, gradient), the smallest N: what a worker runs once before any cell."""
+    """One cell per (solver, gradient, kernels), the smallest N: what a worker runs once before any cell."""
     chosen = {}
     for cell in cells:
-        best = chosen.get((cell.solver, cell.gradient))
+        best = chosen.get(cell.warm_up_as)
         if best is None or cell.n < best.n:
-            chosen[(cell.solver, cell.gradient)] = cell
+            chosen[cell.warm_up_as] = cell
     return list(chosen.values())
 
 
@@ -195,7 +196,7 @@ class _Collected:
         self.batch, self.calibrations, self.not_stored = ([], [], []), [], []
         self.job_time = self.reference_time = 0.0
         self.grad_cost = None
-        self.straight_times = {}        # problem key -> straight-line time, as the workers report them
+        self.straight = {}              # problem key -> (straight-line time, feasible), as the workers report them
 
     @property
     def rows(self):
@@ -207,19 +208,20 @@ class _Collected:
 
     def on_cell(self, cell, result):
         """A cell's rows; none when the environment failed it. A row whose worker never built its problem (a
-        timeout, a dead worker) takes the straight-line time from the client's problem (its kernel loaded
-        then: the client's only use)."""
+        timeout, a dead worker) takes the straight line's time and feasibility from the client's problem (its
+        kernels loaded then: the client's only use)."""
         self.job_time += _seconds(result.wall_time)
         if result.environment:
             self.not_stored.append((cell, " ".join(str(result.message).split())))
             self.progress.update(cell, "error")
             return
         if result.straight_time is not None:
-            self.straight_times[cell.problem_key] = result.straight_time
+            self.straight[cell.problem_key] = (result.straight_time, result.straight_feasible)
         else:
-            if cell.problem_key not in self.straight_times:
-                self.straight_times[cell.problem_key] = self.grid.problems[cell.problem_key].straight_time
-            result.straight_time = self.straight_times[cell.problem_key]
+            if cell.problem_key not in self.straight:
+                problem = self.grid.problems[cell.problem_key]
+                self.straight[cell.problem_key] = (problem.straight_time, straight_feasible(problem))
+            result.straight_time, result.straight_feasible = self.straight[cell.problem_key]
         self.batch[0].append(result.to_row(cell, self.config.hash))
         self.batch[1].extend(result.trace_rows(cell))
         self.batch[2].extend(result.iterate_rows(cell))

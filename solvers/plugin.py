@@ -58,13 +58,15 @@ class ReferencePath:
 
 @dataclass(frozen=True)
 class SolverResult:
-    """The one result type every plugin returns."""
+    """The one result type every plugin returns; `limit` names the library's own cap that ended the run before
+    its convergence test (e.g. "maxiter=10"), "" otherwise: the harness then judges the cell `limit`."""
 
     y: np.ndarray
     mission_time: float
     success: bool
     message: str
     nit: int
+    limit: str = ""
 
 
 @dataclass(frozen=True)
@@ -83,6 +85,8 @@ class Plugin:
     handles_constraints: bool = False
     stochastic: bool = False
     uses_reference: bool = False        # gets the harness's continuous reference; its rows carry its cost
+    budget_driven: bool = False         # runs until the budget ends (no convergence test of its own: annealing,
+                                        # evolution, space partitioning); its penalty mode is one round
     options: Mapping = field(default_factory=dict)
     version: str = "1"
     evals_per_n: int = 500

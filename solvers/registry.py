@@ -155,7 +155,7 @@ def _configure(plugin, given):
     if plugin.specialize is not None:
         plugin = dataclasses.replace(plugin, **plugin.specialize(options))
     if not plugin.handles_constraints:      # keep-out constraints reach it as quadratic penalties
-        plugin = dataclasses.replace(plugin, solve=with_penalty(plugin.solve))
+        plugin = dataclasses.replace(plugin, solve=with_penalty(plugin.solve, plugin.budget_driven))
     return plugin, options
 
 

@@ -37,11 +37,14 @@ class CellResult(JobResult):
     stochastic: bool = False
     ncev: int = 0                   # constraint evaluations (keep-out zones), counted like nfev
     ncgev: int = 0                  # constraint Jacobian evaluations
+    charged: float | None = None    # the budget spent, in value evaluations (values, gradients, constraints)
+    charges: tuple = ()             # the declared (gradient, constraint, jacobian) charges it was counted at
     constraint_mode: str = ""       # "native" | "penalty" when the problem has constraints
     uses_reference: bool = False
     reference_time: float = 0.0     # s of computing the reference a uses_reference plugin received
     straight_time: float | None = None  # the problem's straight-line time, set once the worker built it
-    trace: list = field(default_factory=list)       # (nfev, ngev, wall time, best feasible mission time)
+    straight_feasible: bool | None = None   # ... and whether that line is feasible (zones, slope limit)
+    trace: list = field(default_factory=list)       # (nfev, ngev, charged, wall time, best feasible time)
     iterates: list = field(default_factory=list)    # (y, mission time) of every evaluation, when recorded
     raised: type | None = None      # the class of the exception the plugin raised; the worker reads it (an
                                     # ImportError is the machine's failure) and clears it before sending
@@ -57,10 +60,14 @@ class CellResult(JobResult):
             "gradient": cell.gradient, "budget": cell.budget, "status": self.status,
             "message": str(self.message or ""), "plugin_success": self.plugin_success,
             "mission_time": _float(ev.get("mission_time")), "straight_time": _float(self.straight_time),
+            "straight_feasible": self.straight_feasible,
+            "first_feasible": float(self.trace[0][-1]) if self.trace else math.nan,
             "improvement": _float(ev.get("improvement")), "improvement_pct": _float(ev.get("improvement_pct")),
             "wall_time": _float(self.wall_time), "cpu_time": _float(self.cpu_time),
             "objective_time": _float(self.objective_time),
             "nfev": self.nfev, "ngev": self.ngev, "nit": self.nit, "ncev": self.ncev, "ncgev": self.ncgev,
+            "charged": _float(self.charged),
+            **dict(zip(("charge_gradient", "charge_constraint", "charge_jacobian"), map(_float, self.charges))),
             "constraint_mode": self.constraint_mode,
             "min_speed": _float(ev.get("min_speed")), "stalled": ev.get("stalled"),
             "bound_violation": _float(ev.get("bound_violation")), "max_violation": _float(ev.get("max_violation")),
@@ -75,8 +82,8 @@ class CellResult(JobResult):
         """The anytime trace as rows, each with the cell's problem, N, solver and seed (loads without a join)."""
         ids = {"key": cell.key, "problem_key": cell.problem_key, "n": cell.n, "solver": cell.solver_name,
                "seed": cell.seed}
-        return [{**ids, "nfev": int(nfev), "ngev": int(ngev), "wall_time": float(wall),
-                 "best_mission_time": float(best)} for nfev, ngev, wall, best in self.trace]
+        return [{**ids, "nfev": int(nfev), "ngev": int(ngev), "charged": float(charged), "wall_time": float(wall),
+                 "best_mission_time": float(best)} for nfev, ngev, charged, wall, best in self.trace]
 
     def iterate_rows(self, cell):
         """Every evaluated iterate y with its mission time, for cells that record them."""

@@ -4,7 +4,7 @@ The status comes from bench/cell/status.py's rule (what the harness observed); t
 and message are kept in `plugin_success` and `message` and decide nothing."""
 import time
 import warnings
-from dataclasses import replace
+from dataclasses import astuple, replace
 
 import numpy as np
 
@@ -33,7 +33,8 @@ def _run_plugin(plugin, options, objective, seed):
         return None, True, f"plugin returned a malformed result ({type(exc).__name__}: {exc})", None
     if y.shape != (objective.n,) or not np.all(np.isfinite(y)) or not np.isfinite(value):
         return None, True, f"plugin returned a non-finite result (mission time {result.mission_time})", None
-    return replace(result, y=y, mission_time=value, nit=nit), False, str(result.message), None
+    return (replace(result, y=y, mission_time=value, nit=nit, limit=str(result.limit or "")), False,
+            str(result.message), None)
 
 
 def _reference_for(plugin, problem):
@@ -66,7 +67,8 @@ def _warnings_note(caught):
 def _final_point(problem, result, objective):
     """(y, its evaluation, note): the plugin's point, or the best feasible evaluated point when that one is
     better (never worse than start); without a plugin point (the budget stopped it) the best feasible
-    evaluated point, else the start point (then the cell is infeasible)."""
+    evaluated point, else the start point (then the cell is infeasible). A returned point better than every
+    evaluated one was never evaluated by a counted call: it is charged as one evaluation."""
     best_y, best_value = objective.best()
     if result is None:
         if best_y is None:
@@ -77,6 +79,8 @@ def _final_point(problem, result, objective):
     if best_y is not None and best_value < final_value:
         return best_y, problem.evaluate(best_y), (f"; returned the best evaluated point "
                                                   f"({final_value - best_value:.3g} s better than the final one)")
+    if final_value < best_value and np.isfinite(final_value):
+        objective.count_returned(result.y, final_value)
     return result.y, evaluation, ""
 
 
@@ -110,10 +114,12 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
     if objective.tampered:
         note += f"; {objective.tampered}"
     note += _warnings_note(caught)
-    return CellResult(status=judge(objective, evaluation, errored=errored), message=message + note,
+    limit = "" if result is None else result.limit
+    return CellResult(status=judge(objective, evaluation, errored=errored, limit=limit), message=message + note,
                       plugin_success=None if result is None else bool(result.success), exhausted=objective.exhausted,
                       y=None if y is None else y.tolist(), evaluation=evaluation,
                       nfev=objective.nfev, ngev=objective.ngev, nit=None if result is None else result.nit,
+                      charged=objective.charged, charges=astuple(objective.charges),
                       wall_time=wall, cpu_time=cpu, objective_time=objective.objective_time, budget=budget,
                       solver_name=solvers.canonical_name(plugin, options), solver_family=plugin.family,
                       solver_options=options, solver_version=plugin.version, stochastic=plugin.stochastic,

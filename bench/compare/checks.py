@@ -15,7 +15,7 @@ from roverbench.bench.compare.stats import (
 from roverbench.bench.results.contract import COMPLETED, FAILED
 
 # Status severity: moving right is a regression, moving left an improvement.
-STATUS_RANK = {"converged": 0, "budget": 1, "infeasible": 2, "timeout": 3, "error": 3}
+STATUS_RANK = {"converged": 0, "limit": 1, "budget": 1, "infeasible": 2, "timeout": 3, "error": 3}
 SOLVER_SPEED_CELLS = 8  # a solver's own speed is gated from this many timed cells; the overall median always
 INSTANCE = ["problem", "problem_params", "terrain_seed", "n", "m", "gradient", "budget"]
 

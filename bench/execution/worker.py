@@ -26,6 +26,11 @@ START_TOPIC = "roverbench-cell-start"   # Dask event: a cell task finished its w
 RUNNERS = {"cell": "_run_cell", "reference": "_run_reference", "grad-cost": "_run_grad_cost"}   # by job kind
 
 
+def straight_feasible(problem):
+    """Whether the problem's straight line is feasible (a success test anchors on it only then)."""
+    return bool(problem.feasible(problem.straight_line()))
+
+
 class EnvironmentFailure(Exception):
     """The worker cannot run the cell as the client defined it: not the solver's failure."""
 
@@ -78,23 +83,31 @@ class WorkerState:
         solvers.refresh()
 
     def prepare(self, cells):
-        """Build the cells' problems, evaluate each once (numba kernels compiled or loaded), then time the
-        calibration kernel once."""
+        """Build the cells' problems and call each of their kernels once (value, value and gradient, and with
+        constraints their values and Jacobian: compiled, or loaded from numba's cache, before any clock), then
+        time the calibration kernel once."""
         from roverbench.bench.execution import calibration
 
         for cell in cells:
             problem = self.problem(cell)
-            problem.mission_time(problem.straight_line())
+            y = problem.straight_line()
+            problem.value_and_grad(y)
+            problem.mission_time(y)
+            if problem.n_constraints:
+                problem.constraints(y)
+                problem.constraints_jac(y)
         if math.isnan(self.calibration):
             self.calibration = calibration.measure()
         return self.calibration
 
     def warm_up(self, cells, limit=None):
-        """Compile and import what the cells use (one short solve per solver and gradient mode not yet
-        warm, at most `limit` s in the main thread, under the memory limit; failures are ignored, the cells
-        themselves will show them), then time the calibration kernel once."""
+        """Compile and import what the cells use: every kernel of their problems (prepare), and one short solve
+        per (solver, gradient mode, kernels) not yet warm, at most `limit` s each in the main thread, under the
+        memory limit (failures are ignored, the cells themselves will show them); then time the calibration
+        kernel once."""
         from roverbench.bench.cell.solve import solve_one
 
+        self.prepare(cells)
         for cell in cells:
             if cell.warm_up_as in self._warm:
                 continue
@@ -154,6 +167,7 @@ class WorkerState:
                 result = CellResult("error", f"MemoryError: {exc}", raised=MemoryError)
         raised, result.raised = result.raised, None
         result.straight_time = problem.straight_time        # known already: the objective's description has it
+        result.straight_feasible = straight_feasible(problem)
         if result.status != "error" or raised is None:
             return result
         if self.memory is not None and issubclass(raised, MemoryError):

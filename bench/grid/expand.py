@@ -7,6 +7,7 @@ from typing import ClassVar
 
 from roverbench import problems as problems_lib
 from roverbench import solvers as solvers_lib
+from roverbench.bench.cell.charges import CHARGES_VERSION
 from roverbench.bench.cell.result import CellResult
 from roverbench.bench.grid.config import POSE_KEYS, ConfigError
 from roverbench.problems.zones.placement import place_circles
@@ -37,11 +38,13 @@ class Cell:
     budget: int             # function-evaluation budget (the config's rule, the same for every solver)
     record_iterates: bool
     cost: float             # relative cost estimate, for scheduling and the ETA
+    kernels: str = ""       # the kernels its problem calls: vehicle model, "+constraints" when it has some
 
     @property
     def warm_up_as(self):
-        """A worker warms up each (solver, gradient) once before its first cell."""
-        return self.solver, self.gradient
+        """A worker warms up each (solver, gradient, kernels) once before its first such cell: a solver's code
+        path differs with the kernels (the compiled sa covers no constraints), so each is compiled then."""
+        return self.solver, self.gradient, self.kernels
 
 
 @dataclass(frozen=True)
@@ -77,15 +80,17 @@ def expand(config):
                 solver_version=str(plugin.version), stochastic=bool(plugin.stochastic), seed=seed,
                 gradient=gradient, budget=budget,
                 record_iterates=selected(label, plugin, options, problem.n, terrain_seed, seed),
-                cost=_cost(problem.n, plugin, gradient, budget)))
+                cost=_cost(problem.n, plugin, gradient, budget),
+                kernels=problem.vehicle.MODEL + ("+constraints" if problem.n_constraints else "")))
     return Grid(cells=tuple(cells), problems={key: p for _, p, key, _ in built})
 
 
 def content_key(problem_key, plugin, options, seed, budget, gradient):
-    """Hash of everything that determines a cell's result (the plugin version stands for its code)."""
+    """Hash of everything that determines a cell's result (the plugin version stands for its code, the charges
+    version for the unit its budget is counted in)."""
     blob = json.dumps({"problem": problem_key, "solver": plugin.name, "options": options,
                        "version": str(plugin.version), "seed": seed, "budget": budget,
-                       "gradient": gradient}, sort_keys=True, default=str)
+                       "gradient": gradient, "charges": CHARGES_VERSION}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 

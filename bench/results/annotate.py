@@ -1,14 +1,17 @@
-"""After a grid: the reference columns of every runs row (t_ref, gap, best_known_n, gap_best, reference_violated).
+"""After a grid: the reference columns of every runs row (t_ref, gap, best_known_n, best_known_by, gap_best,
+reference_violated).
 
 best_known_n (f_L) is the least mission time of every feasible point the store evaluated for the same
 problem key (the key includes N): final points of rows of any status, and every best-so-far value of the
 traces (a run cut by its budget or ended by an error still found what it found), and the
 reference-seeded optimum of that problem when known; solvers such as reference-polish count like any other.
+best_known_by says who found it: "SOLVER seed S", or "reference" for the reference-seeded optimum.
 
 A reference is a lower bound on every path, so a feasible point below t_ref proves it wrong: then every
 row of that reference (all its problems share its t_ref, any N) gets reference_violated = True.
 """
 import numpy as np
+import pandas as pd
 import pyarrow as pa
 import pyarrow.compute as pc
 
@@ -16,6 +19,8 @@ from roverbench.bench.results.contract import BOUND_TOL
 
 COLUMNS = ("t_ref", "gap", "best_known_n", "gap_best")
 FLAG = "reference_violated"
+BY = "best_known_by"
+SEEDED = "reference"        # best_known_by of the reference-seeded optimum
 
 
 def feasible(runs):
@@ -25,16 +30,25 @@ def feasible(runs):
 
 
 def best_known(store):
-    """problem key -> least feasible mission time the store evaluated (rows of every status and traces)."""
-    runs = store.read("runs", columns=["key", "problem_key", "mission_time", "bound_violation",
+    """problem key -> (least feasible mission time the store evaluated (rows of every status and traces), who
+    evaluated it: "SOLVER seed S"); ties go to the row stored first."""
+    runs = store.read("runs", columns=["key", "problem_key", "solver", "seed", "mission_time", "bound_violation",
                                        "feasible"]).to_pandas()
-    finals = runs[feasible(runs) & np.isfinite(runs.mission_time)]
-    best = finals.groupby("problem_key").mission_time.min()
+    finals = runs[feasible(runs) & np.isfinite(runs.mission_time)][["key", "problem_key", "mission_time"]]
     traces = store.read("traces", columns=["key", "best_mission_time"]).to_pandas()
-    problem_of = runs.set_index("key").problem_key
-    traced = traces.assign(problem_key=traces.key.map(problem_of)).dropna(subset=["problem_key"])
-    best = best.combine(traced.groupby("problem_key").best_mission_time.min(), min, fill_value=np.inf)
-    return best[np.isfinite(best)].to_dict()
+    cells = runs.set_index("key")
+    traced = traces.rename(columns={"best_mission_time": "mission_time"})
+    traced = traced.assign(problem_key=traced.key.map(cells.problem_key)).dropna(subset=["problem_key"])
+    points = pd.concat([finals, traced], ignore_index=True)
+    points = points[np.isfinite(points.mission_time)]
+    best = points.loc[points.groupby("problem_key").mission_time.idxmin()]
+    return {row.problem_key: (float(row.mission_time), _finder(cells.solver[row.key], cells.seed[row.key]))
+            for row in best.itertuples()}
+
+
+def _finder(solver, seed):
+    """Who evaluated a point: "SOLVER seed S" (the seed left out where the row has none)."""
+    return str(solver) if pd.isna(seed) else f"{solver} seed {int(seed)}"
 
 
 def violations(runs):
@@ -53,25 +67,28 @@ def annotate(store, t_refs, seeded=None):
     seeded problem key -> the reference-seeded optimum [s] (other problems keep the t_ref their rows have)."""
     best = best_known(store)
     for key, value in (seeded or {}).items():
-        best[key] = min(best.get(key, np.inf), value)
+        if value < best.get(key, (np.inf, ""))[0]:
+            best[key] = (value, SEEDED)
     stored = store.read("runs", columns=["problem_key", "t_ref"]).to_pandas().dropna()
     refs = {**stored.groupby("problem_key").t_ref.first().to_dict(), **t_refs}
-    violated = [t for key, t in refs.items() if best.get(key, np.inf) < t]
+    violated = [t for key, t in refs.items() if best.get(key, (np.inf, ""))[0] < t]
 
     def update(table):
         keys = table.column("problem_key").to_pylist()
         mission = _floats(table, "mission_time")
         t_ref = np.array([refs.get(k, np.nan) for k in keys], dtype=float)
-        best_n = np.array([best.get(k, np.nan) for k in keys], dtype=float)
+        best_n = np.array([best.get(k, (np.nan, ""))[0] for k in keys], dtype=float)
+        by = [best.get(k, (np.nan, None))[1] for k in keys]
         new = {"t_ref": t_ref, "gap": (mission - t_ref) / t_ref,
                "best_known_n": best_n, "gap_best": (mission - best_n) / best_n}
         flag = np.isin(t_ref, violated)
         old_flag = pc.fill_null(table.column(FLAG), False).to_numpy(zero_copy_only=False)
         if (all(np.array_equal(new[c], _floats(table, c), equal_nan=True) for c in COLUMNS)
-                and np.array_equal(flag, old_flag)):
+                and np.array_equal(flag, old_flag) and table.column(BY).to_pylist() == by):
             return None
         for column in COLUMNS:
             table = table.set_column(table.schema.get_field_index(column), column, pa.array(new[column]))
+        table = table.set_column(table.schema.get_field_index(BY), BY, pa.array(by, pa.string()))
         return table.set_column(table.schema.get_field_index(FLAG), FLAG, pa.array(flag))
 
     with np.errstate(invalid="ignore", divide="ignore"):

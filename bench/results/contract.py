@@ -17,22 +17,27 @@ SCHEMAS = {
         ("solver_family", _STR), ("solver_params", _STR), ("solver_version", _STR), ("stochastic", _B),
         ("seed", _I), ("gradient", _STR), ("budget", _I), ("status", _STR), ("message", _STR),
         ("plugin_success", _B),
-        ("mission_time", _F), ("straight_time", _F), ("improvement", _F), ("improvement_pct", _F),
+        ("mission_time", _F), ("straight_time", _F), ("straight_feasible", _B), ("first_feasible", _F),
+        ("improvement", _F), ("improvement_pct", _F),
         ("wall_time", _F), ("cpu_time", _F), ("objective_time", _F), ("nfev", _I), ("ngev", _I), ("nit", _I),
-        ("ncev", _I), ("ncgev", _I), ("constraint_mode", _STR), ("min_speed", _F), ("stalled", _B),
+        ("ncev", _I), ("ncgev", _I), ("charged", _F), ("charge_gradient", _F), ("charge_constraint", _F),
+        ("charge_jacobian", _F), ("constraint_mode", _STR), ("min_speed", _F), ("stalled", _B),
         ("bound_violation", _F), ("max_violation", _F), ("max_slope_deg", _F), ("feasible", _B), ("y", pa.list_(_F)),
-        ("t_ref", _F), ("gap", _F), ("best_known_n", _F), ("gap_best", _F), ("uses_reference", _B),
+        ("t_ref", _F), ("t_ref_lower", _F), ("gap", _F), ("best_known_n", _F), ("best_known_by", _STR),
+        ("gap_best", _F),
+        ("uses_reference", _B),
         ("reference_time", _F), ("calibration", _F), ("reference_violated", _B),
         ("started_at", pa.timestamp("us", tz="UTC"))]),
     "traces": pa.schema([("key", _STR), ("problem_key", _STR), ("n", _I), ("solver", _STR), ("seed", _I),
-                         ("nfev", _I), ("ngev", _I), ("wall_time", _F), ("best_mission_time", _F)]),
+                         ("nfev", _I), ("ngev", _I), ("charged", _F), ("wall_time", _F),
+                         ("best_mission_time", _F)]),
     "iterates": pa.schema([("key", _STR), ("solver", _STR), ("iteration", _I), ("y", pa.list_(_F)),
                            ("mission_time", _F)]),
 }
 
 # A cell's status, judged by the harness (bench/cell/status.py says when each applies).
-STATUSES = ("converged", "budget", "infeasible", "error", "timeout")
-COMPLETED = ("converged", "budget", "infeasible")   # the solve ran to an end: its counts and times mean something
+STATUSES = ("converged", "limit", "budget", "infeasible", "error", "timeout")
+COMPLETED = ("converged", "limit", "budget", "infeasible")   # ran to an end: its counts and times mean something
 FAILED = ("infeasible", "error", "timeout")          # no usable answer
 LEGACY_STATUSES = {"ok": "converged", "failed": "budget"}   # what stores written before the harness judged held
 

@@ -11,9 +11,13 @@ from roverbench.solvers.plugin import SolverResult
 SCIPY_VERSION = f"scipy-{version('scipy')}"
 
 
-def scipy_result(res):
-    """A scipy OptimizeResult as the plugins' SolverResult."""
-    return SolverResult(res.x, float(res.fun), bool(res.success), str(res.message), int(res.get("nit", 0)))
+def scipy_result(res, maxiter=None):
+    """A scipy OptimizeResult as the plugins' SolverResult; one that did not succeed with `maxiter` (a cap the
+    options set, not the budget) iterations done names that cap as its limit."""
+    nit = int(res.get("nit", 0))
+    capped = maxiter is not None and not res.success and nit >= maxiter
+    return SolverResult(res.x, float(res.fun), bool(res.success), str(res.message), nit,
+                        f"maxiter={maxiter}" if capped else "")
 
 
 def slsqp_constraints(counted):
@@ -39,8 +43,10 @@ def minimize_solver(method, *, gradient, bounds, settings, hess=None, constraint
         fun, jac = (objective.fg, True) if gradient else (objective.f, None)
         counted = constraints_of(objective)
         keep_out = {} if counted is None or constraints is None else {"constraints": constraints(counted)}
+        library = settings(options, objective)
         res = minimize(fun, objective.x0, method=method, jac=jac, hess=hess() if hess else None,
-                       bounds=Bounds(lo, hi) if bounds else None, options=settings(options, objective), **keep_out)
-        return scipy_result(res)
+                       bounds=Bounds(lo, hi) if bounds else None, options=library, **keep_out)
+        cap = library.get("maxiter")
+        return scipy_result(res, None if cap is None or cap >= objective.max_evals else cap)
 
     return solve

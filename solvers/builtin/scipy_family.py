@@ -82,7 +82,7 @@ def _direct(objective, options, seed):
 
 def _global(name, solve, options, *, stochastic, doc, evals_per_n=500):
     return Plugin(name, "scipy", solve, uses_gradient=False, handles_bounds=True, stochastic=stochastic,
-                  options=options, version=BUDGET_CAPPED, doc=doc, evals_per_n=evals_per_n)
+                  budget_driven=True, options=options, version=BUDGET_CAPPED, doc=doc, evals_per_n=evals_per_n)
 
 
 STEP = {"step": 0.1}

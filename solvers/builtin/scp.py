@@ -127,7 +127,8 @@ def _solve(objective, options, seed):
             radius = min(2.0 * radius, 1.0)
         if radius < options["xtol"]:
             return SolverResult(lo + u * width, value, True, "trust radius below xtol", it)
-    return SolverResult(lo + u * width, value, False, "maxiter reached", options["maxiter"])
+    return SolverResult(lo + u * width, value, False, "maxiter reached", options["maxiter"],
+                        f"maxiter={options['maxiter']}")
 
 
 def _check(options):

@@ -126,11 +126,12 @@ def test_best_known_check_without_paper_schemes_or_reference(tmp_path):
 
 def test_status_counts_show_every_failure(tmp_path):
     failed = {("sqp", 2, 10, 0): "error", ("sa", 0, 3, 1): "timeout", ("active-set", 0, 6, 0): "infeasible",
-              ("sa", 1, 6, 0): "budget"}
+              ("sa", 1, 6, 0): "budget", ("quasi-newton", 1, 3, 0): "limit"}
     store = load_store(make_store(tmp_path / "s", failed=failed, traces=False, iterates=False))
     status_table(store, Options(), tmp_path)
     counts = pd.read_csv(tmp_path / "status_counts.csv").set_index("solver")
-    assert list(counts.columns[:5]) == ["converged", "budget", "infeasible", "error", "timeout"]
+    assert list(counts.columns[:6]) == ["converged", "limit", "budget", "infeasible", "error", "timeout"]
+    assert counts.loc["quasi-newton", ["converged", "limit", "total"]].tolist() == [8, 1, 9]
     assert counts.loc["sqp", ["converged", "error", "no value", "total"]].tolist() == [8, 1, 1, 9]
     assert counts.loc["sa", ["converged", "budget", "timeout", "no value", "total"]].tolist() == [16, 1, 1, 1, 18]
     assert counts.loc["active-set", ["converged", "infeasible", "no value"]].tolist() == [8, 1, 0]

@@ -115,7 +115,7 @@ def test_each_deterministic_solver_takes_its_side(two_sides, name, sides):
     """From the straight line the gradient schemes pass each circle on its near side (the zigzag); the
     linear-model and simplex methods go over both, sa's route (or its mirror image, as fast)."""
     problem, zigzag, same_side = two_sides
-    out = solve_one(problem, name)
+    out = solve_one(problem, name, budget=5000)     # in charged evaluations: penalty rounds pay for c(y) too
     assert out.evaluation["feasible"] and _sides(out.y) == sides, out.message
     expected = zigzag if sides == BELOW_ABOVE else same_side.evaluation["mission_time"]
     assert out.evaluation["mission_time"] == pytest.approx(expected, rel=1e-6)

@@ -18,7 +18,7 @@ def test_sa_passes_the_plugin_conformance_suite():
 
 
 def _untimed(trace):
-    return [(nfev, ngev, value) for nfev, ngev, _, value in trace]
+    return [(point.nfev, point.ngev, point.best) for point in trace]
 
 
 def test_same_seed_same_run_other_seed_other_run(problem):

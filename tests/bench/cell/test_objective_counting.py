@@ -86,7 +86,7 @@ def test_trace_records_improvements_only_in_order(problem):
     rng = np.random.default_rng(1)
     for _ in range(100):
         objective.f(np.clip(objective.x0 + rng.normal(0, 200, problem.n), *objective.bounds))
-    evals, _, times, best = map(np.array, zip(*objective.trace))
+    evals, _, _, times, best = map(np.array, zip(*objective.trace))
     assert np.all(np.diff(evals) > 0) and np.all(np.diff(times) >= 0) and np.all(np.diff(best) < 0)
     assert best[-1] == objective.best()[1]
 
@@ -117,9 +117,9 @@ def test_trace_carries_the_gradients_spent_to_reach_each_point(problem):
     objective = started(problem)
     objective.fg(objective.x0 - 50.0)                 # a new, better-or-not point: one value and one gradient
     objective.f(objective.x0 - 100.0)
-    assert [(nfev, ngev) for nfev, ngev, _, _ in objective.trace][0] == (1, 0)
+    assert [(point.nfev, point.ngev) for point in objective.trace][0] == (1, 0)
     assert objective.nfev == 3 and objective.ngev == 1
-    assert all(ngev <= 1 for _, ngev, _, _ in objective.trace)
+    assert all(point.ngev <= 1 for point in objective.trace)
 
 
 def test_plugins_see_data_not_the_problem(problem):
@@ -192,8 +192,8 @@ def test_compiled_counting_matches_the_python_objective(problem, vehicle):
     assert (compiled.nfev, compiled.exhausted) == (python.nfev, python.exhausted) == (30, True)
     assert compiled.best()[1] == python.best()[1]
     np.testing.assert_array_equal(compiled.best()[0], python.best()[0])
-    assert [t[:2] + t[3:] for t in compiled.trace] == [t[:2] + t[3:] for t in python.trace]
-    assert len(python.trace) > 2 and np.all(np.diff([t[2] for t in compiled.trace]) > 0)
+    assert [t[:3] + t[4:] for t in compiled.trace] == [t[:3] + t[4:] for t in python.trace]
+    assert len(python.trace) > 2 and np.all(np.diff([t.seconds for t in compiled.trace]) > 0)
 
 
 def test_compiled_and_python_calls_share_one_count(problem):

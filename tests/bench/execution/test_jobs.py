@@ -20,7 +20,7 @@ def test_each_job_kind_declares_its_kind_result_type_and_warm_up():
     reference = ReferenceJob(key="r", recipe=cell.recipe, n=3, problem_key=cell.problem_key, variants=())
     grad_cost = GradCostJob.of(cell)
     assert [(j.kind, j.alone, j.result_type, j.warm_up_as) for j in (cell, reference, grad_cost)] == [
-        ("cell", False, CellResult, ("sqp", "exact")), ("reference", False, ReferenceResult, None),
+        ("cell", False, CellResult, ("sqp", "exact", "seed")), ("reference", False, ReferenceResult, None),
         ("grad-cost", True, GradCostResult, None)]
 
 

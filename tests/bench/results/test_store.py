@@ -158,6 +158,7 @@ def test_best_known_is_the_least_feasible_time_of_any_status_per_problem_key(tmp
     runs = pd.read_parquet(tmp_path / "runs").set_index("key")
     assert runs.best_known_n.to_dict() == {"a": 490.0, "b": 490.0, "c": 490.0, "d": 595.0, "e": 595.0}
     assert runs.gap["a"] == pytest.approx(110.0 / 400.0)     # t_ref kept when not given again
+    assert runs.best_known_by.to_dict() == {"a": "sqp", "b": "sqp", "c": "sqp", "d": "reference", "e": "reference"}
 
 
 def test_best_known_counts_every_point_the_traces_saw(tmp_path):
