@@ -16,8 +16,9 @@ $(STAMP): pyproject.toml constraints.txt
 	$(PY) -m pip install -q -c constraints.txt -e '.[test]'
 	touch $(STAMP)
 
+# Every core (pytest-xdist): each test builds its own tiny fixtures, so they run in any order and process.
 test: $(STAMP)
-	$(PY) -m pytest -q -m "not slow"
+	$(PY) -m pytest -q -m "not slow" -n auto
 
 # The slow tests (rugged-terrain reference against 4x-budget solvers, the soak test, a Dask drill): ~15 min.
 test-slow: $(STAMP)
