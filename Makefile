@@ -37,15 +37,19 @@ microlint: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m pytest bench/microbench -q -s -p no:randomly --benchmark-autosave $(BENCH_ARGS)
 
+# The baseline is made from a clean commit, which its meta.json names: `make regress` times that revision's code
+# beside the candidate's (an A/B in one run), so only the cells' values, statuses, counts and traces are stored.
 baseline: $(STAMP)
+	@test -z "$$(git status --porcelain --untracked-files=no)" || \
+	  { echo "make baseline: commit first (the baseline names the clean commit it was made from)"; exit 2; }
 	rm -rf bench/baselines/quick
 	.venv/bin/roverbench run bench/configs/quick.toml --out bench/baselines/quick --force
-	rm -rf bench/baselines/quick/traces bench/baselines/quick/iterates
+	rm -rf bench/baselines/quick/iterates
 
 regress: $(STAMP)
 	@tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
 	.venv/bin/roverbench run bench/configs/quick.toml --out "$$tmp/quick" && \
-	.venv/bin/roverbench compare bench/baselines/quick "$$tmp/quick" --fail-on-missing
+	.venv/bin/roverbench compare bench/baselines/quick "$$tmp/quick" --fail-on-missing --ab
 
 clean:
 	rm -rf .venv results report

@@ -11,8 +11,8 @@ def add_arguments(parser):
     parser.add_argument("--rtol-time", type=float, default=defaults.rtol_time,
                         help="relative mission-time change that counts in a deterministic cell (default %(default)g)")
     parser.add_argument("--max-slowdown", type=float, default=defaults.max_slowdown,
-                        help="report a solver as slower when its median calibrated solve-time ratio exceeds this; "
-                             "speed is reported, never gated (default %(default)g)")
+                        help="a solver is slower beyond this solve-time ratio: gated with --ab, else reported "
+                             "(default %(default)g)")
     parser.add_argument("--rtol-evals", type=float, default=defaults.rtol_evals,
                         help="relative nfev/ngev change that counts in a deterministic cell (default %(default)g)")
     parser.add_argument("--alpha", type=float, default=defaults.alpha,
@@ -23,8 +23,16 @@ def add_arguments(parser):
                              "that counts (default %(default)g)")
     parser.add_argument("--success-tau", type=float, default=defaults.success_tau,
                         help="a stochastic run succeeds when f <= f_L + tau (f0 - f_L) (default %(default)g)")
+    parser.add_argument("--min-success-drop", type=float, default=defaults.min_success_drop,
+                        help="smallest change of a stochastic solver's success rate (a fraction of its runs) that "
+                             "counts (default %(default)g)")
     parser.add_argument("--fail-on-missing", action="store_true",
                         help="fail (exit 1) when a baseline cell is missing in current")
+    parser.add_argument("--ab", action="store_true",
+                        help="time the baseline's revision (its meta.json's clean commit) and this checkout on the "
+                             "matched cells in this run, interleaved, and gate speed on that A/B")
+    parser.add_argument("--ab-repetitions", type=int, default=5, help="timings of each cell on each side")
+    parser.add_argument("--ab-revision", help="the baseline revision to time instead of the one meta.json names")
     parser.add_argument("--json", action="store_true", help="print the comparison as JSON")
     parser.set_defaults(func=handle)
 
@@ -34,8 +42,12 @@ def handle(args):
     from roverbench.bench.compare.format import render_json, render_text
     from roverbench.bench.compare.thresholds import Thresholds
     thresholds = Thresholds(rtol_time=args.rtol_time, rtol_evals=args.rtol_evals, max_slowdown=args.max_slowdown,
-                            alpha=args.alpha, min_effect=args.min_effect, success_tau=args.success_tau)
-    comparison = compare_dirs(args.baseline, args.current, thresholds, args.fail_on_missing)
+                            alpha=args.alpha, min_effect=args.min_effect, success_tau=args.success_tau,
+                            min_success_drop=args.min_success_drop)
+    if args.ab_repetitions < 1:
+        raise ValueError(f"--ab-repetitions must be >= 1, got {args.ab_repetitions}")
+    ab = {"repetitions": args.ab_repetitions, "revision": args.ab_revision} if args.ab else None
+    comparison = compare_dirs(args.baseline, args.current, thresholds, args.fail_on_missing, ab)
     print(render_json(comparison) if args.json else render_text(comparison))
     return comparison.exit_code
 

@@ -1,4 +1,5 @@
 """The checks of `compare`: each reads matched baseline/current rows and names what got worse or better."""
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -8,6 +9,7 @@ from roverbench.bench.compare.stats import (
     holm,
     mean_shift,
     one_sided_effects,
+    paired_log_ratio_test,
     rounded,
     stratified_exact_test,
     stratified_rank_test,
@@ -18,6 +20,7 @@ from roverbench.bench.results.contract import COMPLETED, FAILED
 STATUS_RANK = {"converged": 0, "limit": 1, "budget": 1, "infeasible": 2, "timeout": 3, "error": 3}
 SOLVER_SPEED_CELLS = 8  # a solver's own speed is gated from this many timed cells; the overall median always
 INSTANCE = ["problem", "problem_params", "terrain_seed", "n", "m", "gradient", "budget"]
+TERRAIN = ["problem", "problem_params", "terrain_seed", "m", "gradient"]     # an instance without its N
 
 
 @dataclass
@@ -191,17 +194,38 @@ def success_targets(base, cur, tau):
     return f_l + tau * (f0 - f_l)
 
 
-def _success_test(base, cur, instances, targets, tau):
-    """The exact stratified test of the success rate (runs reaching `success_targets`), rates before/after."""
+def _success_test(base, cur, instances, targets, tau, min_drop):
+    """The exact stratified test of the success rate (runs reaching `success_targets`), rates before/after;
+    its effect is the change of the rate, which must exceed `min_drop` (a tiny shift of every run moves a few
+    runs across the tolerance: that is not a cliff)."""
     before, after = ((~runs["status"].isin(FAILED) & (runs["mission_time"] <= targets)).to_numpy()
                      for runs in (base, cur))
     strata = [(int(before[rows].sum()), len(rows), int(after[rows].sum()), len(rows)) for _, rows in instances]
     runs = sum(len(rows) for _, rows in instances)
     rate_before, rate_after = sum(s[0] for s in strata) / runs, sum(s[2] for s in strata) / runs
     return SeedTest("success rate", "quality", stratified_exact_test(strata),
-                    (max(rate_before - rate_after, 0.0), max(rate_after - rate_before, 0.0)), 0.0, len(strata),
+                    (max(rate_before - rate_after, 0.0), max(rate_after - rate_before, 0.0)), min_drop, len(strata),
                     f"{rate_before:.0%} -> {rate_after:.0%} of runs within tau {tau:g} of f_L", rate_before,
                     rate_after)
+
+
+def describe_terrain(row):
+    """A short readable name of a cell's terrain, e.g. `craters t=0`, `gaussian t=3 zoned`."""
+    terrain = "" if pd.isna(row["terrain_seed"]) else f" t={int(row['terrain_seed'])}"
+    zoned = " zoned" if '"zones"' in str(row["problem_params"]) else ""
+    return f"{row['problem']}{terrain}{zoned}"
+
+
+def _scopes(base, instances):
+    """(scope suffix, instances) a stochastic solver is tested over: all its instances (suffix ""), then each
+    terrain's (" on TERRAIN"), so a regression on one terrain is not diluted by the others."""
+    terrains = {}
+    for name, rows in instances:
+        row = base.iloc[rows[0]]
+        key = tuple(str(row[column]) for column in TERRAIN)
+        terrains.setdefault(key, (describe_terrain(row), []))[1].append((name, rows))
+    return [("", instances)] + ([(f" on {label}", members) for label, members in terrains.values()]
+                                if len(terrains) > 1 else [])
 
 
 def seed_tests(base, cur, thresholds):
@@ -213,11 +237,13 @@ def seed_tests(base, cur, thresholds):
     for solver in sorted(base.loc[base["stochastic"].astype(bool), "solver"].unique()):
         instances = _instances(base, solver)
         counted = [(name, rows[completed[rows]]) for name, rows in instances]
-        tests = [_rank_test(base, cur, instances, "mission_time", thresholds.rtol_time, thresholds.min_effect,
-                            "quality"),
-                 _success_test(base, cur, instances, targets, thresholds.success_tau),
-                 *(_rank_test(base, cur, counted, counter, 0.0, thresholds.rtol_evals, "cost")
+        tests = [*(_rank_test(base, cur, counted, counter, 0.0, thresholds.rtol_evals, "cost")
                    for counter in ("nfev", "ngev"))]
+        for suffix, scope in _scopes(base, instances):
+            scoped = [_rank_test(base, cur, scope, "mission_time", thresholds.rtol_time, thresholds.min_effect,
+                                 "quality"),
+                      _success_test(base, cur, scope, targets, thresholds.success_tau, thresholds.min_success_drop)]
+            tests += [dataclasses.replace(test, name=test.name + suffix) for test in scoped if test is not None]
         results[solver] = {test.name: test for test in tests if test is not None}
     family = [test for tests in results.values() for test in tests.values()]
     for side in (0, 1):
@@ -245,11 +271,47 @@ def check_stochastic(seeds, thresholds):
     return findings
 
 
-def run_checks(base, cur, thresholds):
+def ab_ratios(timings):
+    """Per timed cell of a same-machine A/B (ab.time_sides), candidate / baseline solve time: the geometric
+    median over repetitions of the ratio of one repetition's pair, timed moments apart."""
+    pairs = timings.pivot_table(index=["key", "repetition"], columns="side", values="seconds")
+    return np.exp(np.log(pairs["candidate"] / pairs["baseline"]).groupby(level="key").median())
+
+
+def check_speed_ab(base, ratios, thresholds):
+    """Per solver, the paired t-test of its timed cells' log ratios (`ab_ratios`), Holm-adjusted over solvers
+    (one family per direction): slower when the adjusted p < alpha and the geometric mean ratio exceeds
+    max_slowdown, faster likewise below its inverse. A solver with one timed cell tests its repetitions."""
+    solver_of = base.loc[ratios.index, "solver"]
+    groups = [(solver, np.log(group.to_numpy(float))) for solver, group in ratios.groupby(solver_of)]
+    tests = [paired_log_ratio_test(logs) for _, logs in groups]
+    adjusted = [holm([None if t is None else t[side] for t in tests]) for side in (0, 1)]
+    findings = []
+    for i, (solver, logs) in enumerate(groups):
+        effect = float(np.exp(logs.mean()))
+        for side, regression, beyond in ((0, True, effect > thresholds.max_slowdown),
+                                         (1, False, effect < 1 / thresholds.max_slowdown)):
+            p = adjusted[side][i]
+            if p is not None and p < thresholds.alpha and beyond:
+                detail = (f"{effect:.2f}x the baseline revision's solve time, timed in this run over {len(logs)} "
+                          f"cells (paired t-test p={p:.2g} after Holm over {len(groups)} solvers, alpha "
+                          f"{thresholds.alpha:g}, limit {thresholds.max_slowdown:g}x)")
+                findings.append(Finding("speed", solver, regression, f"{len(logs)} cells", [], 1.0, effect,
+                                        effect - 1, detail))
+    return findings
+
+
+def run_checks(base, cur, thresholds, timings=None):
     """Every check's findings (status, quality, stochastic, cost, speed), and the speed ratios and seed
-    statistics they were computed from (computed once, also for the summary)."""
-    ratios, seeds = speed_ratios(base, cur), seed_tests(base, cur, thresholds)
+    statistics they were computed from (computed once, also for the summary). With `timings` (a same-machine
+    A/B) speed comes from it, else from the two stores' calibrated times."""
+    seeds = seed_tests(base, cur, thresholds)
+    if timings is None:
+        ratios = speed_ratios(base, cur)
+        speed = check_speed(base, ratios, thresholds)
+    else:
+        ratios = ab_ratios(timings)
+        speed = check_speed_ab(base, ratios, thresholds)
     findings = [*check_status(base, cur, thresholds), *check_quality(base, cur, thresholds),
-                *check_stochastic(seeds, thresholds), *check_cost(base, cur, thresholds),
-                *check_speed(base, ratios, thresholds)]
+                *check_stochastic(seeds, thresholds), *check_cost(base, cur, thresholds), *speed]
     return findings, ratios, seeds

@@ -1,15 +1,17 @@
 """Compare two results stores cell by cell (matched by content key): regressions, improvements, gaps."""
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from roverbench.bench.compare.checks import describe_cell, run_checks
 from roverbench.bench.compare.store import load_runs
 from roverbench.bench.compare.thresholds import Thresholds
 from roverbench.bench.results.contract import StoreError
 
 CHECK_NAMES = ("quality", "status", "cost", "speed")
-# Speed is reported, never gated: the baseline's times were taken in another run, on another day, and the
-# noise between two such runs on a shared machine is wider than any useful limit. Gating it needs both sides
-# timed on the same machine in one run.
+# Speed is gated only from a same-machine A/B (ab.py: both revisions timed in this run, interleaved); the
+# baseline store's own times were taken in another run, on another day, and the noise between two such runs on
+# a shared machine is wider than any useful limit, so without an A/B they are reported, never failed.
 GATED = ("quality", "status", "cost")
 DEFAULTS = Thresholds()
 
@@ -17,7 +19,8 @@ DEFAULTS = Thresholds()
 @dataclass
 class Comparison:
     """Everything compare found; `exit_code` is 1 when a gated check regressed (or, with `fail_on_missing`, a
-    baseline cell is missing in current), else 0. `speed` holds the speed findings, reported only."""
+    baseline cell is missing in current), else 0. `speed` holds the speed findings; `timing` says where they
+    come from (an A/B, gated, or the stores' own times, reported only)."""
     baseline_dir: str
     current_dir: str
     thresholds: Thresholds
@@ -29,6 +32,7 @@ class Comparison:
     missing_in_current: list = field(default_factory=list)
     new_in_current: list = field(default_factory=list)
     speed: list = field(default_factory=list)
+    timing: str = ""
     fail_on_missing: bool = False
 
     @property
@@ -48,15 +52,19 @@ def _cells(runs, keys):
                    for key, row in rows.iterrows()), key=lambda entry: (entry["solver"], entry["key"]))
 
 
-def _summary(name, stochastic, matched, findings, ratios, seed_tests):
-    """One summary row: matched cells, regressions/improvements per check, speed median, seed statistics
-    (per test of a stochastic solver: the one-sided effects, Holm-adjusted p-values, success rates)."""
+def _summary(name, stochastic, matched, findings, ratios, seed_tests, speed_gated=False):
+    """One summary row: matched cells, regressions/improvements per check, speed ratio (the geometric mean of
+    an A/B's cells, else the median calibrated ratio), seed statistics (per test of a stochastic solver: the
+    one-sided effects, Holm-adjusted p-values, success rates)."""
     row = {"solver": name, "stochastic": stochastic, "matched": matched}
     for check in CHECK_NAMES:
         row[f"{check}_worse"] = sum(f.regression and f.check == check for f in findings)
         row[f"{check}_better"] = sum(not f.regression and f.check == check for f in findings)
-    row["regressed"] = any(f.regression and f.check in GATED for f in findings)
-    row["speed_ratio"] = float(ratios.median()) if len(ratios) else None
+    row["regressed"] = any(f.regression and (f.check in GATED or speed_gated) for f in findings)
+    if not len(ratios):
+        row["speed_ratio"] = None
+    else:
+        row["speed_ratio"] = float(np.exp(np.log(ratios).mean())) if speed_gated else float(ratios.median())
     row["speed_cells"] = len(ratios)
     if seed_tests is not None:
         row["seeds"] = {test.name: {"worse": test.effects[0], "better": test.effects[1], "p_worse": test.adjusted[0],
@@ -66,21 +74,22 @@ def _summary(name, stochastic, matched, findings, ratios, seed_tests):
 
 
 def compare_runs(base_runs, cur_runs, thresholds=DEFAULTS, baseline_dir="", current_dir="",
-                 fail_on_missing=False):
-    """Match two runs tables on `key` and run every check on the matched cells."""
+                 fail_on_missing=False, timings=None, timing=""):
+    """Match two runs tables on `key` and run every check on the matched cells; `timings` (ab.time_sides of
+    the matched cells) gate speed, `timing` says how speed was measured."""
     common = base_runs.index.intersection(cur_runs.index).sort_values()
     if common.empty:
         raise StoreError(f"{baseline_dir or 'baseline'} and {current_dir or 'current'} have no cell in common")
     base, cur = base_runs.loc[common], cur_runs.loc[common]
-    findings, ratios, seeds = run_checks(base, cur, thresholds)
-    gated = [f for f in findings if f.check in GATED]
+    findings, ratios, seeds = run_checks(base, cur, thresholds, timings)
+    gated = [f for f in findings if f.check in GATED or (f.check == "speed" and timings is not None)]
     solvers = []
     for name in sorted(base["solver"].unique()):
         mask = base["solver"] == name
         solvers.append(_summary(name, bool(base.loc[mask, "stochastic"].iloc[0]), int(mask.sum()),
                                 [f for f in findings if f.solver == name],
-                                ratios[mask.reindex(ratios.index)], seeds.get(name)))
-    overall = _summary("overall", None, len(common), findings, ratios, None)
+                                ratios[mask.reindex(ratios.index)], seeds.get(name), timings is not None))
+    overall = _summary("overall", None, len(common), findings, ratios, None, timings is not None)
     return Comparison(
         baseline_dir, current_dir, thresholds,
         counts={"baseline": len(base_runs), "current": len(cur_runs), "matched": len(common)},
@@ -89,10 +98,30 @@ def compare_runs(base_runs, cur_runs, thresholds=DEFAULTS, baseline_dir="", curr
         improvements=[f for f in gated if not f.regression],
         missing_in_current=_cells(base_runs, base_runs.index.difference(cur_runs.index)),
         new_in_current=_cells(cur_runs, cur_runs.index.difference(base_runs.index)),
-        speed=[f for f in findings if f.check == "speed"], fail_on_missing=fail_on_missing)
+        speed=[f for f in findings if f.check == "speed"], timing=timing or _REPORTED, fail_on_missing=fail_on_missing)
 
 
-def compare_dirs(baseline_dir, current_dir, thresholds=DEFAULTS, fail_on_missing=False):
-    """Load both stores (StoreError on bad input) and compare them."""
-    return compare_runs(load_runs(baseline_dir), load_runs(current_dir), thresholds,
-                        str(baseline_dir), str(current_dir), fail_on_missing)
+_REPORTED = "reported, never gated: the baseline was timed in another run, not beside this one"
+
+
+def compare_dirs(baseline_dir, current_dir, thresholds=DEFAULTS, fail_on_missing=False, ab=None):
+    """Load both stores (StoreError on bad input) and compare them; `ab` (a dict of ab.ab_timings keywords, or
+    None) times the baseline's revision and the candidate in this run, so that speed is gated. An A/B that
+    cannot run says why, and speed is reported only."""
+    base_runs, cur_runs = load_runs(baseline_dir), load_runs(current_dir)
+    timings, timing = None, ""
+    if ab is not None:
+        from roverbench.bench.compare import ab as ab_lib
+        from roverbench.bench.results.contract import read_meta
+
+        matched = base_runs.loc[base_runs.index.intersection(cur_runs.index)]
+        try:
+            meta = read_meta(baseline_dir)
+            revision = ab_lib.resolve(ab.get("revision") or ab_lib.baseline_revision(meta))
+            timings = ab_lib.ab_timings(matched, meta, **{**ab, "revision": revision})
+            timing = (f"A/B, gated: the baseline revision {revision[:10]} and this checkout timed in this run on "
+                      f"{timings['key'].nunique()} cells x {timings['repetition'].nunique()} repetitions, interleaved")
+        except ab_lib.ABError as exc:
+            timing = f"reported, never gated: no A/B ({exc})"
+    return compare_runs(base_runs, cur_runs, thresholds, str(baseline_dir), str(current_dir), fail_on_missing,
+                        timings, timing)

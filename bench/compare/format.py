@@ -13,9 +13,9 @@ def _pair(row, check):
     return f"{row[f'{check}_worse']}/{row[f'{check}_better']}"
 
 
-def _solver_line(row, width):
+def _solver_line(row, width, ab):
     kind = {True: "stoch", False: "det", None: ""}[row["stochastic"]]
-    ungated = row["stochastic"] is not None and row["speed_cells"] < SOLVER_SPEED_CELLS
+    ungated = row["stochastic"] is not None and row["speed_cells"] < SOLVER_SPEED_CELLS and not ab
     ratio = "-" if row["speed_ratio"] is None else f"{row['speed_ratio']:.2f}x"
     speed = f"{ratio:>7}{'*' if ungated else ' '}"
     seeds = _seeds(row["seeds"]) if "seeds" in row else "-"
@@ -71,16 +71,18 @@ def render_text(comparison):
              "", f"{'solver':<{width}} {'kind':<5} {'cells':>5} "
              + " ".join(f"{name:>8}" for name in COUNTED) + f" {'speed':>7}  {'seeds: time shift, p | success, p':>34}"
              + "  verdict",
-             f"{'':<{width}} {'':<5} {'':>5} {'(cells worse/better)':>26} {'(median)':>7}"]
-    lines += [_solver_line(row, width) for row in comparison.solvers]
-    lines += [_solver_line(comparison.overall, width)]
-    if any(row["speed_cells"] < SOLVER_SPEED_CELLS for row in comparison.solvers):
+             f"{'':<{width}} {'':<5} {'':>5} {'(cells worse/better)':>26} {'(ratio)':>7}"]
+    ab = comparison.timing.startswith("A/B")
+    lines += [_solver_line(row, width, ab) for row in comparison.solvers]
+    lines += [_solver_line(comparison.overall, width, ab)]
+    if not ab and any(row["speed_cells"] < SOLVER_SPEED_CELLS for row in comparison.solvers):
         lines.append(f"* speed over fewer than {SOLVER_SPEED_CELLS} timed cells")
-    lines.append("speed is reported, never gated: the baseline was timed in another run, not beside this one")
+    lines.append(f"speed: {comparison.timing}")
     lines.append("")
     lines += _section("REGRESSIONS", comparison.regressions, _finding_line)
     lines += _section("improvements", comparison.improvements, _finding_line)
-    lines += _section("speed, reported (not gated)", comparison.speed, _finding_line)
+    if not ab:
+        lines += _section("speed, reported (not gated)", comparison.speed, _finding_line)
     lines += _section("missing in current (baseline only)", comparison.missing_in_current, _cell_line)
     lines += _section("new in current (not in baseline)", comparison.new_in_current, _cell_line)
     lines.append(_verdict(comparison))

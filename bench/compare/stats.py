@@ -68,6 +68,18 @@ def holm(p_values):
     return adjusted
 
 
+def paired_log_ratio_test(log_ratios):
+    """One-sample t-test of paired log time ratios (current / baseline) against 0: one-sided (p_slower,
+    p_faster), or None with fewer than two values or none that differ."""
+    values = np.asarray(log_ratios, dtype=float)
+    values = values[np.isfinite(values)]
+    if len(values) < 2 or np.ptp(values) == 0:
+        return None
+    result = stats.ttest_1samp(values, 0.0)
+    half = float(stats.t.sf(abs(result.statistic), len(values) - 1))
+    return (half, 1.0 - half) if result.statistic > 0 else (1.0 - half, half)
+
+
 def mean_shift(baseline, current):
     """Relative change of the mean, current over baseline (+0.02 = current mean 2 % larger)."""
     return float(np.mean(current)) / float(np.mean(baseline)) - 1.0

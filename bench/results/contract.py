@@ -1,6 +1,7 @@
 """The store contract: its tables and their columns, the statuses a cell may have, the feasibility tolerances,
 and the one reader of committed parts. The writer (results/store.py) and every reader (compare, reference
 --check, reports) import it, so a column or a status is defined once."""
+import json
 from pathlib import Path
 
 import pyarrow as pa
@@ -47,6 +48,17 @@ ZONE_TOL = FEASIBLE_VIOLATION       # m of keep-out intrusion still feasible (th
 
 class StoreError(ValueError):
     """A results directory that cannot be used: missing, not a store, malformed, or in use by another run."""
+
+
+def read_meta(root):
+    """The store's meta.json as a dict ({} when it has none); StoreError when it is not JSON."""
+    path = Path(root) / "meta.json"
+    if not path.exists():
+        return {}
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise StoreError(f"{path} is not valid JSON: {exc}") from None
 
 
 def committed_parts(root, table):

@@ -16,7 +16,15 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from roverbench.bench.results.contract import SCHEMAS, TABLES, StoreError, committed_parts, conformed, read_table
+from roverbench.bench.results.contract import (
+    SCHEMAS,
+    TABLES,
+    StoreError,
+    committed_parts,
+    conformed,
+    read_meta,
+    read_table,
+)
 
 
 class Store:
@@ -102,8 +110,7 @@ class Store:
                 _write_atomic(part, new.cast(SCHEMAS["runs"]))
 
     def read_meta(self):
-        path = self.root / "meta.json"
-        return json.loads(path.read_text()) if path.exists() else {}
+        return read_meta(self.root)
 
     def write_meta(self, meta):
         """Write meta.json atomically."""

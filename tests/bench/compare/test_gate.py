@@ -198,10 +198,13 @@ def test_wall_time_noise_does_not_fail_the_median(stores, capsys):
 def test_stochastic_solver_worse_over_seeds_is_caught(stores, capsys):
     baseline, current = stores
     code, out = run_cli(capsys, baseline, current(scaled(1.05, solver=STOCHASTIC)), "--json")
-    [finding] = json.loads(out.out)["regressions"]
-    assert code == 1
-    assert (finding["check"], finding["solver"]) == ("quality", STOCHASTIC)
-    assert finding["change"] == pytest.approx(0.05)
+    findings = json.loads(out.out)["regressions"]
+    [pooled] = [f for f in findings if f["cell"].startswith("mission time,")]
+    assert code == 1 and {(f["check"], f["solver"]) for f in findings} == {("quality", STOCHASTIC)}
+    assert pooled["change"] == pytest.approx(0.05)
+    # every terrain moved alike: each is named on its own too
+    assert sorted(f["cell"].split(",")[0] for f in findings if f is not pooled) == [
+        f"mission time on gaussian t={seed}" for seed in range(3)]
 
 
 def test_one_stochastic_seed_worse_is_noise_and_passes(stores, capsys):
@@ -347,3 +350,14 @@ def test_opposite_shifts_on_two_instances_do_not_cancel_in_the_effect(stores):
               if row["solver"] == STOCHASTIC]
     # +3 % on 2 of 6 instances, -3 % on 2 others: one-sided means 2 * 3 % / 6 each way, not 0.
     assert (test["worse"], test["better"]) == (pytest.approx(0.01), pytest.approx(0.01))
+
+
+def test_a_regression_on_one_terrain_is_caught_by_that_terrains_test(tmp_path, capsys):
+    # 3 % worse on half the runs of one of three terrains: 0.5 % on average over all instances (below the 1 %
+    # minimum effect), 1.5 % on that terrain.
+    base, current = make_runs(seeds=range(20)), make_runs(seeds=range(20))
+    one_terrain = (current["solver"] == STOCHASTIC) & (current["terrain_seed"] == 1) & (current["seed"] % 2 == 0)
+    current.loc[one_terrain, "mission_time"] *= 1.03
+    code, out = run_cli(capsys, write_runs(tmp_path / "base", base), write_runs(tmp_path / "cur", current), "--json")
+    cells = [f["cell"].split(",")[0] for f in json.loads(out.out)["regressions"]]
+    assert code == 1 and cells == ["mission time on gaussian t=1"]
