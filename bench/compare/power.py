@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from roverbench.bench.compare.checks import INSTANCE
+from roverbench.bench.compare.checks import INSTANCE, describe_terrain
 from roverbench.bench.compare.comparison import compare_runs
 from roverbench.bench.compare.store import load_runs
 from roverbench.bench.grid import config as config_lib
@@ -40,7 +40,8 @@ def pool_store(config_path, out, seeds):
         run(path, out=out, out_stream=sys.stderr)
         keys = [cell.key for cell in grid_lib.expand(config_lib.load(path)).cells]
     runs = load_runs(out)
-    return runs[runs.index.isin(keys)]
+    runs = runs[runs.index.isin(keys)]
+    return runs.assign(terrain=runs.apply(describe_terrain, axis=1))     # what the localized scenarios plant on
 
 
 def draw(pool, repetitions, rng):
@@ -70,6 +71,29 @@ def worse(solver, factor, share):
     return plant
 
 
+def localized(solver, terrain, factor, share):
+    """A scenario: on one terrain only (describe_terrain's name), each run of `solver` with probability `share`
+    `factor` times slower."""
+    def plant(cur, rng):
+        here = (cur["solver"] == solver) & (cur["terrain"] == terrain)
+        cur.loc[here & (rng.random(len(cur)) < share), "mission_time"] *= factor
+        return cur
+    return plant
+
+
+def basin_switch(solver, terrain, share, other):
+    """A scenario: on one terrain, each run of `solver` with probability `share` ends in the basin `other` (a
+    deterministic solver) stops in on the same instance, where that is worse: a real point of another basin."""
+    def plant(cur, rng):
+        there = cur[(cur["solver"] == other)].set_index(INSTANCE)["mission_time"]
+        here = (cur["solver"] == solver) & (cur["terrain"] == terrain)
+        switched = here & (rng.random(len(cur)) < share)
+        values = there.reindex(pd.MultiIndex.from_frame(cur.loc[switched, INSTANCE])).to_numpy(float)
+        cur.loc[switched, "mission_time"] = np.fmax(cur.loc[switched, "mission_time"].to_numpy(float), values)
+        return cur
+    return plant
+
+
 def doubled_evaluations(solver):
     """A scenario: `solver` spends twice the evaluations (and so twice the time) in every cell."""
     def plant(cur, rng):
@@ -79,13 +103,24 @@ def doubled_evaluations(solver):
 
 
 def scenarios(pool):
-    """(name, plant) per scenario: unchanged code, each stochastic solver 1/5/10 % worse on every run and on
-    half its runs, and each solver with its evaluations doubled."""
+    """(name, plant) per scenario: unchanged code; each stochastic solver 1/5/10 % worse on every run and on
+    half its runs; localized: 3 % worse on half, 10 % worse on a quarter of the runs of each terrain alone;
+    a basin switch on each terrain (half the runs end where quasi-newton stops); each solver with its
+    evaluations doubled."""
     unchanged = [("unchanged code, fresh seeds (false alarms)", lambda cur, rng: cur)]
     stochastic = sorted(pool.loc[pool["stochastic"].astype(bool), "solver"].unique())
+    terrains = sorted(pool["terrain"].unique())
     planted = [(f"{solver} {factor - 1:.0%} worse on {label}", worse(solver, factor, share))
                for solver in stochastic for share, label in ((1.0, "every run"), (0.5, "half its runs"))
                for factor in (1.01, 1.05, 1.10)]
+    planted += [(f"{solver} {factor - 1:.0%} worse on {label} of {terrain} only", localized(solver, terrain, factor,
+                                                                                         share))
+                for solver in stochastic for terrain in terrains
+                for factor, share, label in ((1.03, 0.5, "half the runs"), (1.10, 0.25, "a quarter of the runs"))]
+    if "quasi-newton" in set(pool["solver"]):
+        planted += [(f"{solver} in quasi-newton's basin on half the runs of {terrain}",
+                     basin_switch(solver, terrain, 0.5, "quasi-newton"))
+                    for solver in stochastic for terrain in terrains]
     doubled = [(f"{solver} evaluations doubled", doubled_evaluations(solver))
                for solver in sorted(pool["solver"].unique())]
     return unchanged + planted + doubled
