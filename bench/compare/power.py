@@ -40,8 +40,12 @@ def pool_store(config_path, out, seeds):
         run(path, out=out, out_stream=sys.stderr)
         keys = [cell.key for cell in grid_lib.expand(config_lib.load(path)).cells]
     runs = load_runs(out)
-    runs = runs[runs.index.isin(keys)]
-    return runs.assign(terrain=runs.apply(describe_terrain, axis=1))     # what the localized scenarios plant on
+    return with_terrains(runs[runs.index.isin(keys)])
+
+
+def with_terrains(runs):
+    """The runs with a `terrain` column (describe_terrain's name): what the localized scenarios plant on."""
+    return runs.assign(terrain=runs.apply(describe_terrain, axis=1))
 
 
 def draw(pool, repetitions, rng):

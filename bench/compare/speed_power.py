@@ -19,9 +19,9 @@ import pandas as pd
 
 from roverbench.bench.compare import ab
 from roverbench.bench.compare.checks import ab_ratios, check_speed_ab
+from roverbench.bench.compare.comparison import DEFAULTS
 from roverbench.bench.compare.power import table
 from roverbench.bench.compare.store import load_runs
-from roverbench.bench.compare.thresholds import Thresholds
 
 PLANT = '''
 
@@ -64,7 +64,7 @@ def record(runs, solver, factors, rounds, repetitions):
     return pd.concat(tables, ignore_index=True)
 
 
-def verdict(runs, timings, thresholds=Thresholds()):
+def verdict(runs, timings, thresholds=DEFAULTS):
     """The solvers the gate's speed check flags as slower on one A/B table."""
     return {f.solver for f in check_speed_ab(runs, ab_ratios(timings), thresholds) if f.regression}
 

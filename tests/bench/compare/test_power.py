@@ -9,7 +9,7 @@ from support.compare_runs import STOCHASTIC, make_runs
 @pytest.fixture(scope="module")
 def pool():
     """A synthetic pool: 6 instances, 2 deterministic solvers, sa with 20 seeds per instance."""
-    return make_runs(seeds=range(20)).set_index("key", drop=False)
+    return gate_power.with_terrains(make_runs(seeds=range(20)).set_index("key", drop=False))
 
 
 def test_a_draw_pairs_disjoint_seeds_under_common_keys(pool):
@@ -34,6 +34,20 @@ def test_planting_hits_the_given_share_of_runs(pool):
     doubled = gate_power.doubled_evaluations(STOCHASTIC)(cur.copy(), None)
     assert (doubled.loc[sa, "nfev"] == 2 * cur.loc[sa, "nfev"]).all()
     assert doubled.loc[~sa, ["nfev", "wall_time"]].equals(cur.loc[~sa, ["nfev", "wall_time"]])
+
+
+def test_localized_and_basin_switch_plants_touch_one_terrain_only(pool):
+    base, cur = gate_power.draw(pool, 10, np.random.default_rng(3))
+    sa, here = cur["solver"] == STOCHASTIC, cur["terrain"] == "gaussian t=1"
+    local = gate_power.localized(STOCHASTIC, "gaussian t=1", 1.03, 0.5)(cur.copy(), np.random.default_rng(4))
+    ratio = local["mission_time"] / cur["mission_time"]
+    assert (ratio[~(sa & here)] == 1).all() and set(ratio[sa & here].round(12)) == {1.0, 1.03}
+    switch = gate_power.basin_switch(STOCHASTIC, "gaussian t=1", 1.0, "scipy:SLSQP")
+    switched = switch(cur.copy(), np.random.default_rng(5))
+    slsqp = cur[cur["solver"] == "scipy:SLSQP"].set_index("problem_key")["mission_time"]
+    expected = np.fmax(cur.loc[sa & here, "mission_time"], cur.loc[sa & here, "problem_key"].map(slsqp))
+    assert np.allclose(switched.loc[sa & here, "mission_time"], expected)
+    assert switched.loc[~(sa & here), "mission_time"].equals(cur.loc[~(sa & here), "mission_time"])
 
 
 def test_detection_rates_of_clear_cases(pool):
