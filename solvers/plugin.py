@@ -88,6 +88,8 @@ class Plugin:
     budget_driven: bool = False         # runs until the budget ends (no convergence test of its own: annealing,
                                         # evolution, space partitioning); its penalty mode is one round
     options: Mapping = field(default_factory=dict)
+    presets: Mapping = field(default_factory=dict)  # name -> option values (e.g. "tuned"); with any, options hold
+                                                    # preset="default" and `NAME[preset=tuned]` selects one
     version: str = "1"
     evals_per_n: int = 500
     selector: str | None = None

@@ -12,6 +12,7 @@ from roverbench.solvers.penalty import with_penalty
 from roverbench.solvers.plugin import Plugin, SolverError
 
 ENTRY_POINT_GROUP = "roverbench.solvers"
+PRESET = "preset"       # the option naming one of a plugin's presets (Plugin.presets)
 BUILTIN = "roverbench.solvers.builtin"     # the shipped plugins' package
 _NAME = re.compile(r"^(?P<name>[^:\[\]\s]+)(?::(?P<selector>[^\[\]\s]+))?(?:\[(?P<options>[^\[\]]*)\])?$")
 
@@ -148,9 +149,15 @@ def resolve(spec):
 
 
 def _configure(plugin, given):
-    """Options (defaults updated by the given texts), the specialized plugin, penalty mode when it has no
-    constraint handling of its own."""
+    """Options (defaults, then a named preset's values, then the given texts), the specialized plugin, penalty
+    mode when it has no constraint handling of its own."""
     options = dict(plugin.options)
+    preset = given.get(PRESET, options.get(PRESET))
+    if preset is not None:
+        if preset not in _presets(plugin):
+            raise SolverError(f"unknown preset {preset!r} of solver {plugin.name!r}; presets: "
+                              f"{', '.join(_presets(plugin))}")
+        options.update(_presets(plugin)[preset])
     options.update({key: _coerce(plugin, key, value) for key, value in given.items()})
     if plugin.specialize is not None:
         plugin = dataclasses.replace(plugin, **plugin.specialize(options))
@@ -160,10 +167,17 @@ def _configure(plugin, given):
 
 
 def canonical_name(plugin, options):
-    """The one name string for a plugin and its options: selector shown, then non-default options sorted."""
+    """The one name string for a plugin and its options: selector shown, then the options that differ from the
+    defaults (or from the named preset's values) sorted."""
     name = plugin.name
     if plugin.selector is not None:
         name += f":{options[plugin.selector]}"
+    reference = {**plugin.options, **_presets(plugin).get(options.get(PRESET), {})}
     extra = [f"{k}={options[k]}" for k in sorted(options)
-             if k != plugin.selector and options[k] != plugin.options[k]]
+             if k != plugin.selector and options[k] != reference[k]]
     return name + (f"[{','.join(extra)}]" if extra else "")
+
+
+def _presets(plugin):
+    """A plugin's named option sets, "default" among them when it has any."""
+    return {"default": {}, **plugin.presets} if plugin.presets else {}

@@ -15,7 +15,8 @@ def describe(plugin):
             "constraint_mode": "native" if plugin.handles_constraints else "penalty",
             "uses_reference": plugin.uses_reference,
             "stochastic": plugin.stochastic, "budget": f"{plugin.evals_per_n}*N", "version": plugin.version,
-            "selector": plugin.selector, "options": dict(plugin.options), "doc": plugin.doc,
+            "selector": plugin.selector, "options": dict(plugin.options), "presets": dict(plugin.presets),
+            "budget_driven": plugin.budget_driven, "doc": plugin.doc,
             "origin": solvers.origin(plugin.name)}
 
 
@@ -40,4 +41,7 @@ def run(args):
         if options:
             selector = f" ({r['selector']} via name:VALUE)" if r["selector"] else ""
             print(f"{'':<{width}}  options{selector}: {options}")
+        for preset, values in r["presets"].items():
+            settings = ", ".join(f"{k}={v}" for k, v in values.items()) or "(the defaults)"
+            print(f"{'':<{width}}  {r['name']}[preset={preset}]: {settings}")
     return 0

@@ -16,7 +16,7 @@ from pathlib import Path
 PACKAGES = ("roverbench", "roverbench.problems", "roverbench.solvers", "roverbench.bench")
 CLIENT_ONLY = tuple("roverbench.bench/" + pattern for pattern in (   # never imported by a worker: editing
     "cli/*", "compare/*", "execution/cluster.py", "microbench/*", "progress.py", "results/annotate.py",  # them
-    "results/meta.py", "results/rows.py", "results/store.py", "results/writer.py", "run.py", "tune_sa.py"))  # mid-run
+    "results/meta.py", "results/store.py", "results/writer.py", "run.py", "tuning.py"))  # mid-run
 LIBRARIES = ("numpy", "scipy", "numba")
 SHOWN = 4                   # differences named in a message, the rest counted
 

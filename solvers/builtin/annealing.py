@@ -8,7 +8,7 @@ Energy: f(y) / f(x0) + w * (sum of bound violations / width + sum of keep-out vi
 width). Bounds are never clipped; the penalty weight w grows by `growth` per stage, so late points are
 feasible, and the best point is ranked (violation, f): only feasible points can be the result.
 Schedule: stage k (`adjust` step adaptations) runs at T = t0 * cooling^k (Table 1: 0.95^k); t0, cooling,
-step and block are tuned on held-out terrains only (bench/tune_sa.py, solvers/README.md).
+step and block are tuned on held-out terrains only (bench/tuning.py, solvers/README.md).
 Stop (Table 1): the stage-end energy changed by less than `ftol` (normalized) over `patience` stages.
 Then a zero-temperature quench from the best point (until every step < xtol box widths), and a reheat
 from the best point while the budget (3000 N) lasts; each anneal stops early to leave `reserve` of the

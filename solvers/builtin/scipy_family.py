@@ -58,7 +58,9 @@ def _dual_annealing(objective, options, seed):
     lo, hi = objective.bounds
     return scipy_result(dual_annealing(objective.f, Bounds(lo, hi), x0=objective.x0, maxfun=objective.max_evals,
                                        maxiter=objective.max_evals, rng=np.random.default_rng(seed),
-                                       no_local_search=options["no_local_search"]))
+                                       no_local_search=options["no_local_search"],
+                                       initial_temp=options["initial_temp"], visit=options["visit"],
+                                       accept=options["accept"], restart_temp_ratio=options["restart_temp_ratio"]))
 
 
 def _differential_evolution(objective, options, seed):
@@ -69,7 +71,18 @@ def _differential_evolution(objective, options, seed):
     generations = math.ceil(objective.max_evals / population) - 1   # the budget runs out in the last one
     return scipy_result(differential_evolution(objective.f, Bounds(lo, hi), x0=objective.x0, maxiter=generations,
                                                popsize=options["popsize"], polish=options["polish"], tol=0, atol=0,
+                                               mutation=_mutation(options["mutation"]),
+                                               recombination=options["recombination"],
                                                rng=np.random.default_rng(seed)))
+
+
+def _mutation(text):
+    """DE's mutation factor: "0.8" a constant, "0.5-1" dithered between the two (scipy's default)."""
+    low, dash, high = text.partition("-")
+    try:
+        return (float(low), float(high)) if dash else float(low)
+    except ValueError:
+        raise ValueError(f"mutation must be a number or a range LOW-HIGH, got {text!r}") from None
 
 
 def _direct(objective, options, seed):
@@ -80,12 +93,16 @@ def _direct(objective, options, seed):
                                vol_tol=0.0, len_tol=0.0, locally_biased=options["locally_biased"]))
 
 
-def _global(name, solve, options, *, stochastic, doc, evals_per_n=500):
+def _global(name, solve, options, *, stochastic, doc, evals_per_n=500, presets=None):
     return Plugin(name, "scipy", solve, uses_gradient=False, handles_bounds=True, stochastic=stochastic,
-                  budget_driven=True, options=options, version=BUDGET_CAPPED, doc=doc, evals_per_n=evals_per_n)
+                  budget_driven=True, options={**options, **({"preset": "default"} if presets else {})},
+                  presets=presets or {}, version=BUDGET_CAPPED, doc=doc, evals_per_n=evals_per_n)
 
 
 STEP = {"step": 0.1}
+# Chosen on held-out terrains by the same protocol as sa's (bench/tuning.py, solvers/README.md "Tuning parity").
+DUAL_ANNEALING_TUNED = {}
+DIFFERENTIAL_EVOLUTION_TUNED = {}
 PLUGINS = [
     _local("L-BFGS-B", "L-BFGS-B", _budget("maxfun", "maxiter"), gradient=True, version=BUDGET_CAPPED,
            doc="bound-constrained limited-memory BFGS"),
@@ -97,9 +114,13 @@ PLUGINS = [
            doc="linear-model trust region"),
     _local("COBYQA", "COBYQA", _cobyqa, gradient=False, options=dict(STEP), version=BUDGET_CAPPED,
            constraints=nonlinear_constraints, doc="quadratic-model trust region"),
-    _global("dual_annealing", _dual_annealing, {"no_local_search": False}, stochastic=True, evals_per_n=3000,
+    _global("dual_annealing", _dual_annealing, {"no_local_search": False, "initial_temp": 5230.0, "visit": 2.62,
+                                                "accept": -5.0, "restart_temp_ratio": 2e-5}, stochastic=True,
+            evals_per_n=3000, presets={"tuned": DUAL_ANNEALING_TUNED},
             doc="generalized simulated annealing + local search (the library reference for sa: same 3000 N budget)"),
-    _global("differential_evolution", _differential_evolution, {"popsize": 15, "polish": False}, stochastic=True,
+    _global("differential_evolution", _differential_evolution, {"popsize": 15, "polish": False, "mutation": "0.5-1",
+                                                                "recombination": 0.7}, stochastic=True,
+            presets={"tuned": DIFFERENTIAL_EVOLUTION_TUNED},
             doc="best1bin DE, generations fitted to the budget, tol off (polish off: it would overrun it)"),
     _global("direct", _direct, {"locally_biased": True}, stochastic=False, doc="DIRECT-L space partitioning"),
 ]

@@ -142,3 +142,17 @@ def test_discovery_imports_no_cvxpy_until_scp_is_resolved():
     code = ("import sys\nfrom roverbench import solvers\nassert 'scp' in solvers.available()\n"
             "assert 'cvxpy' not in sys.modules\nsolvers.resolve('scp')\nassert 'cvxpy' in sys.modules")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_a_preset_names_option_values_and_given_options_override_it():
+    plugin = solvers.Plugin("t-presets", "test", lambda objective, options, seed: None, uses_gradient=False,
+                    handles_bounds=True, options={"a": 1.0, "b": 2.0, "preset": "default"},
+                    presets={"tuned": {"a": 5.0}})
+    tuned = solvers.resolve(plugin)[1] | {"preset": "tuned", "a": 5.0}
+    assert solvers.canonical_name(plugin, tuned) == "t-presets[preset=tuned]"
+    assert solvers.canonical_name(plugin, tuned | {"b": 3.0}) == "t-presets[b=3.0,preset=tuned]"
+    assert solvers.canonical_name(plugin, {"a": 5.0, "b": 2.0, "preset": "default"}) == "t-presets[a=5.0]"
+    options = solvers.resolve("dual_annealing[preset=tuned,visit=2.5]")[1]
+    assert options["preset"] == "tuned" and options["visit"] == 2.5
+    with pytest.raises(ValueError, match="unknown preset 'fast' of solver 'dual_annealing'; presets: default, tuned"):
+        solvers.resolve("dual_annealing[preset=fast]")
