@@ -1,5 +1,8 @@
 """Terrain sources: a registry of named builders (seeded random maps, crater fields, files, a real DEM)."""
+import functools
+import importlib.metadata
 import inspect
+import warnings
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -23,24 +26,46 @@ class Source:
 
 
 _SOURCES = {}
+ENTRY_POINT_GROUP = "roverbench.sources"    # installed packages' sources: NAME = module:builder
 
 
 def register_source(name, build, doc=None):
-    """Register `build(**params) -> Terrain`; its keyword defaults are the source's parameters."""
-    signature = inspect.signature(build)
+    """Register `build(**params) -> Terrain` (any callable); its keyword defaults are the source's parameters,
+    the first line of `doc` (or of its docstring, if any) its description."""
+    try:
+        signature = inspect.signature(build)
+    except (TypeError, ValueError):
+        raise ProblemError(f"terrain source {name!r}: {build!r} is not a callable with a signature") from None
     params = {p.name: (None if p.default is inspect.Parameter.empty else p.default)
-              for p in signature.parameters.values()}
-    _SOURCES[name] = Source(name, build, params, (doc or inspect.getdoc(build) or "").splitlines()[0])
+              for p in signature.parameters.values()
+              if p.kind not in (inspect.Parameter.VAR_POSITIONAL, inspect.Parameter.VAR_KEYWORD)}
+    text = doc or inspect.getdoc(build) or ""
+    _SOURCES[name] = Source(name, build, params, next(iter(text.splitlines()), ""))
     return build
 
 
+@functools.cache
+def _entry_point_sources():
+    """Register the sources installed packages declare (group roverbench.sources), once per process, so that
+    workers know them too; a broken entry point is skipped with a warning."""
+    for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
+        try:
+            register_source(ep.name, ep.load())
+        except Exception as exc:  # any import-time failure of a third-party package
+            warnings.warn(f"roverbench: skipped terrain source {ep.name} ({ep.value}): {type(exc).__name__}: "
+                          f"{exc}", stacklevel=2)
+
+
 def sources():
-    """Every registered source by name."""
+    """Every registered source by name (installed packages' entry points included)."""
+    _entry_point_sources()
     return dict(_SOURCES)
 
 
 def resolve_params(name, params):
     """The source and its full parameter dict (defaults filled); unknown names raise."""
+    if name not in _SOURCES:
+        _entry_point_sources()
     if name not in _SOURCES:
         raise ProblemError(f"unknown terrain source {name!r}; known: {', '.join(sorted(_SOURCES))}")
     source = _SOURCES[name]

@@ -1,8 +1,13 @@
 """Terrain sources: the spec's gaussian field, files, the Jacksboro DEM, and user registration."""
+import io
+
 import numpy as np
 import pytest
 
 from roverbench import problems
+from roverbench.bench.run import run
+from roverbench.problems.terrain import sources as sources_lib
+from support.harness import install_plugin_package, runs
 
 
 def test_gaussian_defaults_follow_the_spec():
@@ -74,3 +79,39 @@ def test_a_user_can_register_a_source():
     problems.register_source("bowl_test", bowl)
     assert problems.sources()["bowl_test"].params == {"depth": 10.0}
     assert problems.make("bowl_test", n=2, depth=5.0).spec["params"] == {"depth": 5.0}
+
+
+def test_any_callable_registers_without_a_docstring():
+    class Bowl:
+        def __call__(self, depth=10.0):
+            x, y = np.linspace(0, 5000, 11), np.linspace(0, 2500, 6)
+            return problems.Terrain(x, y, depth * np.add.outer((x - 2500) ** 2, (y - 1250) ** 2) / 2500 ** 2)
+    problems.register_source("t-bowl", Bowl())
+    assert problems.sources()["t-bowl"].doc == "" and problems.sources()["t-bowl"].params == {"depth": 10.0}
+    assert problems.make("t-bowl", n=3, depth=0.0).straight_time == pytest.approx(5000 / 10.0)
+    with pytest.raises(problems.ProblemError, match="not a callable"):
+        problems.register_source("t-nothing", 3)
+
+
+FLAT_SOURCE = '''
+import numpy as np
+from roverbench import problems
+
+
+def flat(height=100.0):
+    x, y = np.linspace(0, 2000, 9), np.linspace(0, 1000, 5)
+    return problems.Terrain(x, y, np.full((9, 5), height))
+'''
+
+
+def test_an_installed_package_declares_a_source_that_a_grid_runs_on(tmp_path, monkeypatch):
+    """The entry-point group roverbench.sources: the client and its workers both find the source."""
+    install_plugin_package(tmp_path / "pkg", monkeypatch, "rbflatsource", FLAT_SOURCE, "t-flat",
+                           group="roverbench.sources", target="flat")
+    sources_lib._entry_point_sources.cache_clear()
+    assert "t-flat" in problems.sources()
+    config = tmp_path / "grid.toml"
+    config.write_text('n = [3]\nsolvers = ["sqp"]\nreference = false\n[[problems]]\nsource = "t-flat"\n')
+    run(config, out=tmp_path / "store", stream=io.StringIO(), out_stream=io.StringIO())
+    rows = runs(tmp_path / "store")
+    assert rows["straight_time"].tolist() == [pytest.approx(2000 / 10.0)] and rows["status"].tolist() == ["converged"]

@@ -53,15 +53,15 @@ PLUGINS = textwrap.dedent('''
 ''')
 
 
-def install_plugin_package(root, monkeypatch, module, source, entry):
+def install_plugin_package(root, monkeypatch, module, source, entry, group="roverbench.solvers", target="PLUGINS"):
     """Make a one-module plugin distribution importable here and in spawned or Dask workers (PYTHONPATH), and
-    discovered through its entry point `entry`."""
+    discovered through its entry point `entry` = module:target in `group`."""
     root.mkdir(parents=True, exist_ok=True)
     (root / f"{module}.py").write_text(source)
     info = root / f"{module}-0.1.dist-info"
     info.mkdir(exist_ok=True)
     (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {module}\nVersion: 0.1\n")
-    (info / "entry_points.txt").write_text(f"[roverbench.solvers]\n{entry} = {module}:PLUGINS\n")
+    (info / "entry_points.txt").write_text(f"[{group}]\n{entry} = {module}:{target}\n")
     monkeypatch.syspath_prepend(str(root))
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join(filter(None, [str(root), os.environ.get("PYTHONPATH")])))
     solvers.refresh()
