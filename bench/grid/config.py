@@ -1,4 +1,5 @@
 """Read and validate a grid config (TOML) into a `Config`; every error names its key."""
+import difflib
 import hashlib
 import tomllib
 from dataclasses import dataclass, field
@@ -47,22 +48,31 @@ class Config:
 
 
 def load(path):
-    """Parse and validate the config file at `path`."""
+    """Parse and validate the config file at `path`; relative terrain paths in it are the file's own."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"config file not found: {path}")
-    return parse(path.read_text(), default_name=path.stem)
+    return parse(path.read_text(), default_name=path.stem, base=path.resolve().parent)
 
 
-def parse(text, default_name="config"):
-    """Parse and validate config `text`; raise ConfigError naming the first bad key."""
+def unknown_key(key, known, what="unknown key"):
+    """A ConfigError for an unknown key, with the closest known one when there is one."""
+    close = difflib.get_close_matches(key.rsplit(".", 1)[-1], sorted(known), n=1)
+    hint = f"did you mean '{close[0]}'? " if close else ""
+    return ConfigError(f"config key '{key}': {what} ({hint}known: {', '.join(sorted(known))})")
+
+
+def parse(text, default_name="config", base=None):
+    """Parse and validate config `text`; raise ConfigError naming the first bad key. A terrain parameter named
+    `path` that is relative is taken from `base` (the config file's directory; default: the current one) and
+    stored absolute, so that a report finds the file from anywhere."""
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"config is not valid TOML: {exc}") from None
     unknown = sorted(set(raw) - TOP_KEYS)
     if unknown:
-        raise ConfigError(f"config key '{unknown[0]}': unknown key (known: {', '.join(sorted(TOP_KEYS))})")
+        raise unknown_key(unknown[0], TOP_KEYS)
     name = raw.get("name", default_name)
     if not isinstance(name, str) or not name or "/" in name:
         raise ConfigError("config key 'name': must be a non-empty string without '/'")
@@ -71,7 +81,7 @@ def parse(text, default_name="config"):
         name=name,
         text=text,
         hash=hashlib.sha256(text.encode()).hexdigest()[:16],
-        problems=_problems(raw.get("problems"), ns),
+        problems=_problems(raw.get("problems"), ns, Path(base) if base is not None else Path.cwd()),
         solvers=_solvers(raw.get("solvers")),
         m=_int(raw.get("m", 1000), "m", minimum=2),
         repetitions=_int(raw.get("repetitions", 1), "repetitions", minimum=1),
@@ -187,8 +197,8 @@ def _budgets(value):
     return budgets
 
 
-def _problems(value, ns):
-    """The [[problems]] tables; params are checked against problems.sources()."""
+def _problems(value, ns, base):
+    """The [[problems]] tables; params are checked against problems.sources(), relative paths taken from base."""
     if value is None:
         raise ConfigError("config key 'problems': missing (at least one [[problems]] table)")
     if not isinstance(value, list) or not value or not all(isinstance(t, dict) for t in value):
@@ -216,9 +226,10 @@ def _problems(value, ns):
                 params[key] = _axis(v, f"{where}.{key}")
                 continue
             if key not in defaults:
-                raise ConfigError(f"config key '{where}.{key}': unknown parameter of source '{source}' "
-                                  f"(known: {', '.join(sorted(defaults))})")
+                raise unknown_key(f"{where}.{key}", defaults, f"unknown parameter of source '{source}'")
             params[key] = _param_axis(v, defaults[key], f"{where}.{key}")
+            if key == "path":
+                params[key] = tuple(str(base / p) if isinstance(p, str) else p for p in params[key])
         if "n" in table:
             n = _int_axis(table["n"], f"{where}.n", minimum=1)
         elif ns is not None:
@@ -281,6 +292,5 @@ def _iterates(value):
         raise ConfigError("config key 'iterates': expected a table, e.g. [iterates] solver = \"quasi-newton\"")
     unknown = sorted(set(value) - ITERATE_KEYS)
     if unknown:
-        raise ConfigError(f"config key 'iterates.{unknown[0]}': unknown key "
-                          f"(known: {', '.join(sorted(ITERATE_KEYS))})")
+        raise unknown_key(f"iterates.{unknown[0]}", ITERATE_KEYS)
     return {key: _axis(v, f"iterates.{key}") for key, v in value.items()}

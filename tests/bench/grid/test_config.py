@@ -1,5 +1,6 @@
 """Bad configs are rejected before any cell runs, with one error naming the key; an existing store is untouched."""
 import io
+import json
 import textwrap
 from pathlib import Path
 
@@ -139,9 +140,10 @@ def test_progress_line_counts_and_summary(tmp_path):
     assert table.splitlines()[3].split() == ["sqp", "2", "1", "2.000", "1.000", "0.3000"]
 
 
-@pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 72), ("full", 774), ("suite", 429), ("physics", 792)])
+@pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 176), ("full", 774), ("suite", 429),
+                                         ("physics", 792)])
 def test_shipped_configs_validate(name, cells):
-    # seed: 10 terrains x 13 N x 5 schemes; quick: 2 x 2 x (6 deterministic + 2 sa seeds);
+    # seed: 10 terrains x 13 N x 5 schemes; quick: 4 terrains x 2 N x (10 deterministic + 12 sa seeds);
     # full: 6 problems x 3 N x (24 deterministic + 3 seeds x 7 stochastic [sa, dual_annealing, DE, 4 NLopt])
     grid = grid_lib.expand(config_lib.load(CONFIGS / f"{name}.toml"))
     assert len(grid.cells) == cells
@@ -218,3 +220,27 @@ def test_placed_zones_are_seeded_concrete_circles_on_the_chosen_path():
         assert min(b - a for a, b in zip(xs, xs[1:])) >= 240.0     # a diameter apart
     with pytest.raises(config_lib.ConfigError, match="place takes"):
         config_lib.parse(GOOD + "zones = {place = {count = 3, size = 1}}\n")
+
+
+@pytest.mark.parametrize("text, hint", [
+    ("wrokers = 2\n" + GOOD, "did you mean 'workers'?"),
+    (GOOD.replace("solvers =", "solver ="), "did you mean 'solvers'?"),
+    (GOOD + "sede = 3\n", "did you mean 'seed'?"),
+])
+def test_a_misspelt_key_gets_the_closest_known_one(text, hint):
+    with pytest.raises(config_lib.ConfigError, match=hint):
+        config_lib.parse(text)
+
+
+def test_a_relative_terrain_path_is_the_config_files_own(tmp_path, terrain_file, monkeypatch):
+    folder = tmp_path / "configs"
+    folder.mkdir()
+    (folder / "dem.npz").write_bytes(terrain_file.read_bytes())
+    config = folder / "grid.toml"
+    config.write_text('n = [3]\nsolvers = ["sqp"]\nreference = false\n[[problems]]\nsource = "file"\n'
+                      'path = "dem.npz"\n')
+    monkeypatch.chdir(tmp_path)             # elsewhere: the path is still found, and stored absolute
+    [axis] = config_lib.load(config).problems
+    assert axis.params["path"] == (str(folder / "dem.npz"),)
+    [cell] = grid_lib.expand(config_lib.load(config)).cells
+    assert json.loads(cell.problem_params)["path"] == str(folder / "dem.npz")
