@@ -46,6 +46,7 @@ class CellResult(JobResult):
     straight_feasible: bool | None = None   # ... and whether that line is feasible (zones, slope limit)
     trace: list = field(default_factory=list)       # (nfev, ngev, charged, wall time, best feasible time)
     iterates: list = field(default_factory=list)    # (y, mission time) of every evaluation, when recorded
+    traceback: str = ""             # where the plugin (or the worker) raised, for `roverbench show`
     raised: type | None = None      # the class of the exception the plugin raised; the worker reads it (an
                                     # ImportError is the machine's failure) and clears it before sending
 
@@ -58,7 +59,7 @@ class CellResult(JobResult):
             "solver": cell.solver_name, "solver_family": cell.solver_family, "solver_params": cell.solver_params,
             "solver_version": cell.solver_version, "stochastic": cell.stochastic, "seed": cell.seed,
             "gradient": cell.gradient, "budget": cell.budget, "status": self.status,
-            "message": str(self.message or ""), "plugin_success": self.plugin_success,
+            "message": str(self.message or ""), "traceback": self.traceback, "plugin_success": self.plugin_success,
             "mission_time": _float(ev.get("mission_time")), "straight_time": _float(self.straight_time),
             "straight_feasible": self.straight_feasible,
             "first_feasible": float(self.trace[0][-1]) if self.trace else math.nan,

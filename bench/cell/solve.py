@@ -3,6 +3,7 @@
 The status comes from bench/cell/status.py's rule (what the harness observed); the plugin's own success flag
 and message are kept in `plugin_success` and `message` and decide nothing."""
 import time
+import traceback
 import warnings
 from dataclasses import astuple, replace
 
@@ -16,25 +17,25 @@ from roverbench.bench.cell.status import judge
 
 def _run_plugin(plugin, options, objective, seed):
     """plugin.solve with every way it can end turned into (result or None, errored, message, the class of the
-    exception the plugin raised or None)."""
+    exception the plugin raised or None, and its traceback or "")."""
     try:
         result = plugin.solve(objective, dict(options), seed)
     except solvers.BudgetExhausted as exc:
-        return None, False, f"stopped by the harness: {exc}", None
+        return None, False, f"stopped by the harness: {exc}", None, ""
     except Exception as exc:  # a plugin failure is a result, never a crash of the caller
-        return None, True, f"{type(exc).__name__}: {exc}", type(exc)
+        return None, True, f"{type(exc).__name__}: {exc}", type(exc), traceback.format_exc()
     if not isinstance(result, solvers.SolverResult):
-        return None, True, f"plugin returned {type(result).__name__}, not a SolverResult", None
+        return None, True, f"plugin returned {type(result).__name__}, not a SolverResult", None, ""
     try:
         y = np.asarray(result.y, dtype=float)
         value = float(result.mission_time)
         nit = None if result.nit is None else int(result.nit)
     except (TypeError, ValueError, OverflowError) as exc:
-        return None, True, f"plugin returned a malformed result ({type(exc).__name__}: {exc})", None
+        return None, True, f"plugin returned a malformed result ({type(exc).__name__}: {exc})", None, ""
     if y.shape != (objective.n,) or not np.all(np.isfinite(y)) or not np.isfinite(value):
-        return None, True, f"plugin returned a non-finite result (mission time {result.mission_time})", None
+        return None, True, f"plugin returned a non-finite result (mission time {result.mission_time})", None, ""
     return (replace(result, y=y, mission_time=value, nit=nit, limit=str(result.limit or "")), False,
-            str(result.message), None)
+            str(result.message), None, "")
 
 
 def _reference_for(plugin, problem):
@@ -105,7 +106,7 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
     objective.start()
     with warnings.catch_warnings(record=True) as caught:     # kept in the row's message, not on the terminal
         warnings.simplefilter("default")
-        result, errored, message, raised = _run_plugin(plugin, options, objective, seed)
+        result, errored, message, raised, trace = _run_plugin(plugin, options, objective, seed)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
 
     y, evaluation, note = (None, {}, "") if errored else _final_point(problem, result, objective)
@@ -125,4 +126,4 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
                       solver_options=options, solver_version=plugin.version, stochastic=plugin.stochastic,
                       uses_reference=plugin.uses_reference, **_constraint_counts(plugin, objective),
                       reference_time=0.0 if reference is None else reference.seconds,
-                      trace=objective.trace, iterates=objective.iterates or [], raised=raised)
+                      trace=objective.trace, iterates=objective.iterates or [], raised=raised, traceback=trace)

@@ -17,6 +17,7 @@ COMMANDS = {        # subcommand -> its one-line help; bench/cli/<name>.py adds 
     "compare": "compare two results stores and fail on regressions",
     "reference": "continuous global reference (grid shortest path + polish)",
     "check-plugin": "run the plugin conformance checks on one solver",
+    "show": "show stored cells: a cell's problem, solver, result and traceback",
 }
 
 

@@ -12,6 +12,7 @@ import signal
 import sys
 import threading
 import time
+import traceback
 
 from roverbench.bench.cell.result import CellResult, GradCostResult
 from roverbench.bench.execution import memory
@@ -129,6 +130,8 @@ class WorkerState:
             result = lost(job, "error", str(exc), environment=True)
         except Exception as exc:  # a job's failure is a result, the grid goes on
             result = lost(job, "error", f"{type(exc).__name__}: {exc}")
+            if isinstance(result, CellResult):
+                result.traceback = traceback.format_exc()
         result.started_at, result.calibration = started, self.calibration
         return result
 
