@@ -51,11 +51,12 @@ class RunReport:
 
 
 def run(config_path, out=None, workers=None, executor="local", scheduler=None, force=False, keep_errors=False,
-        retry_timeouts=False, connect_timeout=10.0, stream=None, out_stream=None, started=None):
+        retry_timeouts=False, connect_timeout=10.0, stream=None, out_stream=None, started=None, keep_stale=False):
     """Run the config's grid into the store at `out` (default results/<name>); returns a RunReport.
 
     A rerun runs the missing cells and retries the `error` rows (not with keep_errors) and the `timeout` rows
-    (with retry_timeouts); force reruns every cell. The wall time runs from here to the last committed row:
+    (with retry_timeouts), and the cells a plugin's changed source made stale (not with keep_stale); force
+    reruns every cell. The wall time runs from here to the last committed row:
     it includes validation, worker start-up and warm-up (the workers start right after the config parses,
     so their imports overlap the rest of the validation); `started` (time.monotonic()) moves its start earlier,
     to the command's own (the CLI passes it, so the imports before this call count too)."""
@@ -71,7 +72,7 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
         environment = fingerprint.Environment(fingerprint.compute(), plugins=_plugin_names(grid))
         store = Store(Path(out) if out else Path("results") / config.name).open()
         try:
-            todo = _cells_to_run(store, grid, force, keep_errors, retry_timeouts)
+            todo = _cells_to_run(store, grid, force, keep_errors, retry_timeouts, keep_stale, stream)
             known, ref_jobs = references.plan(grid) if config.reference else (references.Known(), [])
             meta = _start_meta(store, config, config_path, executor, scheduler, workers, len(grid.cells), len(todo))
             store.write_meta(meta)
@@ -119,19 +120,45 @@ def _plugin_names(grid):
     return tuple(dict.fromkeys(solvers.resolve(label)[0].name for label in labels))
 
 
-def _cells_to_run(store, grid, force, keep_errors, retry_timeouts):
-    """Cells missing from the store (all with force; also those lacking requested iterates), and those whose
-    stored status is `error` (unless keep_errors) or `timeout` (with retry_timeouts); the stored rows of cells
-    that run again are superseded as their new rows commit, so every cell keeps one row."""
-    stored = store.read("runs", columns=["key", "status"]).to_pylist()
+def _cells_to_run(store, grid, force, keep_errors, retry_timeouts, keep_stale=False, stream=None):
+    """Cells missing from the store (all with force; also those lacking requested iterates), those whose
+    stored status is `error` (unless keep_errors) or `timeout` (with retry_timeouts), and those a plugin whose
+    source changed without a version bump ran (unless keep_stale; one line says so either way); the stored
+    rows of cells that run again are superseded as their new rows commit, so every cell keeps one row."""
+    stored = store.read("runs", columns=["key", "status", "solver_source"]).to_pylist()
     done = {row["key"] for row in stored}
     retry = {status for status, wanted in (("error", not keep_errors), ("timeout", retry_timeouts)) if wanted}
     again = {row["key"] for row in stored if row["status"] in retry}
+    stale = _stale(stored, grid, keep_stale, stream or sys.stderr)
+    again |= set() if keep_stale else stale
     with_iterates = store.keys("iterates")
     todo = [c for c in grid.cells if force or c.key not in done or c.key in again
             or (c.record_iterates and c.key not in with_iterates)]
     store.supersede({c.key for c in todo} & done)
     return todo
+
+
+def _stale(stored, grid, keep_stale, stream):
+    """Keys of stored cells whose plugin module source differs from the one this run would use (the version
+    unchanged: the key is the same), with one line per plugin; rows stored before sources were recorded are
+    kept, with one warning."""
+    source = {row["key"]: row["solver_source"] for row in stored}
+    stale, unknown = {}, 0
+    for cell in grid.cells:
+        if cell.key not in source:
+            continue
+        if source[cell.key] is None:
+            unknown += 1
+        elif cell.solver_source and source[cell.key] != cell.solver_source:
+            stale.setdefault(cell.solver_name.split("[")[0], []).append(cell.key)
+    then = "kept (--keep-stale)" if keep_stale else "running them again (--keep-stale keeps them)"
+    for plugin, keys in sorted(stale.items()):
+        print(f"roverbench: {len(keys)} stored cells of {plugin} ran another source of its module under the same "
+              f"version: {then}", file=stream)
+    if unknown:
+        print(f"roverbench: warning: {unknown} stored cells predate source hashes: kept (--force reruns them)",
+              file=stream)
+    return {key for keys in stale.values() for key in keys}
 
 
 def _warmup(cells):

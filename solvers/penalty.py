@@ -95,6 +95,7 @@ def with_penalty(solve, budget_driven=False):
     round at W_ONE for a budget-driven method); one wrapper per solve function, so resolving a name twice gives
     equal plugins."""
 
+    @functools.wraps(solve)
     def penalized(objective, options, seed):
         if constraints_of(objective) is None:
             return solve(objective, options, seed)

@@ -16,6 +16,9 @@ def add_arguments(parser):
     parser.add_argument("--keep-errors", action="store_true",
                         help="do not retry the cells stored as `error` (a rerun retries them by default)")
     parser.add_argument("--retry-timeouts", action="store_true", help="retry the cells stored as `timeout` too")
+    parser.add_argument("--keep-stale", action="store_true",
+                        help="keep cells a plugin ran before its source changed without a version bump (a rerun "
+                             "runs them again by default)")
     parser.set_defaults(func=handler)
 
 
@@ -29,6 +32,6 @@ def handler(args):
 
     report = run(args.config, out=args.out, workers=args.workers, executor=args.executor,
                  scheduler=args.scheduler, force=args.force, keep_errors=args.keep_errors,
-                 retry_timeouts=args.retry_timeouts, connect_timeout=args.connect_timeout,
+                 retry_timeouts=args.retry_timeouts, connect_timeout=args.connect_timeout, keep_stale=args.keep_stale,
                  started=getattr(args, "started", None))
     return 1 if report.not_stored else 0

@@ -14,6 +14,7 @@ from roverbench.bench.compare.stats import (
     stratified_exact_test,
     stratified_rank_test,
 )
+from roverbench.bench.results import anchors
 from roverbench.bench.results.contract import COMPLETED, FAILED
 
 # Status severity: moving right is a regression, moving left an improvement.
@@ -183,15 +184,14 @@ def _rank_test(base, cur, instances, column, rtol, min_effect, check):
 
 
 def success_targets(base, cur, tau):
-    """Per matched cell, the mission time a run must reach to succeed: f_L + tau (f0 - f_L), the report's
-    Moré–Wild test; f_L the least best-known value or feasible mission time of either store on the cell's
-    instance (one target for both stores), capped at the straight-line time f0."""
+    """Per matched cell, the mission time a run must reach to succeed: the report's Moré–Wild target
+    f_L + tau (f0 - f_L) (results/anchors.py), one target for both stores: f_L the least best-known value or
+    usable final time of either store on the cell's instance, f0 the straight line's time where that line is
+    feasible, else the largest first feasible value of either store's runs there."""
     both = pd.concat([base, cur], ignore_index=True)
-    found = np.fmin(both["best_known_n"], both["mission_time"].where(~both["status"].isin(FAILED)))
-    f_l = found.groupby([both[column] for column in INSTANCE], dropna=False).transform("min")
-    f0 = base["straight_time"].to_numpy(float)
-    f_l = np.fmin(f_l.to_numpy(float)[:len(base)], f0)
-    return f_l + tau * (f0 - f_l)
+    start = anchors.start_values(both, INSTANCE)
+    target = anchors.targets(start["f0"], anchors.best_values(both, INSTANCE), tau)
+    return target[:len(base)]
 
 
 def _success_test(base, cur, instances, targets, tau, min_drop):

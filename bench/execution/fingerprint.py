@@ -26,7 +26,7 @@ def compute():
     from roverbench import __version__, solvers
 
     hashes = {}
-    plugins = {name: [str(plugin.version), _module_hash(plugin.solve, hashes)]
+    plugins = {name: [str(plugin.version), module_hash(plugin.solve, hashes)]
                for name, plugin in sorted(solvers.available().items())}
     return {"roverbench": __version__, "roverbench source": source_hash(), **_versions(), "plugins": plugins}
 
@@ -82,10 +82,11 @@ def hashed_modules():
     return names
 
 
-def _module_hash(solve, cache):
+def module_hash(solve, cache=None):
     """Hash of the source file of the module defining a plugin's solve ("builtin" without a file): the
     snapshot of the hashed sources for the built-in plugins, the file as it is now for the others (imported
-    by this process's discovery just before)."""
+    by this process's discovery just before). Wrappers (partials, functools.wraps) are looked through."""
+    cache = {} if cache is None else cache
     while isinstance(solve, functools.partial) or hasattr(solve, "__wrapped__"):
         solve = solve.func if isinstance(solve, functools.partial) else solve.__wrapped__
     name = getattr(solve, "__module__", None) or type(solve).__module__

@@ -9,6 +9,7 @@ from roverbench import problems as problems_lib
 from roverbench import solvers as solvers_lib
 from roverbench.bench.cell.charges import CHARGES_VERSION
 from roverbench.bench.cell.result import CellResult
+from roverbench.bench.execution.fingerprint import module_hash
 from roverbench.bench.grid.config import POSE_KEYS, ConfigError
 from roverbench.problems.zones.placement import place_circles
 
@@ -39,6 +40,7 @@ class Cell:
     record_iterates: bool
     cost: float             # relative cost estimate, for scheduling and the ETA
     kernels: str = ""       # the kernels its problem calls: vehicle model, "+constraints" when it has some
+    solver_source: str = ""     # hash of the plugin's module source: a change without a version bump is seen
 
     @property
     def warm_up_as(self):
@@ -59,7 +61,7 @@ def expand(config):
     built = _problems(config)
     plugins = _solvers(config)
     selected = _iterate_filter(config, plugins)
-    cells, seen = [], {}
+    cells, seen, sources = [], {}, {}
     for (where, problem, problem_key, recipe), (label, plugin, options) in itertools.product(built, plugins):
         params = json.dumps(recipe, sort_keys=True, default=str)
         terrain_seed = problem.source_params.get("seed")
@@ -81,7 +83,8 @@ def expand(config):
                 gradient=gradient, budget=budget,
                 record_iterates=selected(label, plugin, options, problem.n, terrain_seed, seed),
                 cost=_cost(problem.n, plugin, gradient, budget),
-                kernels=problem.vehicle.MODEL + ("+constraints" if problem.n_constraints else "")))
+                kernels=problem.vehicle.MODEL + ("+constraints" if problem.n_constraints else ""),
+                solver_source=module_hash(plugin.solve, sources)))
     return Grid(cells=tuple(cells), problems={key: p for _, p, key, _ in built})
 
 

@@ -15,7 +15,8 @@ SCHEMAS = {
     "runs": pa.schema([
         ("key", _STR), ("config_hash", _STR), ("problem", _STR), ("problem_key", _STR),
         ("problem_params", _STR), ("terrain_seed", _I), ("n", _I), ("m", _I), ("solver", _STR),
-        ("solver_family", _STR), ("solver_params", _STR), ("solver_version", _STR), ("stochastic", _B),
+        ("solver_family", _STR), ("solver_params", _STR), ("solver_version", _STR), ("solver_source", _STR),
+        ("stochastic", _B),
         ("seed", _I), ("gradient", _STR), ("budget", _I), ("status", _STR), ("message", _STR),
         ("traceback", _STR),
         ("plugin_success", _B),

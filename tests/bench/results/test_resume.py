@@ -1,4 +1,5 @@
 """k cells give k rows, each exactly once, across a run SIGKILLed mid-grid (a worker, then the parent) and resumed."""
+import io
 import os
 import signal
 import subprocess
@@ -8,9 +9,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from roverbench.bench import run as run_lib
 from roverbench.bench.grid import config as config_lib
 from roverbench.bench.grid import expand as grid_lib
-from support.harness import python, runs, write_config
+from support.harness import install_plugin_package, python, runs, write_config
 
 CELLS = 30
 
@@ -73,3 +75,57 @@ def test_killed_run_resumes_to_every_cell_exactly_once(tmp_path, plugins):
     assert len(rows) == CELLS and set(rows.key) == expected
     assert len(pd.read_parquet(store / "traces")) == CELLS
     assert "ran 30 of 30 cells" in forced.stdout
+
+
+STEPPER = """
+import numpy as np
+from roverbench.solvers import Plugin, SolverResult
+
+STEP = {step}
+
+
+def _solve(objective, options, seed):
+    y = objective.x0 + STEP
+    return SolverResult(y, objective.f(y), True, "one step", 1)
+
+
+PLUGINS = [Plugin("t-stepper", "test", _solve, uses_gradient=False, handles_bounds=True, version="1")]
+"""
+
+
+def test_stored_cells_of_another_plugin_source_are_stale_and_older_rows_kept():
+    grid = grid_lib.expand(config_lib.parse('n = [3, 4]\nsolvers = ["sqp"]\nreference = false\n'
+                                            '[[problems]]\nsource = "gaussian"\n'))
+    first, second = grid.cells
+    stored = [{"key": first.key, "status": "converged", "solver_source": "0" * 16},
+              {"key": second.key, "status": "converged", "solver_source": None}]
+    stream = io.StringIO()
+    assert run_lib._stale(stored, grid, False, stream) == {first.key}
+    assert stream.getvalue().splitlines() == [
+        "roverbench: 1 stored cells of sqp ran another source of its module under the same version: running "
+        "them again (--keep-stale keeps them)",
+        "roverbench: warning: 1 stored cells predate source hashes: kept (--force reruns them)"]
+    assert run_lib._stale([{**stored[0], "solver_source": first.solver_source}], grid, False, stream) == set()
+
+
+@pytest.mark.slow   # three CLI runs; the fast test above pins the rule
+def test_a_plugin_edited_without_a_version_bump_is_rerun_unless_kept(tmp_path, monkeypatch):
+    install_plugin_package(tmp_path / "pkg", monkeypatch, "rbstepper", STEPPER.format(step=1.0), "stepper")
+    config = write_config(tmp_path / "grid.toml", ["t-stepper", "sqp"])
+    store = tmp_path / "store"
+
+    def rerun(*extra):
+        done = subprocess.run(_run(config, store, *extra), capture_output=True, text=True, timeout=120,
+                              env=os.environ.copy())
+        assert done.returncode == 0, done.stderr
+        return done.stderr, runs(store).set_index("solver")
+    _, first = rerun()
+    (tmp_path / "pkg" / "rbstepper.py").write_text(STEPPER.format(step=-1.0))     # same version, new code
+    err, kept = rerun("--keep-stale")
+    assert "1 stored cells of t-stepper ran another source of its module under the same version: kept" in err
+    assert kept.loc["t-stepper", "mission_time"] == first.loc["t-stepper", "mission_time"]
+    err, again = rerun()
+    assert "running them again (--keep-stale keeps them)" in err and len(again) == 2
+    assert again.loc["t-stepper", "mission_time"] != first.loc["t-stepper", "mission_time"]
+    assert again.loc["t-stepper", "solver_source"] != first.loc["t-stepper", "solver_source"]
+    assert again.loc["sqp", "started_at"] == first.loc["sqp", "started_at"]      # its cell did not run again
