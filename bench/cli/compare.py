@@ -28,6 +28,9 @@ def add_arguments(parser):
                              "counts (default %(default)g)")
     parser.add_argument("--fail-on-missing", action="store_true",
                         help="fail (exit 1) when a baseline cell is missing in current")
+    parser.add_argument("--across-versions", action="store_true",
+                        help="pair cells by problem, solver, budget, seed and gradient whatever their plugin versions "
+                             "(two versions of one solver; the CI gate pairs by full key)")
     parser.add_argument("--ab", action="store_true",
                         help="time the baseline's revision (its meta.json's clean commit) and this checkout on the "
                              "matched cells in this run, interleaved, and gate speed on that A/B")
@@ -47,7 +50,8 @@ def handle(args):
     if args.ab_repetitions < 1:
         raise ValueError(f"--ab-repetitions must be >= 1, got {args.ab_repetitions}")
     ab = {"repetitions": args.ab_repetitions, "revision": args.ab_revision} if args.ab else None
-    comparison = compare_dirs(args.baseline, args.current, thresholds, args.fail_on_missing, ab)
+    comparison = compare_dirs(args.baseline, args.current, thresholds, args.fail_on_missing, ab,
+                              args.across_versions)
     print(render_json(comparison) if args.json else render_text(comparison))
     return comparison.exit_code
 

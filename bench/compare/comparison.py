@@ -36,9 +36,18 @@ class Comparison:
     fail_on_missing: bool = False
 
     @property
+    def uncompared(self):
+        """Solvers both stores ran of which no cell matched (new keys: another version, other options)."""
+        matched = {row["solver"] for row in self.solvers}
+        missing = {entry["solver"] for entry in self.missing_in_current}
+        return sorted(missing & {entry["solver"] for entry in self.new_in_current} - matched)
+
+    @property
     def failures(self):
-        """Regressions, plus the baseline cells missing in current when `fail_on_missing`."""
-        return len(self.regressions) + self.fail_on_missing * len(self.missing_in_current)
+        """Regressions, solvers of which nothing was compared, and the baseline cells missing in current when
+        `fail_on_missing`."""
+        return (len(self.regressions) + len(self.uncompared)
+                + self.fail_on_missing * len(self.missing_in_current))
 
     @property
     def exit_code(self):
@@ -104,11 +113,25 @@ def compare_runs(base_runs, cur_runs, thresholds=DEFAULTS, baseline_dir="", curr
 _REPORTED = "reported, never gated: the baseline was timed in another run, not beside this one"
 
 
-def compare_dirs(baseline_dir, current_dir, thresholds=DEFAULTS, fail_on_missing=False, ab=None):
+ACROSS_VERSIONS = ["problem_key", "solver", "budget", "seed", "gradient"]    # a cell but for the plugin version
+
+
+def across_versions(runs):
+    """The runs keyed by what a cell is apart from its plugin's version (and the charges version), so that two
+    versions of one solver pair cell by cell; a store holding several versions keeps each pair's latest row."""
+    runs = runs.assign(key=runs[ACROSS_VERSIONS].astype(str).agg("|".join, axis=1))
+    ordered = runs.sort_values("started_at", kind="stable") if "started_at" in runs else runs
+    latest = ordered.drop_duplicates("key", keep="last")
+    return latest.set_index("key", drop=False)
+
+
+def compare_dirs(baseline_dir, current_dir, thresholds=DEFAULTS, fail_on_missing=False, ab=None, versions=False):
     """Load both stores (StoreError on bad input) and compare them; `ab` (a dict of ab.ab_timings keywords, or
     None) times the baseline's revision and the candidate in this run, so that speed is gated. An A/B that
-    cannot run says why, and speed is reported only."""
+    cannot run says why, and speed is reported only. `versions` pairs cells across plugin versions."""
     base_runs, cur_runs = load_runs(baseline_dir), load_runs(current_dir)
+    if versions:
+        base_runs, cur_runs = across_versions(base_runs), across_versions(cur_runs)
     timings, timing = None, ""
     if ab is not None:
         from roverbench.bench.compare import ab as ab_lib

@@ -92,6 +92,8 @@ def render_text(comparison):
 def _verdict(comparison):
     n, missing = len(comparison.regressions), len(comparison.missing_in_current)
     reasons = [f"{n} regression{'s' * (n != 1)}"] * bool(n)
+    reasons += [f"nothing compared for {solver} (its cells have new keys: another version? --across-versions pairs "
+                "them)" for solver in comparison.uncompared]
     reasons += [f"{missing} baseline cell{'s' * (missing != 1)} missing"] * bool(comparison.fail_on_missing and missing)
     return f"verdict: REGRESSED ({', '.join(reasons)})" if reasons else "verdict: clean"
 

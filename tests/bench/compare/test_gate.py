@@ -361,3 +361,22 @@ def test_a_regression_on_one_terrain_is_caught_by_that_terrains_test(tmp_path, c
     code, out = run_cli(capsys, write_runs(tmp_path / "base", base), write_runs(tmp_path / "cur", current), "--json")
     cells = [f["cell"].split(",")[0] for f in json.loads(out.out)["regressions"]]
     assert code == 1 and cells == ["mission time on gaussian t=1"]
+
+
+def test_a_new_version_compares_nothing_unless_paired_across_versions(stores, capsys):
+    baseline, current = stores
+
+    def bumped(runs):
+        mine = runs["solver"] == DETERMINISTIC[0]
+        runs.loc[mine, "key"] = runs.loc[mine, "key"] + "-v2"
+        runs.loc[mine, "solver_version"] = "2"
+        runs.loc[mine & (runs["terrain_seed"] == 0), "mission_time"] *= 1.01      # v2 is worse on one terrain
+        return runs
+    new = current(bumped)
+    code, out = run_cli(capsys, baseline, new)
+    assert code == 1 and f"nothing compared for {DETERMINISTIC[0]}" in out.out.splitlines()[-1]
+    code, out = run_cli(capsys, baseline, new, "--across-versions", "--json")
+    document = json.loads(out.out)
+    assert code == 1 and document["missing_in_current"] == [] and document["new_in_current"] == []
+    assert {(f["check"], f["solver"]) for f in document["regressions"]} == {("quality", DETERMINISTIC[0])}
+    assert len(document["regressions"]) == 2                  # its two cells on terrain 0 (N = 4 and 8)
