@@ -98,6 +98,40 @@ def run_checks(plugin_or_name):
     return results
 
 
+@dataclass(frozen=True)
+class Timing:
+    """A plugin's time per charged evaluation at a realistic size, and what a whole budget would take."""
+    n: int
+    m: int
+    charged: float          # charged evaluations of the timed solve
+    seconds: float          # its solve time
+    budget: int             # the whole budget projected
+    timeout: float | None   # the grid's per-cell limit, if known
+
+    @property
+    def per_evaluation(self):
+        return self.seconds / max(self.charged, 1.0)
+
+    @property
+    def projected(self):
+        return self.per_evaluation * self.budget
+
+    @property
+    def too_slow(self):
+        return self.timeout is not None and self.projected > self.timeout
+
+
+def time_plugin(plugin_or_name, n, m=1000, budget=None, timeout=None, sample=None):
+    """Time one solve of the default gaussian map at n waypoints and m samples with `sample` charged evaluations
+    (default: a tenth of the budget, at least 50), and project the whole `budget` (default the plugin's)."""
+    plugin, _ = solvers.resolve(plugin_or_name)
+    problem = problems.make("gaussian", n=n, m=m, seed=0)
+    budget = plugin.default_budget(n) if budget is None else budget
+    solve_one(problem, plugin_or_name, seed=0, budget=min(budget, 20))     # compiled before the clock
+    out = solve_one(problem, plugin_or_name, seed=0, budget=sample or max(50, budget // 10))
+    return Timing(n, m, float(out.charged), min(out.wall_time, out.cpu_time), budget, timeout)
+
+
 def check_plugin(plugin_or_name):
     """Run the conformance checks; raise PluginCheckError naming each failed one, else return the results."""
     results = run_checks(plugin_or_name)
