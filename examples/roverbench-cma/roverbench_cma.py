@@ -4,15 +4,20 @@ Each restart doubles the population and starts from the best point so far; CMA-E
 end a restart, never the run, so the budget is the limit, as for every roverbench solver. The waypoints
 are scaled to [0, 1] by the bounds (pycma's bounded transformation keeps them inside).
 """
-import cma
+from importlib.metadata import version
+
 import numpy as np
 
 from roverbench.solvers import BudgetExhausted, Plugin, SolverError, SolverResult
 
-VERSION = f"1/cma-{cma.__version__}"      # plugin revision / library version: a new release is a new cell
+# plugin revision / library version: a new release is a new cell. Read from the package metadata: pycma is
+# imported only when a solve runs, so listing the plugins (every worker does) costs nothing.
+VERSION = f"1/cma-{version('cma')}"
 
 
 def _solve(objective, options, seed):
+    import cma
+
     lo, hi = objective.bounds
     width = hi - lo
     best_u, best_value = (objective.x0 - lo) / width, objective.f(objective.x0)
