@@ -1,4 +1,5 @@
-"""The progress line on stderr (counts, failures, cost-weighted ETA) and the per-solver summary table."""
+"""The progress line on stderr (counts, failures, cells/s, an ETA learnt from the job times seen so far) and the
+per-solver summary table."""
 import math
 import statistics
 import sys
@@ -8,26 +9,46 @@ from roverbench.bench.results.contract import FAILED
 
 
 class Progress:
-    """Redrawn in place on a terminal, one line every `every` seconds otherwise."""
+    """Redrawn in place on a terminal, one line every `every` seconds otherwise. The ETA is the pending jobs'
+    cost estimates (grid.expand's, which include the budget) times each solver's measured seconds per unit of
+    estimate so far (every solver's together until its own first cell ends), over the worker slots."""
 
-    def __init__(self, cells, skipped=0, references=(), stream=None, every=None):
+    def __init__(self, cells, skipped=0, references=(), stream=None, every=None, slots=1):
         self.stream = stream or sys.stderr
         self.tty = self.stream.isatty()
         self.every = every if every is not None else (0.25 if self.tty else 10.0)
         self.total, self.skipped, self.references = len(cells), skipped, len(references)
-        self.total_cost = sum(j.cost for j in [*cells, *references]) or 1.0
+        self.pending = {job.key: job for job in [*cells, *references]}
+        self.slots = max(1, slots)
+        self.rates = {}                 # solver (or "reference") -> [seconds, cost estimate] of its finished jobs
         self.done = self.failures = self.references_done = 0
-        self.done_cost = 0.0
         self.start = self._last = time.monotonic()
 
-    def update(self, job, status=None):
-        """Count a finished cell (with its status) or reference job (status None)."""
-        self.done_cost += job.cost
+    def update(self, job, status=None, seconds=None):
+        """Count a finished cell (with its status) or reference job (status None), and its own time."""
+        self.pending.pop(job.key, None)
+        if seconds is not None and math.isfinite(seconds):
+            measured = self.rates.setdefault(_kind(job), [0.0, 0.0])
+            measured[0] += seconds
+            measured[1] += job.cost
         if status is None:
             self.references_done += 1
             return
         self.done += 1
         self.failures += status in FAILED
+
+    def eta(self):
+        """Seconds left: each pending job's estimate at its solver's measured rate, over the slots (NaN before
+        any job time is known)."""
+        seconds, cost = (sum(part) for part in zip(*self.rates.values())) if self.rates else (0.0, 0.0)
+        if cost <= 0:
+            return math.nan
+        overall = seconds / cost
+
+        def rate(job):
+            own = self.rates.get(_kind(job))
+            return own[0] / own[1] if own and own[1] > 0 else overall
+        return sum(job.cost * rate(job) for job in self.pending.values()) / self.slots
 
     def draw(self, force=False):
         now = time.monotonic()
@@ -40,18 +61,22 @@ class Progress:
 
     def line(self, now=None):
         elapsed = (now or time.monotonic()) - self.start
-        share = self.done_cost / self.total_cost
-        eta = elapsed * (1 - share) / share if share > 0 else math.nan
         pct = 100.0 * self.done / self.total if self.total else 100.0
         skipped = f", {self.skipped} stored" if self.skipped else ""
         refs = f", references {self.references_done}/{self.references}" if self.references else ""
+        speed = f"{self.done / elapsed:.1f} cells/s  " if self.done and elapsed > 0 else "starting workers  "
         return (f"[{self.done}/{self.total} cells {pct:3.0f}%{skipped}{refs}] failures {self.failures}  "
-                f"elapsed {_clock(elapsed)}  ETA {_clock(eta)}")
+                f"{speed}elapsed {_clock(elapsed)}  ETA {_clock(self.eta())}")
 
     def finish(self):
         self.draw(force=True)
         if self.tty:
             self.stream.write("\n")
+
+
+def _kind(job):
+    """Whose rate a job's time teaches: its solver, or the harness's job kind (reference, grad-cost)."""
+    return getattr(job, "solver", None) or job.kind
 
 
 def summary_table(rows):

@@ -185,8 +185,9 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
     FLUSH_SECONDS / FLUSH_ROWS on a background thread (every batch committed before this returns)."""
     jobs = sorted([*ref_jobs, *todo], key=lambda j: -j.cost)
     jobs += [calibration.GradCostJob.of(grid.cells[0])] if jobs else []
-    collected = _Collected(grid, config, known, Progress(todo, skipped=len(grid.cells) - len(todo),
-                                                         references=ref_jobs, stream=stream), stream)
+    progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream,
+                        slots=executor.slots)
+    collected = _Collected(grid, config, known, progress, stream)
     writer, last_flush = BackgroundWriter(store), time.monotonic()
     try:
         for event in executor.run(jobs, _warmup(todo), environment) if jobs else ():
@@ -240,7 +241,7 @@ class _Collected:
         self.job_time += _seconds(result.wall_time)
         if result.environment:
             self.not_stored.append((cell, " ".join(str(result.message).split())))
-            self.progress.update(cell, "error")
+            self.progress.update(cell, "error", result.wall_time)
             return
         if result.straight_time is not None:
             self.straight[cell.problem_key] = (result.straight_time, result.straight_feasible)
@@ -253,7 +254,7 @@ class _Collected:
         self.batch[1].extend(result.trace_rows(cell))
         self.batch[2].extend(result.iterate_rows(cell))
         self.calibrations.append(result.calibration)
-        self.progress.update(cell, result.status)
+        self.progress.update(cell, result.status, result.wall_time)
 
     def on_reference(self, job, result):
         self.job_time += _seconds(result.wall_time)
@@ -261,7 +262,7 @@ class _Collected:
         if not references.absorb(job, result, self.known):
             print(f"roverbench: warning: reference {job.key} failed ({result.status}: {result.message}); its "
                   f"t_ref and gap stay NaN", file=self.stream)
-        self.progress.update(job)
+        self.progress.update(job, seconds=result.wall_time)
 
     def on_grad_cost(self, job, result):
         """The gradient-cost job's value, or None with a warning (the store keeps its previous grad_cost)."""

@@ -1,6 +1,8 @@
 """Bad configs are rejected before any cell runs, with one error naming the key; an existing store is untouched."""
+import dataclasses
 import io
 import json
+import math
 import textwrap
 from pathlib import Path
 
@@ -138,6 +140,21 @@ def test_progress_line_counts_and_summary(tmp_path):
                             "improvement_pct": float("nan"), "wall_time": 0.1}])
     assert table.splitlines()[0].startswith("medians")
     assert table.splitlines()[3].split() == ["sqp", "2", "1", "2.000", "1.000", "0.3000"]
+
+
+def test_the_eta_is_the_pending_estimates_at_each_solvers_measured_rate():
+    from roverbench.bench.progress import Progress
+
+    sqp, sa = (dataclasses.replace(grid_lib.expand(config_lib.parse(GOOD)).cells[0], solver=name, key=name + str(i),
+                                   cost=cost) for i, (name, cost) in enumerate([("sqp", 1.0), ("sa", 2.0)]))
+    cells = [sqp, dataclasses.replace(sqp, key="sqp-2"), sa, dataclasses.replace(sa, key="sa-2")]
+    progress = Progress(cells, stream=io.StringIO(), slots=2)
+    assert math.isnan(progress.eta()) and "starting workers" in progress.line()
+    progress.update(cells[0], "converged", seconds=3.0)         # sqp: 3 s per unit; sa: the overall 3 s too
+    assert progress.eta() == pytest.approx((1.0 * 3.0 + 2 * 2.0 * 3.0) / 2)
+    progress.update(cells[2], "converged", seconds=1.0)         # sa's own rate now: 0.5 s per unit
+    assert progress.eta() == pytest.approx((1.0 * 3.0 + 2.0 * 0.5) / 2)
+    assert "cells/s" in progress.line()
 
 
 @pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 176), ("full", 774), ("suite", 429),
