@@ -79,6 +79,7 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
             report, calibrations = _execute(store, grid, config, todo, ref_jobs, known, pool, environment, stream,
                                             start)
             annotate(store, known.t_ref, known.seeded)
+            store.compact()             # one part per table: reads stay cheap however many batches a run took
             keys = {c.key for c in grid.cells}
             summary_columns = ["key", "solver", "status", "improvement", "improvement_pct", "wall_time"]
             rows = [r for r in store.read("runs", columns=summary_columns).to_pylist() if r["key"] in keys]

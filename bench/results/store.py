@@ -80,14 +80,37 @@ class Store:
         """Commit one batch of rows (lists of dicts) as a new part; runs last."""
         if not runs:
             return
-        self._counter += 1
-        name = f"part-{time.time_ns():020d}-{os.getpid()}-{self._counter:05d}.parquet"
+        name = self._new_part()
         for table, rows in (("traces", traces), ("iterates", iterates), ("runs", runs)):
             if rows or table == "runs":
                 _write_atomic(self.root / table / name, pa.Table.from_pylist(list(rows), schema=SCHEMAS[table]))
         rerun = {row["key"] for row in runs} & (self._superseded | self._replaced.keys())   # the newest row wins
         self._superseded -= rerun
         self._replaced.update(dict.fromkeys(rerun, name))
+
+    def compact(self):
+        """Rewrite the store as one part per table (a read opens one file instead of one per batch); True when
+        it did. Kill-safe: the merged part is committed like a batch (traces and iterates first, runs last)
+        before the old parts go (runs first), so a kill at any moment leaves the old parts, or the merged one
+        beside old rows that open() resolves to the newest (the merged) ones."""
+        self._settle()
+        old = {table: self.parts(table) for table in TABLES}
+        if len(old["runs"]) <= 1:
+            return False
+        merged = {table: self.read(table) for table in TABLES}
+        name = self._new_part()
+        for table in ("traces", "iterates", "runs"):
+            if merged[table].num_rows or table == "runs":
+                _write_atomic(self.root / table / name, merged[table])
+        for table in TABLES:
+            for part in old[table]:
+                part.unlink()
+        return True
+
+    def _new_part(self):
+        """A part name later than every earlier one of this store (its time, pid and a counter)."""
+        self._counter += 1
+        return f"part-{time.time_ns():020d}-{os.getpid()}-{self._counter:05d}.parquet"
 
     def supersede(self, keys):
         """These cells run again: each one's old rows stay until its new row is committed, and go with the

@@ -1,11 +1,13 @@
 """The parquet store: batches commit atomically, interrupted writes are repaired, rows are removed by key."""
 import math
 import shutil
+from pathlib import Path
 
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
+from roverbench.bench.results import store as store_lib
 from roverbench.bench.results.annotate import annotate
 from roverbench.bench.results.contract import SCHEMAS, TABLES, StoreError
 from roverbench.bench.results.store import Store
@@ -183,3 +185,28 @@ def test_parts_written_before_a_column_existed_read_as_nulls_and_rewrite(tmp_pat
     annotate(store, {"p": 400.0})
     runs = pd.read_parquet(tmp_path / "runs")
     assert list(runs.columns) == SCHEMAS["runs"].names and runs.best_known_n.tolist() == [500.0]
+
+
+def test_compaction_merges_the_parts_and_a_kill_at_any_moment_loses_nothing(tmp_path, monkeypatch):
+    """A kill after each file the compaction writes or deletes: open() sees every cell once, with its traces."""
+    root = tmp_path / "store"
+    store = Store(root).open()
+    for key in "abc":
+        store.write([_row(key, mission_time=500.0 + ord(key))], traces=[_trace(key, nfev=ord(key))])
+    expected = {key: 500.0 + ord(key) for key in "abc"}
+    snapshots = []
+    real_write, real_unlink = store_lib._write_atomic, Path.unlink
+
+    def snapshot(path):
+        if root in Path(path).parents:                 # the compaction's own files, not a snapshot's repair
+            snapshots.append(_reopened(root, tmp_path / f"kill{len(snapshots)}"))
+    monkeypatch.setattr(store_lib, "_write_atomic", lambda path, table: (real_write(path, table), snapshot(path)))
+    monkeypatch.setattr(Path, "unlink", lambda path, *a, **k: (real_unlink(path, *a, **k), snapshot(path)))
+    assert store.compact()
+    monkeypatch.undo()
+    assert len(snapshots) == 2 + 6          # merged traces and runs, then three old parts of each table
+    for runs, traces in snapshots:
+        assert runs.index.is_unique and runs.mission_time.to_dict() == expected
+        assert sorted(zip(traces.key, traces.nfev)) == [(key, ord(key)) for key in "abc"]
+    assert [len(store.parts(table)) for table in ("runs", "traces")] == [1, 1] and not store.compact()
+    store.close()
