@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from roverbench.problems.zones.shapes import FEASIBLE_VIOLATION
-from roverbench.solvers.plugin import BudgetExhausted, SolverResult
+from roverbench.solvers.plugin import BudgetExhausted, SolverResult, values_within_budget
 
 W0 = 1e-2          # s/m^2: first weight, small enough that the first round finds the detour's side freely
 GROWTH = 10.0
@@ -59,15 +59,7 @@ class _Penalized:
 
     def f_batch(self, ys):
         """As many penalized values of the rows of ys as the budget allows (BudgetExhausted if none)."""
-        values = []
-        for y in np.asarray(ys, dtype=float):
-            try:
-                values.append(self.f(y))
-            except BudgetExhausted:
-                if not values:
-                    raise
-                break
-        return np.array(values)
+        return values_within_budget(self.f, np.asarray(ys, dtype=float))
 
     def fg(self, y):
         value, grad = self._objective.fg(y)

@@ -13,6 +13,20 @@ class BudgetExhausted(Exception):
     """Raised by the counted objective when the evaluation budget is spent."""
 
 
+def values_within_budget(f, ys):
+    """f of the rows of ys in order, as many as the budget allows: an array of length k <= len(ys) (k < len(ys):
+    the budget ran out); BudgetExhausted only when not even one row fits. What f_batch returns."""
+    values = []
+    for y in ys:
+        try:
+            values.append(f(y))
+        except BudgetExhausted:
+            if not values:
+                raise
+            break
+    return np.array(values)
+
+
 class Constraints(Protocol):
     """The keep-out constraints of a problem with zones, counted like the objective (c <= 0 is feasible)."""
 

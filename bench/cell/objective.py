@@ -35,6 +35,7 @@ from roverbench.solvers.compiled import (
     START_VALUE,
     ObjectiveError,
 )
+from roverbench.solvers.plugin import values_within_budget
 
 __all__ = ["CountedConstraints", "CountedObjective", "ObjectiveError", "TracePoint"]
 
@@ -174,15 +175,7 @@ class CountedObjective:
         ys = np.asarray(ys, dtype=float)
         if ys.ndim != 2 or ys.shape[1] != self.n:
             raise ObjectiveError(f"f_batch needs an array of shape (k, {self.n}), got shape {ys.shape}")
-        values = []
-        for y in ys:
-            try:
-                values.append(self._f(y))
-            except BudgetExhausted:
-                if not values:
-                    raise
-                break
-        return np.array(values)
+        return values_within_budget(self._f, ys)
 
     def grad(self, y):
         """Gradient at y: exact adjoint or forward differences, per the gradient mode (counted)."""
