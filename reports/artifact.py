@@ -11,7 +11,8 @@ class Options:
     terrain_seed: int | None = None      # instance of fig2/fig3 (default: the first one in the store)
     tau: float = 1e-3                    # Moré–Wild tolerance of success, the profiles and the gap figure
     reach_rtol: float = 1e-3             # "reached the best-known optimum" = within this relative excess
-    grad_cost: float | None = None       # value evaluations charged per gradient (None: meta.json's grad_cost)
+    grad_cost: float | None = None       # older stores without charged counts: value evaluations per gradient
+    leave_one_out: bool = False          # judge each solver against the best of the others and the reference
 
 
 @dataclass

@@ -4,20 +4,23 @@ from pathlib import Path
 
 from roverbench.reports.artifact import Options
 from roverbench.reports.data.store import StoreTables, load_store
+from roverbench.reports.data.targets import for_options
 from roverbench.reports.page import write_page
-from roverbench.reports.sections import class_sections, convergence, ecdf, model_error, overhead, profiles
+from roverbench.reports.sections import class_sections, convergence, ecdf, model_error, overhead, profiles, timing
 from roverbench.reports.sections.best_known import best_known_check
 from roverbench.reports.sections.fig_gap import fig_gap
 from roverbench.reports.sections.fig_paths import fig2, fig3
 from roverbench.reports.sections.fig_vs_n import fig4, fig5
 from roverbench.reports.sections.findings import findings
 from roverbench.reports.sections.tables import status_table, table2
+from roverbench.reports.sections.targets_table import targets_table
 from roverbench.reports.style import solver_colors
 
-TABLES = (table2, best_known_check, status_table)
+TABLES = (table2, best_known_check, targets_table, status_table)
 FIGURES = (fig2, fig3, fig4, fig5, fig_gap, convergence.figure, profiles.figure, profiles.data_figure,
            ecdf.figure)
-OPTIONAL = (*class_sections.NAMES, model_error.NAME, overhead.NAME)   # written only when the store has what they show
+# written only when the store has what they show
+OPTIONAL = (*class_sections.NAMES, model_error.NAME, overhead.NAME, timing.NAME)
 EXTENSIONS = ("png", "svg", "csv", "md")
 
 
@@ -31,14 +34,14 @@ def build_report(store_dir, out_dir=None, options=None):
     """Read the store at `store_dir` (or take loaded StoreTables) and write the report to `out_dir` (default
     store_dir/report); returns the artifacts."""
     options = options or Options()
-    store = store_dir if isinstance(store_dir, StoreTables) else load_store(store_dir)
+    store = for_options(store_dir if isinstance(store_dir, StoreTables) else load_store(store_dir), options)
     out = Path(out_dir) if out_dir else store.path / "report"
     out.mkdir(parents=True, exist_ok=True)
     colors = solver_colors(store.labels)
     artifacts = [make(store, options, out) for make in TABLES]
     artifacts += class_sections.artifacts(store, options, colors, out) + model_error.artifacts(store, options, out)
     artifacts += [make(store, options, colors, out) for make in FIGURES]
-    artifacts += overhead.artifacts(store, options, colors, out)
+    artifacts += overhead.artifacts(store, options, colors, out) + timing.artifacts(store, options, out)
     written = {a.name for a in artifacts if not a.skipped}
     for name in [a.name for a in artifacts] + list(OPTIONAL):
         if name not in written:

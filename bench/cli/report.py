@@ -19,8 +19,11 @@ def add_arguments(p):
     p.add_argument("--reach-rtol", type=float, default=1e-3,
                    help="relative excess within which a solver counts as having reached the best-known optimum")
     p.add_argument("--grad-cost", type=float, metavar="G",
-                   help="value evaluations charged per exact gradient evaluation on top of its value "
-                        "(default: meta.json's grad_cost, measured by the run; else 1)")
+                   help="for rows of an older store without a charged count: value evaluations charged per exact "
+                        "gradient on top of its value (default: meta.json's grad_cost, measured by the run; else 1)")
+    p.add_argument("--leave-one-out", action="store_true",
+                   help="judge each solver against the best path of the other solvers and the reference, never "
+                        "against its own runs")
     p.set_defaults(func=handler)
 
 
@@ -38,7 +41,8 @@ def options_of(args):
     if args.grad_cost is not None and not args.grad_cost >= 0:
         raise ValueError(f"--grad-cost must be >= 0, got {args.grad_cost}")
     given = {field: getattr(args, field) for field in CHECKED.values() if getattr(args, field) is not None}
-    return Options(**given, tau=args.tau, reach_rtol=args.reach_rtol, grad_cost=args.grad_cost)
+    return Options(**given, tau=args.tau, reach_rtol=args.reach_rtol, grad_cost=args.grad_cost,
+                   leave_one_out=args.leave_one_out)
 
 
 def handler(args):

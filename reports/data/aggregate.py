@@ -2,10 +2,13 @@
 import numpy as np
 import pandas as pd
 
+from roverbench.bench.results import anchors
 from roverbench.bench.results.contract import STATUSES
 
 F_L_TEXT = ("f_L: the best-known N-waypoint mission time of the terrain, the least feasible time the store evaluated "
-            "there (any solver, any evaluation)")
+            "there (any solver, any evaluation, and with a reference the polish of its path)")
+F0_TEXT = ("f(x0): the start value, the straight line's time where that line is feasible, else the worst first "
+           "feasible point the solvers found there")
 
 
 def per_instance(runs, value):
@@ -19,16 +22,16 @@ def feasible(runs):
     return runs[np.isfinite(runs["mission_time"]) & runs["feasible"]]
 
 
-def lower_bounds(runs):
-    """f_L per (instance, n): best_known_n when the store has it, else the best feasible time any solver found."""
-    best_found = feasible(runs).groupby(["instance", "n"])["mission_time"].min()
-    best_known = runs.dropna(subset=["best_known_n"]).groupby(["instance", "n"])["best_known_n"].min()
-    return best_known.combine_first(best_found).rename("f_L")
+def usable(runs):
+    """Boolean Series: runs whose final point can pass a verdict (feasible, finite, and a status that is neither
+    infeasible, error nor timeout); every other run is a miss."""
+    return anchors.final_counts(runs)
 
 
 def lower_bound_of(rows, runs):
-    """f_L (from `lower_bounds(runs)`) of each row's (instance, n), as an array aligned with rows."""
-    return lower_bounds(runs).reindex(pd.MultiIndex.from_arrays([rows["instance"], rows["n"]])).to_numpy(float)
+    """f_L of each row (runs, trace rows or records: matched to their run by key), as an array aligned with rows:
+    the shared f_L of its terrain and N, or under leave-one-out the best of the other solvers (targets.py)."""
+    return rows["key"].map(runs.set_index("key")["f_L"]).to_numpy(float)
 
 
 def gap_to_bound(runs):
@@ -40,18 +43,15 @@ def gap_to_bound(runs):
 
 def more_wild_target(runs, tau):
     """Per row, the time the Moré–Wild test asks for: f ≤ f_L + τ(f(x0) − f_L), i.e.
-    f(x0) − f ≥ (1 − τ)(f(x0) − f_L);
-    f(x0) the straight-line time, f_L capped at f(x0) (the straight line is a feasible point too)."""
-    f0 = runs["straight_time"].to_numpy(float)
-    f_l = np.fmin(lower_bound_of(runs, runs), f0)
-    return f_l + tau * (f0 - f_l)
+    f(x0) − f ≥ (1 − τ)(f(x0) − f_L), f(x0) the run's start value (anchors.start_values)."""
+    return anchors.targets(runs["f0"], runs["f_L"], tau)
 
 
 def converged(runs, tau):
-    """Boolean per row: the run's final point is feasible and passes the Moré–Wild test with tolerance tau."""
+    """Boolean per row: the run's final point is usable (feasible, not failed) and passes the Moré–Wild test."""
     with np.errstate(invalid="ignore"):
         passed = runs["mission_time"].to_numpy(float) <= more_wild_target(runs, tau)
-    return pd.Series(passed & runs.index.isin(feasible(runs).index), index=runs.index)
+    return pd.Series(passed & usable(runs).to_numpy(bool), index=runs.index)
 
 
 def nearest_n(available, wanted):
@@ -80,22 +80,30 @@ def instance_order(runs):
     return list(first["instance"])
 
 
-def per_terrain(cells, value, instances, how="median"):
-    """`value` per instance in `instances` order: the median over seeds (or `how`) of the finite values, NaN where
-    the instance has none."""
-    finite = cells[np.isfinite(cells[value])]
-    return finite.groupby("instance")[value].agg(how).reindex(instances).to_numpy(float)
+def per_terrain(cells, value, instances, how="median", costs=False):
+    """`value` per instance in `instances` order: the median over seeds (or `how`) of the finite values (with
+    costs, also of infinite ones: a target never reached), NaN where the instance has none."""
+    values = cells[value].to_numpy(float)
+    known = cells[~np.isnan(values) if costs else np.isfinite(values)]
+    return known.groupby("instance")[value].agg(how).reindex(instances).to_numpy(float)
 
 
 def misses(runs, n, rtol):
-    """Per (instance, label) that ran at N = n: cells, the median over seeds of the feasible mission times ('time',
-    NaN when none is feasible), f_L, the relative miss (time − f_L) / f_L and whether it is at most rtol."""
+    """Per (instance, label) that ran at N = n: cells, failed (runs that are a miss by their status or an infeasible
+    point), the median over seeds of the mission times with a failed run counted as never arriving ('time': inf
+    when at least half failed, NaN when none is usable), f_L, the relative miss (time − f_L) / f_L and whether it is
+    at most rtol; usable_time and usable_miss: the same over the usable runs alone (for the text of a miss)."""
     at = runs[runs["n"] == n]
+    ok = usable(at)
+    times = at.assign(time=at["mission_time"].where(ok, np.inf), failed=~ok, f_L=lower_bound_of(at, runs))
     keys = ["instance", "label"]
-    table = at.groupby(keys, observed=True).size().rename("cells").to_frame()
-    table = table.join(feasible(at).groupby(keys, observed=True)["mission_time"].median().rename("time"))
-    table["f_L"] = lower_bounds(runs).reindex(
-        pd.MultiIndex.from_arrays([table.index.get_level_values("instance"), np.full(len(table), n)])).to_numpy()
-    table["miss"] = (table["time"] - table["f_L"]) / table["f_L"]
+    grouped = times.groupby(keys, observed=True)
+    table = pd.DataFrame({"cells": grouped.size(), "failed": grouped["failed"].sum(),
+                          "time": grouped["time"].median(), "f_L": grouped["f_L"].min()})
+    table["time"] = table["time"].where(table["failed"] < table["cells"], np.nan)
+    table = table.join(times[ok].groupby(keys, observed=True)["time"].median().rename("usable_time"))
+    with np.errstate(invalid="ignore"):
+        table["miss"] = (table["time"] - table["f_L"]) / table["f_L"]
+        table["usable_miss"] = (table["usable_time"] - table["f_L"]) / table["f_L"]
     table["reached"] = table["miss"] <= rtol
     return table.reset_index()

@@ -2,35 +2,39 @@
 import numpy as np
 import pandas as pd
 
-from roverbench.reports.data.aggregate import feasible, lower_bound_of, more_wild_target
+from roverbench.bench.results import anchors
+from roverbench.reports.data.aggregate import lower_bound_of, more_wild_target, usable
 
-PRECISIONS = tuple(10.0 ** -k for k in range(1, 8))   # relative targets ε of the runtime ECDF: 1e-1 ... 1e-7
-RECORD = ["key", "label", "instance", "n", "nfev", "ngev", "wall_time", "best_mission_time"]
+PRECISIONS = tuple(10.0 ** -k for k in range(1, 8))   # ECDF targets: the share ε of the achievable improvement left
+RECORD = ["key", "label", "instance", "n", "nfev", "ngev", "charged", "wall_time", "best_mission_time"]
 
 
 def grad_cost(store, options):
-    """Value evaluations one gradient evaluation is charged: options.grad_cost, else meta.json's, else 1.0."""
+    """Value evaluations one gradient is charged in rows without a charged count (older stores): options.grad_cost,
+    else meta.json's, else 1.0."""
     if options.grad_cost is not None:
         return float(options.grad_cost)
     return 1.0 if store.grad_cost is None else store.grad_cost
 
 
-def charged(nfev, ngev, gradient, g):
-    """Charged evaluations: nfev + g·ngev, g = 0 for forward-difference gradients (whose probes nfev counts)."""
-    return nfev + np.where(gradient == "fd", 0.0, g) * ngev.fillna(0.0)
+def charged(nfev, ngev, gradient, g, stored=None):
+    """Charged evaluations: the harness's `stored` count where there is one, else nfev + g·ngev, g = 0 for
+    forward-difference gradients (whose probes nfev counts)."""
+    legacy = nfev + np.where(gradient == "fd", 0.0, g) * ngev.fillna(0.0)
+    return legacy if stored is None else stored.where(np.isfinite(stored), legacy)
 
 
 def records(store, g):
-    """Every run's improving records (its trace rows, then its final point when feasible) with their costs:
-    evals = nfev + g·ngev (g = 0 for forward-difference gradients, whose probes nfev counts already) and
-    wall = wall time, plus reference_time for a run that used the harness's reference."""
+    """Every run's improving records (its trace rows, then its final point when it counts: usable) with their
+    costs: evals = the charged evaluations (older stores: nfev + g·ngev) and wall = wall time, plus reference_time
+    for a run that used the harness's reference."""
     runs = store.runs
-    final = feasible(runs).rename(columns={"mission_time": "best_mission_time"})[RECORD]
+    final = runs[usable(runs)].rename(columns={"mission_time": "best_mission_time"})[RECORD]
     rows = pd.concat([store.traces[RECORD], final] if not store.traces.empty else [final], ignore_index=True)
     cell = runs.set_index("key")
     extra = cell["reference_time"].fillna(0.0).where(cell["uses_reference"], 0.0)
-    return rows.assign(evals=charged(rows["nfev"], rows["ngev"], rows["key"].map(cell["gradient"]), g),
-                       wall=rows["wall_time"] + rows["key"].map(extra).astype(float))
+    evals = charged(rows["nfev"], rows["ngev"], rows["key"].map(cell["gradient"]), g, rows["charged"])
+    return rows.assign(evals=evals, wall=rows["wall_time"] + rows["key"].map(extra).astype(float))
 
 
 def first_hits(recs, targets):
@@ -48,14 +52,19 @@ def more_wild_targets(runs, tau):
 
 
 def precision_targets(runs, precisions=PRECISIONS):
-    """The runtime ECDF's targets of every run: f_L + ε|f_L| for each relative precision ε."""
+    """The runtime ECDF's targets of every run: f_L + ε (f(x0) − f_L) for each ε, the share of the achievable
+    improvement still missing (f(x0) the start value: a run at its start has reached none)."""
     f_l = lower_bound_of(runs, runs)
-    return pd.concat([pd.DataFrame({"key": runs["key"], "target": eps, "f_target": f_l + eps * np.abs(f_l)})
+    return pd.concat([pd.DataFrame({"key": runs["key"], "target": eps,
+                                    "f_target": anchors.targets(runs["f0"], f_l, eps)})
                       for eps in precisions], ignore_index=True)
 
 
 def run_hits(store, options, targets):
-    """first_hits of `targets` under the report's grad cost, with each run's label and problem joined."""
-    hits = first_hits(records(store, grad_cost(store, options)), targets)
+    """first_hits of `targets` under the report's grad cost, with each run's label and problem joined. A run that
+    failed (infeasible, error, timeout) reached no target: whatever its trace passed, its answer is a miss."""
+    recs = records(store, grad_cost(store, options))
+    failed = store.runs.loc[~usable(store.runs), "key"]
+    hits = first_hits(recs[~recs["key"].isin(failed)], targets)
     cells = store.runs[["key", "label", "instance", "instance_label", "n", "seed", "stochastic"]]
     return cells.merge(hits, on="key")

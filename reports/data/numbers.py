@@ -36,13 +36,20 @@ def share(hits, total):
     return f"{hits}/{total} ({hits / total * 100:.0f} %)" if total else "–"
 
 
+def never(fmt):
+    """`fmt` that shows an infinite cost (a target never reached) as 'never'."""
+    return lambda value: "never" if value == np.inf else fmt(value)
+
+
 def spread(values, fmt):
-    """Per-terrain values (in terrain order, NaN: no value there) as shown: each one ('a / – / c') for up to
-    FEW_TERRAINS terrains, else 'median [q25, q75]' of the finite ones; '–' when none is finite."""
-    finite = [x for x in values if np.isfinite(x)]
-    if not finite:
+    """Per-terrain values (in terrain order, NaN: no value there; inf: a cost never paid) as shown: each one
+    ('a / – / c') for up to FEW_TERRAINS terrains, else 'median [q25, q75]' of the known ones; '–' when none is."""
+    known = np.asarray([x for x in values if not np.isnan(x)], float)
+    if not len(known):
         return "–"
     if len(values) <= FEW_TERRAINS:
         return " / ".join(fmt(x) for x in values)
-    q25, med, q75 = np.quantile(finite, [0.25, 0.5, 0.75])
+    # interpolating towards an infinite cost is undefined: take the nearest order statistic then
+    method = "linear" if np.isfinite(known).all() else "nearest"
+    q25, med, q75 = np.quantile(known, [0.25, 0.5, 0.75], method=method)
     return f"{fmt(med)} [{fmt(q25)}, {fmt(q75)}]"

@@ -3,9 +3,11 @@
 Optional columns the harness may not have written (reference columns, counts, ...) are added as NaN (flags as
 False), so every figure can rely on them; gaps are recomputed from their reference values where those exist;
 an older store's statuses are read as the new ones; each row gets its feasibility (derived where the store predates
-the column), its problem class, vehicle model and terrain (reports/data/classes.py) and a readable instance label.
+the column), its problem class, vehicle model and terrain (reports/data/classes.py), a readable instance label, its
+solver label (labels.py), its time with the reference's cost, and what its verdicts are judged against (targets.py).
 """
 import json
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -13,14 +15,17 @@ import numpy as np
 import pandas as pd
 
 from roverbench.bench.results.contract import BOUND_TOL, LEGACY_STATUSES, ZONE_TOL, StoreError, read_table
+from roverbench.reports.data import targets
 from roverbench.reports.data.classes import describe, params_of, vehicle_model, zones_of
+from roverbench.reports.data.labels import solver_labels
 
 PAPER_SCHEMES = ("interior-point", "sqp", "active-set", "quasi-newton", "sa")
 REQUIRED = ("solver", "n", "status", "mission_time")
 NUMERIC = ("terrain_seed", "m", "seed", "budget", "straight_time", "improvement", "improvement_pct",
            "wall_time", "cpu_time", "objective_time", "nfev", "ngev", "nit", "ncev", "ncgev", "min_speed",
            "bound_violation", "max_violation", "max_slope_deg", "t_ref", "gap", "best_known_n", "gap_best",
-           "calibration", "reference_time")
+           "calibration", "reference_time", "charged", "charge_gradient", "charge_constraint", "charge_jacobian",
+           "first_feasible")
 FLAGS = ("stochastic", "plugin_success", "uses_reference", "reference_violated")   # False when the store lacks them
 TEXT_DEFAULTS = {"problem": "problem", "problem_key": "", "problem_params": "{}", "solver_family": "",
                  "gradient": "exact", "message": "", "solver_params": "{}", "constraint_mode": ""}
@@ -40,6 +45,7 @@ class StoreTables:
     meta: dict
     notes: list = field(default_factory=list)
     grad_cost: float | None = None       # meta.json's measured cost of a gradient in value evaluations, if any
+    leave_one_out: bool = False          # f_L of every run is the best of the other solvers (targets.for_options)
 
     @property
     def labels(self):
@@ -87,11 +93,17 @@ def instance_labels(runs):
     return runs["instance"].map(texts.where(~texts.duplicated(keep=False), numbered))
 
 
+def natural(name):
+    """A sort key reading the numbers in a name as numbers ('budget 500·N' before 'budget 3000·N')."""
+    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", name)]
+
+
 def solver_order(names):
-    """The paper's schemes in the paper's order, then every other solver alphabetically."""
-    base = {name: name.split("[")[0] for name in names}
-    paper = sorted((n for n in names if base[n] in PAPER_SCHEMES), key=lambda n: (PAPER_SCHEMES.index(base[n]), n))
-    return paper + sorted(n for n in names if base[n] not in PAPER_SCHEMES)
+    """The paper's schemes in the paper's order, then every other solver alphabetically (numbers by value)."""
+    base = {name: name.split("[")[0].strip() for name in names}
+    paper = sorted((n for n in names if base[n] in PAPER_SCHEMES),
+                   key=lambda n: (PAPER_SCHEMES.index(base[n]), natural(n)))
+    return paper + sorted((n for n in names if base[n] not in PAPER_SCHEMES), key=natural)
 
 
 def normalize_runs(runs):
@@ -114,14 +126,17 @@ def normalize_runs(runs):
         runs["key"] = [f"row{i}" for i in range(len(runs))]
     if "y" not in runs:
         runs["y"] = None
+    runs["straight_feasible"] = runs["straight_feasible"].astype("boolean") if "straight_feasible" in runs \
+        else pd.Series(pd.NA, runs.index, "boolean")
+    runs["best_known_by"] = runs["best_known_by"].astype(object) if "best_known_by" in runs else None
     derive_values(runs)
     runs["feasible"] = judged_feasible(runs)
     runs["instance"] = [instance_key(p, q, m) for p, q, m in zip(runs["problem"], runs["problem_params"], runs["m"])]
     runs["instance_label"] = instance_labels(runs)
     describe(runs)
-    several_modes = runs["gradient"].nunique() > 1
-    labels = [f"{s} [{g}]" if several_modes and g != "exact" else s for s, g in zip(runs["solver"], runs["gradient"])]
+    labels = solver_labels(runs)
     runs["label"] = pd.Categorical(labels, categories=solver_order(set(labels)))
+    runs["total_time"] = runs["wall_time"] + runs["reference_time"].fillna(0.0).where(runs["uses_reference"], 0.0)
     return runs
 
 
@@ -210,5 +225,18 @@ def load_store(path):
     if not traces.empty and "ngev" not in traces:
         traces["ngev"] = 0
         notes.append("the traces have no ngev (an older store): gradient evaluations before a first hit count as 0")
+    if not traces.empty:
+        traces["charged"] = pd.to_numeric(traces["charged"], errors="coerce").astype(float) \
+            if "charged" in traces else np.nan
     iterates = attach_cells(read_frame(path, "iterates"), runs, "iterates", notes)
-    return StoreTables(path, runs, traces, iterates, meta, notes, declared_grad_cost(meta, notes))
+    targets.attach(runs, traces, notes)
+    # a row that counted nothing (an error before the first call) has no cost to charge
+    counted = runs["nfev"].fillna(0) > 0
+    uncharged = int((runs["charged"].isna() & counted).sum()) + (int(traces["charged"].isna().sum())
+                                                                  if not traces.empty else 0)
+    grad_cost = declared_grad_cost(meta, notes if uncharged else [])
+    if uncharged:
+        notes.append(f"{uncharged} run or trace row(s) have no charged evaluation count (an older store): they are "
+                     "charged nfev + g·ngev, g the gradient cost of meta.json or --grad-cost, and no constraint "
+                     "evaluations")
+    return StoreTables(path, runs, traces, iterates, meta, notes, grad_cost)

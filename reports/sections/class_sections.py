@@ -7,21 +7,24 @@ from roverbench.reports.artifact import Artifact
 from roverbench.reports.data.aggregate import F_L_TEXT, converged, gap_to_bound, instance_order, nearest_n
 from roverbench.reports.data.classes import CLASSES
 from roverbench.reports.data.numbers import percent, share
+from roverbench.reports.data.targets import circular_caveat, judged
 from roverbench.reports.sections.fig_paths import paths_figure, pick_instance
 from roverbench.reports.table_io import to_html, write_table
 
 NAMES = [f"{kind}_{cls}" for cls in CLASSES for kind in ("class", "paths")]   # every name this module can write
 
 
-def solver_row(cells, success, gap, constrained):
-    """Raw and shown row of one solver over one class's cells."""
+def solver_row(cells, success, gap, constrained, leave_one_out=False):
+    """Raw and shown row of one solver over one class's cells (success over the runs with a verdict: targets.judged)."""
     ok = cells[cells["feasible"] & np.isfinite(cells["mission_time"])]
-    hits = int(success[cells.index].sum())
+    verdicts = judged(cells, leave_one_out)
+    hits, counted = int(success[cells.index[verdicts]].sum()), int(verdicts.sum())
     per_cell = gap[ok.index].groupby([ok["instance"], ok["n"]]).median()
     worst = gap[ok.index].max()
-    rec = {"cells": len(cells), "feasible": len(ok), "success": hits, "success_rate": hits / len(cells),
+    rec = {"cells": len(cells), "feasible": len(ok), "success": hits,
+           "success_rate": hits / counted if counted else np.nan,
            "gap_median_pct": per_cell.median() * 100, "gap_worst_pct": worst * 100}
-    row = {"Runs": len(cells), "Feasible": share(len(ok), len(cells)), "Feasible success": share(hits, len(cells)),
+    row = {"Runs": len(cells), "Feasible": share(len(ok), len(cells)), "Feasible success": share(hits, counted),
            "Gap to f_L, median [%]": percent(per_cell.median()), "Gap to f_L, worst [%]": percent(worst)}
     if constrained:
         rec["max_violation_worst"] = cells["max_violation"].max()
@@ -44,7 +47,7 @@ def class_table(store, cls, options, out):
             raw.append({"solver": label, "cells": 0})
             shown.append({"Solver": label, "Runs": "not run on this class"})
             continue
-        rec, row = solver_row(cells, success, gap, cls == "constrained")
+        rec, row = solver_row(cells, success, gap, cls == "constrained", store.leave_one_out)
         raw.append({"solver": label, **rec})
         shown.append({"Solver": label, **row})
     terrains, ns = at["instance"].nunique(), ", ".join(str(n) for n in sorted(at["n"].unique()))
@@ -52,10 +55,12 @@ def class_table(store, cls, options, out):
     return Artifact(f"class_{cls}", "table", f"{CLASSES[cls]}: every solver",
                     f"{terrains} terrain(s), N = {ns}, every run. Feasible: the final point stays on the map and "
                     "out of every keep-out zone. Feasible success: feasible and within τ = "
-                    f"{options.tau:g} of f_L by the Moré–Wild test (infeasible results count as failures). Gap to "
-                    "f_L over the feasible runs: median over (terrain, N) of the median over seeds, and the worst "
+                    f"{options.tau:g} of f_L by the Moré–Wild test from the start value of the targets table "
+                    "(infeasible, failed and timed-out runs count as failures). Gap to f_L over the feasible runs: "
+                    "median over (terrain, N) of the median over seeds, and the worst "
                     f"run. {F_L_TEXT}." + (" Zones handled: native (the solver takes the constraints) or penalty "
-                                           "(the harness's penalty rounds)." if cls == "constrained" else ""),
+                                           "(the harness's penalty rounds)." if cls == "constrained" else "")
+                    + (f" {caveat}" if (caveat := circular_caveat(at, store.leave_one_out)) else ""),
                     write_table(pd.DataFrame(raw), out, f"class_{cls}", shown),
                     "; ".join(f"{label} did not run on this class" for label in absent), to_html(shown))
 

@@ -46,7 +46,7 @@ def figure(store, options, colors, out):
         return Artifact("convergence", "figure", "Convergence", note=f"skipped: no usable trace rows at N = {n}")
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
     markers = solver_markers(store.labels)
-    for ax, x, xlabel in ((axes[0], "evals", "evaluations nfev + g·ngev [count]"), (axes[1], "wall", "wall time [s]")):
+    for ax, x, xlabel in ((axes[0], "evals", "charged evaluations [count]"), (axes[1], "wall", "wall time [s]")):
         xs = at[x].to_numpy(float)
         positive = xs[xs > 0]
         if not len(positive):
@@ -74,6 +74,7 @@ def figure(store, options, colors, out):
                     f"Best-so-far feasible mission time above f_L, median over every run (terrains and seeds) and "
                     f"the worst run (dotted), which the median hides. {F_L_TEXT}. A finished run keeps its final "
                     f"value; values at or below {GAP_FLOOR_PCT:g} % (f_L reached) sit on the labelled floor line. "
-                    f"A gradient counts g = {grad_cost(store, options):g} evaluations (see the profiles); the "
-                    "wall time of a solver that used the reference includes the time the reference took.",
+                    "Evaluations are charged as the budget counts them (a value 1, a gradient, constraint "
+                    "evaluation or Jacobian its declared share; see the profiles); the wall time of a solver given "
+                    "the reference includes the time the reference took.",
                     save(fig, out, "convergence"), note)

@@ -1,17 +1,25 @@
-"""COCO-style runtime ECDF: the share of (run, target) pairs reached vs first-hit evaluations and wall time."""
+"""COCO-style runtime ECDF: the share of (run, target) pairs reached vs first-hit evaluations per waypoint and vs
+wall time, one panel per N range (COCO draws one per dimension)."""
+from roverbench.bench.cell.charges import RANGES, range_index, range_label
 from roverbench.reports.artifact import Artifact
-from roverbench.reports.data.aggregate import F_L_TEXT
+from roverbench.reports.data.aggregate import F0_TEXT, F_L_TEXT
 from roverbench.reports.data.first_hit import PRECISIONS, precision_targets, run_hits
-from roverbench.reports.sections.profiles import MEASURES, cost_caption, draw_labels, rho
-from roverbench.reports.style import footnote, legend, plt, reference_handle, save
+from roverbench.reports.sections.profiles import cost_caption, draw_labels, rho
+from roverbench.reports.style import footnote, legend, log_ticks, plt, reference_handle, save
 from roverbench.reports.table_io import write_table
 
-COLUMNS = ["label", "key", "instance_label", "n", "seed", "target", "evals", "wall"]
+COLUMNS = ["label", "key", "instance_label", "n", "n_range", "seed", "target", "evals", "evals_per_n", "wall"]
+MEASURES = (("evals_per_n", "charged evaluations / N"), ("wall", "wall time [s]"))
+TARGET_TEXT = ("Target ε reached: best-so-far feasible time ≤ f_L + ε (f(x0) − f_L), i.e. all but the share ε of the "
+               "achievable improvement made")
 
 
 def pairs(store, options):
-    """Every (run, target ε) pair with its first-hit evals and wall time (inf when the run never reached it)."""
-    return run_hits(store, options, precision_targets(store.runs))[COLUMNS]
+    """Every (run, target ε) pair with its first-hit charged evaluations (in all and per waypoint), wall time (inf
+    when the run never reached it) and the N range of its run."""
+    table = run_hits(store, options, precision_targets(store.runs))
+    return table.assign(evals_per_n=table["evals"] / table["n"],
+                        n_range=table["n"].map(range_label))[COLUMNS]
 
 
 def shares(table, measure, budgets):
@@ -19,22 +27,36 @@ def shares(table, measure, budgets):
     return {label: rho(rows[measure], budgets) for label, rows in table.groupby("label", observed=True)}
 
 
+def ranges_of(table):
+    """The N ranges (bench/cell/charges.py) the pairs cover, in order, as their labels."""
+    present = sorted({range_index(n) for n in table["n"].unique()})
+    return [range_label(RANGES[i][0]) for i in present]
+
+
 def figure(store, options, colors, out):
-    """Two ECDF panels (evaluations, wall time) over every run, N and terrain, plus runtime_ecdf.csv."""
+    """ECDF panels, a row per measure (evaluations per waypoint, wall time) and a column per N range, plus
+    runtime_ecdf.csv."""
     table = pairs(store, options)
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
-    for ax, (measure, what) in zip(axes, MEASURES):
-        by_label = {label: rows[measure].to_numpy(float) for label, rows in table.groupby("label", observed=True)}
-        draw_labels(ax, by_label, store, colors)
-        ax.set_xlabel("first-hit evaluations nfev + g·ngev [count]" if measure == "evals"
-                      else "first-hit wall time [s]")
-        ax.set_ylabel("fraction of (run, target) pairs reached [-]")
-        ax.set_title(f"Runtime ECDF vs {what} ({table['key'].nunique()} runs × {len(PRECISIONS)} targets)")
-    legend(axes[0], reference_handle(store))
-    footnote(fig, f"Target ε reached: best-so-far feasible time ≤ f_L + ε|f_L|. {F_L_TEXT}.")
+    ranges = ranges_of(table)
+    fig, axes = plt.subplots(len(MEASURES), len(ranges), figsize=(6 * len(ranges), 4.4 * len(MEASURES)),
+                             squeeze=False)
+    for row, (measure, what) in zip(axes, MEASURES):
+        for ax, span in zip(row, ranges):
+            at = table[table["n_range"] == span]
+            by_label = {label: rows[measure].to_numpy(float) for label, rows in at.groupby("label", observed=True)}
+            draw_labels(ax, by_label, store, colors)
+            log_ticks(ax, "x")
+            ax.set_xlabel(f"first-hit {what}")
+            ax.set_ylabel("fraction of (run, target) pairs reached [-]")
+            ax.set_title(f"{span}: {at['key'].nunique()} runs × {len(PRECISIONS)} targets")
+    legend(axes[0][0], reference_handle(store))
+    fig.subplots_adjust(hspace=0.35)
+    footnote(fig, f"{TARGET_TEXT}. {F0_TEXT}. {F_L_TEXT}.")
     csv = write_table(table.rename(columns={"label": "solver"}), out, "runtime_ecdf", markdown=False)
-    return Artifact("runtime_ecdf", "figure", "Runtime ECDF (COCO-style, targets 1e-1 … 1e-7)",
-                    "Targets: a run reaches precision ε when its best-so-far feasible time f ≤ f_L + ε|f_L|, "
-                    f"for ε = 1e-1 … 1e-7 ({F_L_TEXT}); each solver's curve is the share of "
-                    "its (run, target) pairs over every terrain, N and seed reached within the budget. "
-                    + cost_caption(store, options), save(fig, out, "runtime_ecdf") + csv)
+    return Artifact("runtime_ecdf", "figure", "Runtime ECDF (COCO-style, targets ε = 1e-1 … 1e-7 of the improvement)",
+                    f"Targets: a run reaches precision ε when its best-so-far feasible time f ≤ f_L + ε (f(x0) − "
+                    f"f_L), for ε = 1e-1 … 1e-7: it has made all but the share ε of the improvement from its start "
+                    f"to the best known, so a run at its start has reached none. {F0_TEXT}. {F_L_TEXT}. Each "
+                    "solver's curve is the share of its (run, target) pairs over every terrain, N and seed of the "
+                    "panel's N range reached within the budget; top: charged evaluations divided by N, bottom: wall "
+                    "time. " + cost_caption(store, options), save(fig, out, "runtime_ecdf") + csv)

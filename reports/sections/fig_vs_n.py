@@ -5,6 +5,7 @@ from matplotlib.ticker import MaxNLocator
 
 from roverbench.reports.artifact import Artifact
 from roverbench.reports.data.aggregate import F_L_TEXT, feasible, lower_bound_of, per_instance
+from roverbench.reports.data.first_hit import charged, grad_cost
 from roverbench.reports.style import (
     failure_legend_handle,
     footnote,
@@ -108,18 +109,24 @@ def fig4(store, options, colors, out):
 def fig5(store, options, colors, out):
     """Wall time and objective evaluations vs N per solver (median and worst run), log scale."""
     fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
+    runs = store.runs
+    runs = runs.assign(evals=charged(runs["nfev"], runs["ngev"], runs["gradient"], grad_cost(store, options),
+                                     runs["charged"]))
     marked = 0
-    for ax, value, ylabel in ((axes[0], "wall_time", "wall time of the solve [s]"),
-                              (axes[1], "nfev", "objective evaluations [count]")):
-        marked += solver_lines(ax, store.runs, store.labels, colors, value, worst="max")
+    for ax, value, ylabel in ((axes[0], "total_time", "computation time of the solve [s]"),
+                              (axes[1], "evals", "charged evaluations [count]")):
+        marked += solver_lines(ax, runs, store.labels, colors, value, worst="max")
         ax.set_yscale("log")
         log_ticks(ax)
         ax.set_ylabel(ylabel)
     axes[0].set_title("Computation time vs N (median over terrains; dotted: worst run)")
-    axes[1].set_title("Objective evaluations vs N (median over terrains; dotted: worst run)")
+    axes[1].set_title("Charged evaluations vs N (median over terrains; dotted: worst run)")
     worst = Line2D([], [], color="0.3", ls=":", label="dotted: the solver's worst run at that N")
     legend(axes[0], [worst] + ([failure_legend_handle()] if marked else []))
     return Artifact("fig5_time_vs_n", "figure", "Computation time and evaluations vs N (paper Fig. 5)",
                     "Median over terrains of each terrain's median over seeds, and the worst run (dotted). Only the "
-                    "solve is timed; evaluations are counted by the harness, not reported by the solver.",
+                    "solve is timed, plus the computation of the continuous reference for a solver given it; "
+                    "evaluations are counted by the harness, not reported by the solver, and charged as the budget "
+                    "is: a value 1, a gradient, a constraint evaluation and a constraint Jacobian their declared "
+                    "share of a value.",
                     save(fig, out, "fig5_time_vs_n"))

@@ -1,11 +1,16 @@
-"""The findings at the top of index.html, generated from the store: misses of the best-known optimum per terrain,
-success rates, speed ratios, feasibility with keep-out zones, vehicle model differences; and reference warnings."""
+"""The findings at the top of index.html, in plain words, generated from the store: misses of the best path known
+per terrain, success rates (with their caveat), speed ratios, feasibility with keep-out zones, start values off the
+straight line, budgets, runs that waited, vehicle model differences; and reference warnings."""
 import numpy as np
 
+from roverbench.bench.results.anchors import FIRST, STRAIGHT
 from roverbench.reports.data.aggregate import converged, feasible, misses, nearest_n
 from roverbench.reports.data.classes import model_order
+from roverbench.reports.data.labels import budget_at
 from roverbench.reports.data.numbers import sig
+from roverbench.reports.data.targets import circular_caveat, independent, judged, provenance
 from roverbench.reports.sections.model_error import model_differences
+from roverbench.reports.sections.timing import WAIT_RATIO, not_the_solvers
 
 MAX_LISTED = 4           # terrains named per solver group before "and k more"
 REFERENCE_RTOL = 1e-6    # a feasible time this far below t_ref (relative) proves t_ref wrong
@@ -30,8 +35,25 @@ def reference_warnings(runs):
             "those terrains are not trustworthy (the gaps to the best-known value f_L are)."]
 
 
+def best_path_text(runs):
+    """What 'the best path known' is, for the first sentence that uses it."""
+    polished = independent(runs).any()
+    return ("the fastest path with that many waypoints any run" + (", or the polish of the reference path," if polished
+                                                                   else "") + " found there")
+
+
+def miss_text(row):
+    """How one solver missed on one terrain: by how much, or how many of its runs failed."""
+    if np.isnan(row.time):
+        return "no feasible result"
+    if np.isinf(row.time):
+        return f"{int(row.failed)} of {int(row.cells)} runs failed, the others +{sig(row.usable_miss * 100)} %"
+    return f"+{sig(row.miss * 100)} %"
+
+
 def miss_findings(runs, n, rtol):
-    """Which solvers miss f_L at N = n on which terrains and by how much; solvers with the same misses are grouped."""
+    """Which solvers miss f_L at N = n on which terrains and by how much; solvers with the same misses are grouped.
+    A run that failed (infeasible, error, timeout) is a miss."""
     table = misses(runs, n, rtol)
     terrains = table["instance"].nunique()
     label_of = runs.drop_duplicates("instance").set_index("instance")["instance_label"]
@@ -41,48 +63,138 @@ def miss_findings(runs, n, rtol):
         if missed.empty:
             clean.append(str(label))
             continue
-        parts = [f"{label_of[r.instance]} ({'no feasible result' if np.isnan(r.miss) else f'+{sig(r.miss * 100)} %'})"
-                 for r in missed.itertuples()]
+        parts = [f"{label_of[r.instance]} ({miss_text(r)})" for r in missed.itertuples()]
         more = f" and {len(parts) - MAX_LISTED} more" if len(parts) > MAX_LISTED else ""
         key = (len(missed), ", ".join(parts[:MAX_LISTED]) + more)
         groups.setdefault(key, []).append(str(label))
-    found = [f"At N = {n}, {joined(labels)} miss{'es' if len(labels) == 1 else ''} the best-known optimum f_L "
-             f"(by more than {rtol * 100:g} %) on {k} of {terrains} terrain(s): {text}."
-             for (k, text), labels in groups.items()]
+    found = []
+    for (k, text), labels in groups.items():
+        defined = "" if found else f" ({best_path_text(runs)})"
+        found.append(f"At N = {n} waypoints, {joined(labels)} end{'s' if len(labels) == 1 else ''} more than "
+                     f"{rtol * 100:g} % slower than the best path known{defined} on {k} of {terrains} terrain(s): "
+                     f"{text}.")
     if clean:
-        found.append(f"At N = {n}, {joined(clean)} reach{'es' if len(clean) == 1 else ''} f_L on every terrain.")
+        found.append(f"At N = {n} waypoints, {joined(clean)} reach{'es' if len(clean) == 1 else ''} the best path "
+                     f"known on every terrain{'' if found else f' ({best_path_text(runs)})'}.")
     return found
 
 
-def success_finding(runs, labels, tau):
-    """Success rate per solver over every N, best first."""
+def split(labels, given):
+    """The labels in two groups: solvers that worked alone, and those given the continuous reference path."""
+    return [label for label in labels if label not in given], [label for label in labels if label in given]
+
+
+GIVEN = ("Solvers given the continuous reference path, ranked apart because they start from another method's "
+         "answer")
+
+
+def success_finding(runs, labels, tau, given=(), leave_one_out=False):
+    """Success rate per solver over every N, best first; solvers given the reference ranked in their own group, and
+    a caveat where the best path known came only from the solvers ranked."""
     passed = converged(runs, tau)
-    rates = sorted(((passed[runs["label"] == label].mean(), label) for label in labels
-                    if (runs["label"] == label).any()), key=lambda r: -r[0])
-    return [f"Success over every terrain and N (final point feasible and within τ = {tau:g} of f_L): "
-            + ", ".join(f"{label} {rate * 100:.0f} %" for rate, label in rates) + "."]
+
+    judged_runs = judged(runs, leave_one_out)
+
+    def ranking(group):
+        ran = [label for label in group if (runs["label"] == label).any()]
+        judged = [label for label in ran if (judged_runs & (runs["label"] == label)).any()]
+        rates = sorted(((passed[judged_runs & (runs["label"] == label)].mean(), label) for label in judged),
+                       key=lambda r: -r[0])
+        return ", ".join([f"{label} {rate * 100:.0f} %" for rate, label in rates]
+                         + [f"{label} (no other result to judge it against)" for label in ran if label not in judged])
+    alone, helped = split(labels, given)
+    against = "the best path known without its own runs" if leave_one_out else "the best path known"
+    line = (f"Success rate over every terrain and N (a run succeeds when it ends at a feasible path that closes all "
+            f"but {tau * 100:g} % of the gap between its start and {against}; an infeasible, failed or timed-out "
+            f"run fails): {ranking(alone) or 'none'}.")
+    if helped:
+        line += f" {GIVEN}: {ranking(helped)}."
+    caveat = circular_caveat(runs, leave_one_out)
+    return [line + (f" {caveat}" if caveat else "")]
 
 
-def speed_finding(runs, n):
-    """Median wall time per solve at N = n: the fastest solver and how many times slower the others are."""
-    at = runs[(runs["n"] == n) & np.isfinite(runs["wall_time"])]
-    wall = at.groupby("label", observed=True)["wall_time"].median().sort_values()
-    if len(wall) < 2 or not wall.iloc[0] > 0:
+def speed_finding(runs, n, given=()):
+    """Median time per solve at N = n (the reference's time included for the solvers given it): the fastest solver
+    and how many times slower the others are; solvers given the reference ranked apart."""
+    at = runs[(runs["n"] == n) & np.isfinite(runs["total_time"])]
+    times = at.groupby("label", observed=True)["total_time"].median().sort_values()
+    alone, helped = split(list(times.index), given)
+    if not alone or not times[alone[0]] > 0:
         return []
-    ratios = ", ".join(f"{label} {sig(t / wall.iloc[0])}×" for label, t in wall.iloc[1:].items())
-    return [f"Speed at N = {n} (median wall time per solve): {wall.index[0]} is the fastest at "
-            f"{sig(wall.iloc[0])} s; the others take {ratios} as long."]
+    ratios = ", ".join(f"{label} {sig(times[label] / times[alone[0]])}×" for label in alone[1:])
+    line = f"Speed at N = {n} waypoints (median computation time per solve): " + (
+        f"{alone[0]} is the fastest at {sig(times[alone[0]])} s; the others take {ratios} as long." if ratios
+        else f"{alone[0]} takes {sig(times[alone[0]])} s.")
+    if helped:
+        line += (f" {GIVEN} (their time includes computing it): "
+                 + ", ".join(f"{label} {sig(times[label])} s" for label in helped) + ".")
+    return [line]
 
 
-def feasibility_finding(runs, labels):
+def feasibility_finding(runs, labels, given=()):
     """Share of feasible final points per solver on the problems with keep-out zones (none without zones)."""
     zoned = runs[runs["has_zones"]]
     if zoned.empty:
         return []
-    rates = [(zoned.loc[zoned["label"] == label, "feasible"].mean(), label) for label in labels
-             if (zoned["label"] == label).any()]
-    return [f"With keep-out zones ({len(zoned)} runs), the share of feasible final points: "
-            + ", ".join(f"{label} {rate * 100:.0f} %" for rate, label in sorted(rates, key=lambda r: -r[0])) + "."]
+
+    def ranking(group):
+        rates = [(zoned.loc[zoned["label"] == label, "feasible"].mean(), label) for label in group
+                 if (zoned["label"] == label).any()]
+        return ", ".join(f"{label} {rate * 100:.0f} %" for rate, label in sorted(rates, key=lambda r: -r[0]))
+    alone, helped = split(labels, given)
+    line = (f"With keep-out zones ({len(zoned)} runs), the share of runs ending at a path outside every zone: "
+            f"{ranking(alone) or 'none'}.")
+    return [line + (f" {GIVEN}: {ranking(helped)}." if helped and ranking(helped) else "")]
+
+
+def anchor_finding(runs):
+    """Where the straight line is not feasible, from what a run's progress is measured instead (none otherwise)."""
+    problems = provenance(runs)
+    moved = problems[problems["anchor"] != STRAIGHT]
+    if moved.empty:
+        return []
+    where = [f"{terrain} (N = {', '.join(str(n) for n in rows['n'])})" for terrain, rows in
+             moved.groupby("terrain", sort=False)]
+    firsts = (moved["anchor"] == FIRST).all()
+    start = ("the slowest first feasible path the solvers found there" if firsts
+             else "the slowest feasible path known there")
+    return [f"On {len(moved)} of {len(problems)} terrain and N pairs the straight line is not a feasible path (it "
+            f"crosses a keep-out zone or a slope too steep): {joined(where)}. There a run's progress is measured from "
+            f"{start} instead of from the straight line."]
+
+
+def budget_finding(runs, labels, n):
+    """The budgets at N = n when they differ between solvers (a solver run at several budgets is several labels)."""
+    at = runs[runs["n"] == n]
+    budgets = {}
+    for label in labels:
+        values = at.loc[at["label"] == label, "budget"].dropna().unique()
+        if len(values) == 1:
+            budgets[label] = budget_at(values[0], n)
+    if len(set(budgets.values())) < 2:
+        return []
+    by_budget = {}
+    for label, text in budgets.items():
+        by_budget.setdefault(text, []).append(label)
+    several = sorted({str(s) for s, k in at.groupby("solver")["label"].nunique().items() if k > 1})
+    line = (f"Budgets differ at N = {n} waypoints: "
+            + "; ".join(f"{text} charged evaluations for {joined(group)}" for text, group in by_budget.items())
+            + " (a value costs one evaluation; a gradient or a constraint evaluation its declared share). Success "
+            "and speed compare runs that were allowed different amounts of work.")
+    if several:
+        line += f" {joined(several)} ran at several budgets, each shown as its own solver."
+    return [line]
+
+
+def timing_finding(runs):
+    """How many runs took far more wall time than processor time (none when no run did)."""
+    flagged = not_the_solvers(runs)
+    if flagged.empty:
+        return []
+    return [f"{len(flagged)} of {len(runs)} runs took more than {WAIT_RATIO:g}× their processor time in wall time "
+            f"({joined(sorted(set(flagged['label'].astype(str))))}; listed in the table of runs whose time is not the "
+            "solver's): the extra time went to waiting for a processor or to compiling code, so their times "
+            "overstate what the solver needed."]
 
 
 def model_finding(runs):
@@ -98,7 +210,9 @@ def model_finding(runs):
 
 def findings(store, options):
     """(warnings, findings): the red warnings and the plain findings of the store, as text lines."""
-    runs, n = store.runs, nearest_n(store.runs["n"], options.paths_n)
-    lines = (miss_findings(runs, n, options.reach_rtol) + success_finding(runs, store.labels, options.tau)
-             + speed_finding(runs, n) + feasibility_finding(runs, store.labels) + model_finding(runs))
+    runs, n, given = store.runs, nearest_n(store.runs["n"], options.paths_n), store.reference_labels
+    lines = (miss_findings(runs, n, options.reach_rtol)
+             + success_finding(runs, store.labels, options.tau, given, store.leave_one_out)
+             + speed_finding(runs, n, given) + feasibility_finding(runs, store.labels, given) + anchor_finding(runs)
+             + budget_finding(runs, store.labels, n) + timing_finding(runs) + model_finding(runs))
     return reference_warnings(runs), lines

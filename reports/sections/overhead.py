@@ -15,10 +15,11 @@ PARTS = (("objective_us", "objective", "o"), ("solver_us", "solver's own", "s"),
 
 
 def per_evaluation(runs, g):
-    """Per run with a measured objective time: charged evaluations (nfev + g·ngev, g = 0 for forward differences)
-    and µs per evaluation of the whole solve, inside the objective and outside it (the solver's own)."""
+    """Per run with a measured objective time: charged evaluations (the stored count; older stores nfev + g·ngev,
+    g = 0 for forward differences) and µs per evaluation of the whole solve, inside the objective and outside it
+    (the solver's own)."""
     objective = runs["objective_time"]
-    evals = charged(runs["nfev"], runs["ngev"], runs["gradient"], g)
+    evals = charged(runs["nfev"], runs["ngev"], runs["gradient"], g, runs["charged"])
     timed = np.isfinite(objective) & np.isfinite(runs["wall_time"]) & (evals > 0)
     rows = runs.loc[timed, ["label"]].assign(evals=evals[timed], wall=runs.loc[timed, "wall_time"],
                                              objective=objective[timed])
@@ -78,8 +79,8 @@ def artifacts(store, options, colors, out):
     files = figure(table, colors, out) + write_table(table, out, NAME, shown(table))
     return [Artifact(NAME, "figure", "Time per evaluation: objective and solver overhead (companion of Fig. 5)",
                      "Per solver, the median over its runs of the solve's wall time per charged evaluation "
-                     f"(nfev + g·ngev, g = {g:g} as in the first-hit costs; forward-difference gradients add nothing "
-                     "to nfev), split into the time inside the harness's counted objective calls (values, gradients, "
-                     "constraints: the problem's cost, the harness's counting included) and the rest (the solver's "
-                     "own: its library's bookkeeping, linear algebra, random numbers). Objective share: the median "
-                     "of objective time over wall time.", files, html=to_html(shown(table)))]
+                     "(as the budget counts them: a value 1, a gradient, constraint evaluation or Jacobian its "
+                     "declared share), split into the time inside the harness's counted objective calls (values, "
+                     "gradients, constraints: the problem's cost, the harness's counting included) and the rest (the "
+                     "solver's own: its library's bookkeeping, linear algebra, random numbers). Objective share: the "
+                     "median of objective time over wall time.", files, html=to_html(shown(table)))]

@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 
 from roverbench.reports.artifact import Artifact
-from roverbench.reports.data.aggregate import F_L_TEXT
+from roverbench.reports.data.aggregate import F0_TEXT, F_L_TEXT
 from roverbench.reports.data.first_hit import grad_cost, more_wild_targets, run_hits
 from roverbench.reports.style import footnote, legend, plt, reference_handle, save, solver_markers
 from roverbench.reports.table_io import write_table
@@ -17,8 +17,10 @@ from roverbench.reports.table_io import write_table
 MEASURES = (("evals", "evaluations"), ("wall", "wall time"))
 SUMMARY_ALPHAS = (1.0, 2.0, 10.0)
 PROBLEM = ["instance", "n", "seed"]
-SOLVED_TEXT = ("Solved: a feasible best-so-far time f with f(x0) − f ≥ (1 − τ)(f(x0) − f_L), f(x0) the "
-               f"straight line. {F_L_TEXT}.")
+ALONE = "solvers working alone"
+GIVEN = "solvers given the continuous reference (ranked among themselves)"
+SOLVED_TEXT = ("Solved: a feasible best-so-far time f with f(x0) − f ≥ (1 − τ)(f(x0) − f_L), f(x0) the start "
+               f"value (the straight line where it is feasible). {F_L_TEXT}.")
 
 
 def profile_hits(store, options):
@@ -60,21 +62,35 @@ def simplex_gradients(costs):
     return costs.div(costs.index.get_level_values("n").to_numpy(float) + 1.0, axis=0)
 
 
+def groups(store):
+    """The ranking groups: (title, labels) of the solvers that worked alone, then of those given the continuous
+    reference (its path is another method's answer, so they are ranked among themselves)."""
+    given = store.reference_labels
+    alone = [label for label in store.labels if label not in given]
+    helped = [label for label in store.labels if label in given]
+    return [(title, labels) for title, labels in ((ALONE, alone), (GIVEN, helped)) if labels]
+
+
 def profile_ratios(store, options):
-    """Per measure: the performance ratios of every problem and label."""
+    """Per measure: the performance ratios of every problem and label, each group's against its own best."""
     hits = profile_hits(store, options)
-    return {measure: ratios(cost_table(hits, measure, store.labels)) for measure, _ in MEASURES}
+    by_measure = {}
+    for measure, _ in MEASURES:
+        costs = cost_table(hits, measure, store.labels)
+        by_measure[measure] = pd.concat([ratios(costs[labels]) for _, labels in groups(store)], axis=1)
+    return by_measure
 
 
 def summary(store, options, ratios_by_measure=None):
-    """Per label and measure: problems, ρ(1), ρ(2), ρ(10) and the fraction solved at all."""
+    """Per label and measure: its group, problems, ρ(1), ρ(2), ρ(10) and the fraction solved at all."""
     ratios_by_measure = ratios_by_measure or profile_ratios(store, options)
+    group_of = {label: title for title, labels in groups(store) for label in labels}
     rows = []
     for measure, _ in MEASURES:
         r = ratios_by_measure[measure]
         for label in store.labels:
             values = rho(r[label], SUMMARY_ALPHAS)
-            rows.append({"solver": label, "measure": measure, "problems": len(r),
+            rows.append({"solver": label, "measure": measure, "group": group_of[label], "problems": len(r),
                          **{f"rho({a:g})": v for a, v in zip(SUMMARY_ALPHAS, values)},
                          "solved": float(np.isfinite(r[label]).mean()),
                          "uses_reference": label in store.reference_labels})
@@ -105,20 +121,24 @@ def draw_labels(ax, values_by_label, store, colors, low=None):
 
 
 def cost_caption(store, options):
-    """What a cost is: the first hit, gradients at the grad cost, the reference's time in wall time."""
+    """What a cost is: the first hit, in charged evaluations or wall time, the reference's time for its users."""
+    legacy = store.runs["charged"].isna().any() or (not store.traces.empty and store.traces["charged"].isna().any())
     source = ("--grad-cost" if options.grad_cost is not None else "meta.json" if store.grad_cost is not None
               else "meta.json has none")
-    return (f"Cost = the first hit of the target: evaluations nfev + g·ngev with g = {grad_cost(store, options):g} "
-            f"({source}; forward-difference gradients are counted in nfev already), or wall time since the "
-            "solve started; a solver that used the harness's reference (dashed) has the reference's time added to "
-            "its wall time, not to its evaluations.")
+    older = (f" Rows of an older store without a charged count are charged nfev + g·ngev, g = "
+             f"{grad_cost(store, options):g} ({source}; forward-difference gradients are counted in nfev already)."
+             if legacy else "")
+    return ("Cost = the first hit of the target: charged evaluations as the budget counts them (a value 1, a gradient, "
+            "a constraint evaluation or Jacobian its declared share of a value), or wall time since the solve "
+            "started; a solver given the harness's continuous reference (dashed) has the reference's time added to "
+            f"its wall time, not to its evaluations.{older}")
 
 
 def unknown_start(name, title, store):
     """The skipped artifact when f(x0) is unknown (every cost needs the Moré–Wild test), else None."""
-    if store.runs["straight_time"].isna().all():
+    if store.runs["f0"].isna().all():
         return Artifact(name, "figure", title,
-                        note="skipped: the store has no straight-line times, "
+                        note="skipped: the store has no straight-line times or feasible start points, "
                              "so f(x0) of the convergence test is unknown")
     return None
 
@@ -128,24 +148,32 @@ def figure(store, options, colors, out):
     title = "Performance profiles (Dolan–Moré on first-hit costs, Moré–Wild test)"
     if (empty := unknown_start("profiles", title, store)) is not None:
         return empty
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+    ranked = groups(store)
+    fig, axes = plt.subplots(len(ranked), 2, figsize=(12, 4.6 * len(ranked)), squeeze=False)
     by_measure = profile_ratios(store, options)
-    for ax, (measure, what) in zip(axes, MEASURES):
-        r = by_measure[measure]
-        draw_labels(ax, r, store, colors, low=1.0)
-        ax.set_xscale("log", base=2)
-        ax.set_xlabel(f"performance ratio α ({what} / best {what}) [-]")
-        ax.set_ylabel("fraction of problems solved within α [-]")
-        ax.set_title(f"Dolan–Moré profile on first-hit {what} ({len(r)} problems, τ = {options.tau:g})")
-    legend(axes[0], reference_handle(store))
+    for row, (group, labels) in zip(axes, ranked):
+        for ax, (measure, what) in zip(row, MEASURES):
+            r = by_measure[measure][labels]
+            draw_labels(ax, r, store, colors, low=1.0)
+            ax.set_xscale("log", base=2)
+            ax.set_xlabel(f"performance ratio α ({what} / best {what} of the group) [-]")
+            ax.set_ylabel("fraction of problems solved within α [-]")
+            what_of = f"Dolan–Moré profile on first-hit {what} ({len(r)} problems, τ = {options.tau:g})"
+            ax.set_title(what_of if len(ranked) == 1 else f"{group[0].upper()}{group[1:]}:\n{what_of}")
+    others = [h for row in axes[1:] for h in row[0].get_legend_handles_labels()[0]]
+    legend(axes[0][0], others + reference_handle(store))
     footnote(fig, SOLVED_TEXT)
+    if len(ranked) > 1:
+        fig.subplots_adjust(hspace=0.45)
     files = save(fig, out, "profiles") + write_table(summary(store, options, by_measure), out, "profiles",
                                                      markdown=False)
     return Artifact("profiles", "figure", title,
                     "A problem is one (terrain, N, seed); solved when the best-so-far f passes f(x0) − f ≥ "
-                    f"(1 − τ)(f(x0) − f_L), f(x0) the straight line. {F_L_TEXT}. "
-                    + cost_caption(store, options) + " ρ(1) = share of problems where the solver was cheapest; "
-                    "the right end = share solved at all.", files)
+                    f"(1 − τ)(f(x0) − f_L). {F0_TEXT}. {F_L_TEXT}. "
+                    + cost_caption(store, options) + " ρ(1) = share of problems where the solver was cheapest in "
+                    "its group; the right end = share solved at all. Solvers given the continuous reference start "
+                    "from another method's answer: they are ranked among themselves, in their own row of panels.",
+                    files)
 
 
 def data_table(costs):

@@ -14,12 +14,14 @@ def test_report_command_writes_to_the_default_dir_with_the_options_given(tmp_pat
     # the figures the options reach: fig2 (--paths-n) and fig3 (--iterations-n); every figure: test_figures.py
     monkeypatch.setattr(report_build, "FIGURES", (fig2, fig3))
     store = make_store(tmp_path / "s", solvers=["quasi-newton", "sa"], ns=[6, 10], terrain_seeds=[0, 1])
-    assert main(["report", str(store), "--paths-n", "10", "--iterations-n", "6"]) == 0
+    assert main(["report", str(store), "--paths-n", "10", "--iterations-n", "6", "--leave-one-out"]) == 0
     assert (store / "report" / "index.html").is_file()
     out = capsys.readouterr().out
     assert f"report: {store / 'report' / 'index.html'}" in out
     assert "fig2_paths               fig2_paths.png, fig2_paths.svg" in out          # written: its files
-    titles = {a["name"]: a["title"] for a in json.loads((store / "report" / "report.json").read_text())["artifacts"]}
+    manifest = json.loads((store / "report" / "report.json").read_text())
+    assert manifest["options"]["leave_one_out"] and any(n.startswith("leave-one-out: ") for n in manifest["notes"])
+    titles = {a["name"]: a["title"] for a in manifest["artifacts"]}
     assert titles["fig2_paths"] == "Optimal paths at N = 10 (paper Fig. 2)"        # --paths-n reached it
     assert "fig3_iterations          skipped: no iterates of quasi-newton at N = 6" in out   # skipped: why
     assert pd.read_csv(store / "report" / "table2.csv")["n"].tolist() == [10, 10]

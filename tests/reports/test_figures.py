@@ -18,7 +18,7 @@ from support.report_store import MULTISTART, install_fake_problems, make_store
 
 FIGURES = ["fig2_paths", "fig3_iterations", "fig4_improvement_vs_n", "fig5_time_vs_n", "fig_gap_vs_n",
            "convergence", "profiles", "data_profiles", "runtime_ecdf"]
-TABLES = ["table2", "best_known_check", "status_counts", "class_smooth"]
+TABLES = ["table2", "best_known_check", "targets", "status_counts", "class_smooth"]
 
 
 def by_name(artifacts):
@@ -218,5 +218,6 @@ def test_store_where_every_cell_failed(tmp_path, monkeypatch, makers):
     assert arts["fig_gap_vs_n"].skipped and "no cell has a feasible mission time" in arts["fig_gap_vs_n"].note
     assert not arts["table2"].note                         # t_ref is there; only the cells have no value
     assert pd.read_csv(tmp_path / "r" / "profiles.csv")["solved"].tolist() == [0.0] * 4
-    assert "| gaussian seed 0 | 518.50 | no feasible result (error) | no feasible result (error, timeout) | 0 of 2 " \
-        "reached | 0 of 2 reached |" in (tmp_path / "r" / "best_known_check.md").read_text()
+    assert "| gaussian seed 0 | 518.50 | the polish of the reference path | no feasible result (error) | no feasible " \
+        "result (error, timeout) | 0 of 2 reached | 0 of 2 reached |" in (tmp_path / "r" / "best_known_check.md"
+                                                                          ).read_text()

@@ -37,11 +37,11 @@ def test_precision_targets_and_unreached_ones(tmp_path):
     store = load_store(first_hit_store(tmp_path / "s"))
     hits = hits_of(store, precision_targets(store.runs), 1.5)
     assert len(hits) == 5 * 7 and PRECISIONS[0] == 0.1 and PRECISIONS[-1] == pytest.approx(1e-7)
-    # f_L (1 + ε): 550, 505, 500.5, 500.05, 500.005, ... s
-    assert hits.loc["da0", "evals"].tolist() == [115.0, 330.0, 330.0, 330.0, 9600.0, 9600.0, 9600.0]
-    assert hits.loc["da1", "evals"].tolist() == [207.5, 4150.0] + [12450.0] * 5
-    assert hits.loc["qn", "evals"].tolist() == [50.0, 100.0, 100.0, 100.0] + [np.inf] * 3   # stops at 500.02 s
-    assert hits.loc["qn9", "evals"].tolist() == [135.0] * 7
+    # f_L + ε (f(x0) − f_L) = 500 + ε 100: 510, 501, 500.1, 500.01, 500.001, ... s (the start, 600 s, reaches none)
+    assert hits.loc["da0", "evals"].tolist() == [330.0, 330.0, 330.0] + [9600.0] * 4   # 500.04 s, then 500 s
+    assert hits.loc["da1", "evals"].tolist() == [4150.0, 4150.0] + [12450.0] * 5       # 501 s, then its final point
+    assert hits.loc["qn", "evals"].tolist() == [50.0, 100.0, 100.0] + [np.inf] * 4     # 510 s, then 500.02 s
+    assert hits.loc["qn9", "evals"].tolist() == [135.0] * 7                             # 490 + ε 110: 490 s at once
 
 
 def test_grad_cost_from_meta_from_options_and_by_default(tmp_path):
@@ -71,3 +71,13 @@ def test_older_traces_take_n_and_seed_from_runs_and_count_no_gradients(tmp_path)
     assert store.traces.groupby("key")["n"].first().to_dict() == {"da0": 4, "da1": 4, "qn": 4, "qn9": 9, "rp": 4}
     evals = hits_of(store, more_wild_targets(store.runs, 1e-3), 1.5)["evals"].droplevel("target")
     assert evals["da0"] == 300.0 and evals["da1"] == 12000 + 1.5 * 300   # the final point keeps its runs ngev
+
+
+def test_a_failed_run_reaches_no_target_whatever_its_trace_passed(tmp_path):
+    from roverbench.reports.data.first_hit import run_hits
+    store = load_store(first_hit_store(tmp_path / "s", da0={"status": "timeout"}))
+    hits = run_hits(store, Options(), more_wild_targets(store.runs, 1e-3)).set_index("key")
+    # da0's trace passed 500.1 s at 330 evaluations, but the run timed out: a miss in every verdict
+    assert hits.loc["da0", "evals"] == np.inf and hits.loc["da1", "evals"] == 12000 + 1.5 * 300
+    # its trace still draws its anytime curve
+    assert hits_of(store, more_wild_targets(store.runs, 1e-3), 1.5).loc[("da0", 1e-3), "evals"] == 330.0

@@ -5,7 +5,7 @@ import pytest
 
 from roverbench.reports import Options, load_store
 from roverbench.reports.data.aggregate import converged
-from roverbench.reports.sections.ecdf import pairs, shares
+from roverbench.reports.sections.ecdf import pairs, ranges_of, shares
 from roverbench.reports.sections.profiles import cost_table, profile_hits, ratios, rho, simplex_gradients, summary
 from support.first_hit import first_hit_store
 from support.report_store import MULTISTART, make_store
@@ -76,19 +76,26 @@ def test_stochastic_solver_is_charged_its_first_hit_not_its_final_count(hand):
     assert override["dual_annealing"].iloc[0] == 340.0
 
 
-def test_reference_users_pay_their_reference_time_in_wall_time(hand):
+def test_reference_users_pay_their_reference_time_and_are_ranked_apart(hand):
     assert hand.reference_labels == {"reference-polish"}
     table = summary(hand, Options()).set_index(["solver", "measure"])
-    # evaluations: reference-polish (17.5) is cheapest on both N = 4 problems, quasi-newton on N = 9
-    assert table.loc[("reference-polish", "evals"), "rho(1)"] == pytest.approx(2 / 3)
-    assert table.loc[("quasi-newton", "evals"), ["rho(1)", "rho(10)"]].tolist() == [pytest.approx(1 / 3), 1.0]
-    # wall: 0.01 s + its 3 s reference = 3.01 s against quasi-newton's 0.04 s (ratio 75.25)
+    # reference-polish starts from the reference's answer: it is ranked in its own group, so its 17.5 evaluations
+    # on the N = 4 problems do not set the best of the others; quasi-newton (100, 100, 135) is then cheapest on all 3
+    assert table.loc[("quasi-newton", "evals"), ["rho(1)", "rho(10)"]].tolist() == [1.0, 1.0]
+    # dual_annealing: 330 / 100 = 3.3 on seed 0, 12450 / 100 = 124.5 on seed 1, N = 9 never
+    assert table.loc[("dual_annealing", "evals"), ["rho(2)", "rho(10)"]].tolist() == [0.0, pytest.approx(1 / 3)]
+    # alone in its group it is the best wherever it solved (the N = 4 problems), in wall time too: 0.01 s + its 3 s
+    # reference is no ratio against quasi-newton's 0.04 s
+    assert table.loc[("reference-polish", "evals"), ["rho(1)", "solved"]].tolist() == pytest.approx([2 / 3, 2 / 3])
+    assert table.loc[("reference-polish", "wall"), "rho(1)"] == pytest.approx(2 / 3)
     assert table.loc[("quasi-newton", "wall"), "rho(1)"] == 1.0
-    assert table.loc[("reference-polish", "wall"), ["rho(10)", "solved"]].tolist() == [0.0, pytest.approx(2 / 3)]
     # dual_annealing: 0.3 / 0.04 = 7.5 on seed 0, 12 / 0.04 = 300 on seed 1
     assert table.loc[("dual_annealing", "wall"), "rho(10)"] == pytest.approx(1 / 3)
     assert table["uses_reference"].groupby("solver").first().to_dict() == {
         "dual_annealing": False, "quasi-newton": False, "reference-polish": True}
+    assert table["group"].groupby("solver").first().to_dict() == {
+        "dual_annealing": "solvers working alone", "quasi-newton": "solvers working alone",
+        "reference-polish": "solvers given the continuous reference (ranked among themselves)"}
 
 
 def test_data_profile_is_in_simplex_gradients(hand, tmp_path):
@@ -111,14 +118,19 @@ def test_runtime_ecdf_counts_run_target_pairs(hand, tmp_path):
     assert table.groupby("label", observed=True).size().to_dict() == {
         "quasi-newton": 14, "dual_annealing": 14, "reference-polish": 7}     # runs x 7 targets
     evals = shares(table, "evals", [49, 50, 100, 134, 135, 1e9])
-    # quasi-newton: N = 4 first hits 50, 100, 100, 100 and three never (it stops at 500.02 s); N = 9: 135 for all 7
-    assert evals["quasi-newton"].tolist() == pytest.approx([0, 1 / 14, 4 / 14, 4 / 14, 11 / 14, 11 / 14])
-    # dual_annealing seed 0: 115, 330 x 3, 9600 x 3; seed 1: 207.5, 4150, then its final point 12450 x 5
+    # targets f_L + ε (f(x0) − f_L): 510, 501, 500.1, 500.01, ... s at N = 4, 490 + ε 110 at N = 9
+    # quasi-newton: N = 4 first hits 50 (510 s), 100, 100 (500.02 s) and four never; N = 9: 135 for all 7
+    assert evals["quasi-newton"].tolist() == pytest.approx([0, 1 / 14, 3 / 14, 3 / 14, 10 / 14, 10 / 14])
+    # dual_annealing seed 0: 330 x 3 (500.04 s), 9600 x 4; seed 1: 4150 x 2 (501 s), then its final point 12450 x 5
     assert shares(table, "evals", [114, 115, 330, 4150, 9600, 12449, 12450])["dual_annealing"].tolist() == \
-        pytest.approx([0, 1 / 14, 5 / 14, 6 / 14, 9 / 14, 9 / 14, 1])
+        pytest.approx([0, 0, 3 / 14, 5 / 14, 9 / 14, 9 / 14, 1])
     wall = shares(table, "wall", [0.3, 3.0, 3.02])
     assert wall["reference-polish"].tolist() == [0, 0, 1]          # 0.01 s + the 3 s reference
-    assert wall["dual_annealing"][0] == pytest.approx(5 / 14)      # 0.1, 0.3 x 3 (seed 0) and 0.2 (seed 1)
+    assert wall["dual_annealing"][0] == pytest.approx(3 / 14)      # 0.3 s x 3 (seed 0)
+    # evaluations per waypoint: quasi-newton's 135 at N = 9 is 15 per waypoint; N 4 and 9 share the range 1-10
+    qn9 = table[(table["label"] == "quasi-newton") & (table["n"] == 9)]
+    assert qn9["evals_per_n"].tolist() == [15.0] * 7 and set(table["n_range"]) == {"N 1-10"}
+    assert ranges_of(pd.DataFrame({"n": [40, 3, 12, 10]})) == ["N 1-10", "N 11-30", "N 31+"]
     art = figure(hand, Options(), dict(zip(hand.labels, ["C0", "C1", "C2"])), tmp_path)
     assert art.files == ["runtime_ecdf.png", "runtime_ecdf.svg", "runtime_ecdf.csv"]
     assert len(pd.read_csv(tmp_path / "runtime_ecdf.csv")) == 35

@@ -127,19 +127,21 @@ def test_findings_name_the_misses_success_and_speed(tmp_path):
     warnings, lines = findings(store, Options())
     assert warnings == []
     assert lines == [
-        "At N = 6, interior-point, sqp, active-set and quasi-newton miss the best-known optimum f_L (by more than "
-        "0.1 %) on 1 of 3 terrain(s): gaussian seed 1 (+2.0 %).",
-        "At N = 6, sa misses the best-known optimum f_L (by more than 0.1 %) on 2 of 3 terrain(s): gaussian seed 1 "
-        "(+2.0 %), gaussian seed 2 (+0.20 %).",
-        f"At N = 6, {MULTISTART} reaches f_L on every terrain.",
-        "Success over every terrain and N (final point feasible and within τ = 0.001 of f_L): "
+        "At N = 6 waypoints, interior-point, sqp, active-set and quasi-newton end more than 0.1 % slower than the best "
+        "path known (the fastest path with that many waypoints any run, or the polish of the reference path, found "
+        "there) on 1 of 3 terrain(s): gaussian seed 1 (+2.0 %).",
+        "At N = 6 waypoints, sa ends more than 0.1 % slower than the best path known on 2 of 3 terrain(s): gaussian "
+        "seed 1 (+2.0 %), gaussian seed 2 (+0.20 %).",
+        f"At N = 6 waypoints, {MULTISTART} reaches the best path known on every terrain.",
+        "Success rate over every terrain and N (a run succeeds when it ends at a feasible path that closes all but "
+        "0.1 % of the gap between its start and the best path known; an infeasible, failed or timed-out run fails): "
         f"{MULTISTART} 100 %, interior-point 67 %, sqp 67 %, active-set 67 %, quasi-newton 67 %, sa 50 %.",
-        "Speed at N = 6 (median wall time per solve): quasi-newton is the fastest at 0.10 s; the others take "
-        f"active-set 2.0×, sqp 3.0×, interior-point 4.0×, {MULTISTART} 8.0×, sa 20× as long."]
+        "Speed at N = 6 waypoints (median computation time per solve): quasi-newton is the fastest at 0.10 s; the "
+        f"others take active-set 2.0×, sqp 3.0×, interior-point 4.0×, {MULTISTART} 8.0×, sa 20× as long."]
     zoned = load_store(mixed_store(tmp_path / "z", failed={("quasi-newton", 2, 6, 0): "infeasible"}))
     assert findings(zoned, Options())[1][-1] == (
-        "With keep-out zones (21 runs), the share of feasible final points: interior-point 100 %, sqp 100 %, "
-        f"active-set 100 %, sa 100 %, {MULTISTART} 100 %, quasi-newton 67 %.")
+        "With keep-out zones (21 runs), the share of runs ending at a path outside every zone: interior-point 100 %, "
+        f"sqp 100 %, active-set 100 %, sa 100 %, {MULTISTART} 100 %, quasi-newton 67 %.")
 
 
 def test_a_wrong_reference_is_a_red_warning_at_the_top(tmp_path, monkeypatch):

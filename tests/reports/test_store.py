@@ -23,9 +23,11 @@ def test_missing_reference_columns_become_nan_and_gaps_are_recomputed(tmp_path):
     store = load_store(make_store(tmp_path / "s", reference=False, traces=False, iterates=False, meta=False))
     assert store.runs[REFERENCE_COLUMNS].isna().all().all()
     assert store.traces.empty and store.iterates.empty
+    # every row carries its charged count, so a missing grad_cost charges nothing differently and is not noted
     assert set(store.notes) == {"no traces table in the store", "no iterates table in the store",
-                                "no meta.json in the store", "meta.json has no grad_cost: a gradient evaluation is "
-                                "charged 1.0 value evaluation (unless --grad-cost)"}
+                                "no meta.json in the store", "the store does not say who found the best-known "
+                                "values (an older store): the report names the run holding the least feasible time, "
+                                "or the reference when the stored value is lower"}
     runs = make_store(tmp_path / "t")
     raw = pd.read_parquet(runs / "runs")
     raw["gap"] = 99.0   # a wrong stored gap is recomputed from t_ref

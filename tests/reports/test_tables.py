@@ -27,7 +27,7 @@ def test_table2_prints_each_terrain_with_few_terrains(tmp_path):
     # N = 6 times: terrain 0 518.5 s, terrain 1 537.5 * 1.02 = 548.25 s (trapped), terrain 2 556.5 s
     assert sqp["mission_time_median"] == pytest.approx(548.25)
     assert sqp["mission_time_q25"] == pytest.approx(533.375) and sqp["mission_time_q75"] == pytest.approx(552.375)
-    assert sqp["wall_time_median"] == pytest.approx(0.3)            # 0.3 s * N / 6
+    assert sqp["total_time_median"] == pytest.approx(0.3)           # 0.3 s * N / 6
     # gap to t_ref = straight - 30 - ts: 1.667 %, 3.64 %, 1.55 % on terrains 0, 1, 2: the median is terrain 0's
     assert sqp["gap_median"] == pytest.approx((518.5 - 510.0) / 510.0)
     # gap to f_L: 0 on terrains 0 and 2, 2 % on the trap; the median (0) hides it, the worst does not
@@ -44,11 +44,16 @@ def test_table2_prints_each_terrain_with_few_terrains(tmp_path):
     assert raw.loc["sqp", "improvement_worst"] == pytest.approx(560.0 - 548.25)
     md = (tmp_path / "table2.md").read_text()
     # three terrains: each terrain's value, no interpolated quartiles; a deterministic solver has no hidden worst run
-    assert ("| sqp | Constrained, SQP | 2/3 (67 %) | 518.50 / 548.25 / 556.50 | 21.50 / 11.75 / 23.50 | "
-            "0.30 / 0.30 / 0.30 | 180 / 180 / 180 | 1.67 / 3.64 / 1.55 | 0.00 / 2.00 / 0.00 |") in md
+    # budget 500 N; time to target: the final point (no traces), never on the trap; charged: 30 N values and 15 N
+    # gradients at 1.5 = 315 at N = 6 (the CSV keeps each count)
+    assert ("| sqp | Constrained, SQP | 3,000 (500·N) | 2/3 (67 %) | 518.50 / 548.25 / 556.50 | 21.50 / 11.75 / 23.50 "
+            "| 0.30 / 0.30 / 0.30 | 0.30 / never / 0.30 | 315 / 315 / 315 | 1.67 / 3.64 / 1.55 | 0.00 / 2.00 / 0.00 |"
+            ) in md
+    assert sqp[["nfev_median", "ngev_median", "evals_median", "budget"]].tolist() == [180, 90, 315, 3000]
+    assert sqp["time_to_target_worst"] == np.inf and sqp["evals_to_target_median"] == 315
     # SA's two seeds hide a worse run: 556.5 * 1.004 = 558.73 s, 0.40 % above f_L
-    assert ("| sa (ours) | Simulated Annealing (simulannealbnd) | 3/6 (50 %) | 518.51 / 548.25 / 557.61 "
-            "(worst 558.73) |") in md
+    assert ("| sa (ours) | Simulated Annealing (simulannealbnd) | 3,000 (500·N) | 3/6 (50 %) | 518.51 / 548.25 / "
+            "557.61 (worst 558.73) |") in md
     assert "0.00 / 2.00 / 0.20 (worst 2.00)" in md
     assert "in the order gaussian seed 0 / gaussian seed 1 / gaussian seed 2" in art.caption
 
@@ -69,9 +74,9 @@ def test_table2_keeps_every_solver_and_counts_infeasible_as_failure(tmp_path):
     art = table2(store, Options(), tmp_path)
     assert "sqp has no cell at N = 6 (it ran at N = 3, 10)" in art.note
     md = (tmp_path / "table2.md").read_text()
-    assert "| sqp | Constrained, SQP | not run at N = 6 |" in md
+    assert "| sqp | Constrained, SQP | – | not run at N = 6 |" in md
     # the infeasible 523.69 s is faster than nothing: it is no value and no success
-    assert "| quasi-newton | Unconstrained, Quasi-Newton | 1/3 (33 %) | – / 548.25 / 556.50 |" in md
+    assert "| quasi-newton | Unconstrained, Quasi-Newton | 3,000 (500·N) | 1/3 (33 %) | – / 548.25 / 556.50 |" in md
 
 
 def test_table2_falls_back_to_nearest_n_and_notes_missing_reference(tmp_path):
@@ -97,8 +102,10 @@ def test_best_known_check_covers_every_solver(tmp_path):
     assert "On 1 of 3 terrains every paper scheme reached" in art.caption
     assert "On 1 they agreed with each other yet all missed it, by up to 2.00 %" in art.caption
     md = (tmp_path / "best_known_check.md").read_text()
-    header = f"| Terrain | Best-known f_L [s] | {' | '.join(PAPER)} | {MULTISTART} | Paper's schemes | Every solver |"
-    assert header in md and "| gaussian seed 1 | 537.50 | +2.00 % (10.8 s) |" in md
+    header = (f"| Terrain | Best-known f_L [s] | f_L found by | {' | '.join(PAPER)} | {MULTISTART} | Paper's schemes "
+              "| Every solver |")
+    assert header in md and "| gaussian seed 1 | 537.50 | the polish of the reference path | +2.00 % (10.8 s) |" in md
+    assert raw["f_L_by"].tolist() == ["reference"] * 3
     assert "| reached | 4 of 5 reached | 5 of 6 reached |" in md
 
 
@@ -108,8 +115,9 @@ def test_best_known_check_says_why_a_cell_is_empty(tmp_path):
     store = load_store(drop_rows(path, "solver == 'sa' and terrain_seed == 2"))
     best_known_check(store, Options(), tmp_path)
     md = (tmp_path / "best_known_check.md").read_text()
-    assert "| gaussian seed 0 | 518.50 | no feasible result (timeout) | reached |" in md
-    assert "| gaussian seed 2 | 556.50 | reached | not run |" in md
+    assert "| gaussian seed 0 | 518.50 | the polish of the reference path | no feasible result (timeout) | reached |" \
+        in md
+    assert "| gaussian seed 2 | 556.50 | the polish of the reference path | reached | not run |" in md
 
 
 def test_best_known_check_without_paper_schemes_or_reference(tmp_path):
@@ -119,9 +127,16 @@ def test_best_known_check_without_paper_schemes_or_reference(tmp_path):
     assert "none of the paper's five schemes" in art.note and "no best-known values" in art.note
     assert "no global solver" not in art.note
     assert pd.read_csv(tmp_path / "best_known_check.csv")["all_reached"].all()
-    paper_only = load_store(make_store(tmp_path / "p", solvers=PAPER, ns=[6], traces=False, iterates=False))
-    assert "no global solver (multistart, reference-polish) ran" in best_known_check(
-        paper_only, Options(), tmp_path).note
+    # without a global solver f_L can only come from the solvers shown, unless the reference's polish found it
+    paper_only = load_store(make_store(tmp_path / "p", solvers=PAPER, ns=[6], reference=False, traces=False,
+                                       iterates=False))
+    art = best_known_check(paper_only, Options(), tmp_path)
+    assert "no global solver (multistart, reference-polish) ran" in art.note
+    assert "On 3 of 3 terrain and N pairs the best path known was found by one of the solvers ranked here " \
+        "(interior-point on 3)" in art.caption
+    assert pd.read_csv(tmp_path / "best_known_check.csv")["f_L_by"].tolist() == ["interior-point seed 0"] * 3
+    polished = load_store(make_store(tmp_path / "q", solvers=PAPER, ns=[6], traces=False, iterates=False))
+    assert "no global solver" not in best_known_check(polished, Options(), tmp_path).note
 
 
 def test_status_counts_show_every_failure(tmp_path):

@@ -11,6 +11,7 @@ MULTISTART = "multistart[local=quasi-newton,k=8]"
 WALL = {"interior-point": 0.4, "sqp": 0.3, "active-set": 0.2, "quasi-newton": 0.1, "sa": 2.0, MULTISTART: 0.8}
 EVALS = {"interior-point": 40, "sqp": 30, "active-set": 25, "quasi-newton": 20, "sa": 500, MULTISTART: 160}
 REFERENCE_COLUMNS = ["t_ref", "gap", "best_known_n", "gap_best"]
+GRAD_COST = 1.5     # meta.json's grad_cost and the declared charge of a gradient: charged = nfev + 1.5 ngev
 
 
 def straight_time(ts):
@@ -63,6 +64,9 @@ def cell_rows(solvers, ns, terrain_seeds, failed, problem_of):
                         mission_time=t, straight_time=st, improvement=st - t, improvement_pct=(st - t) / st * 100,
                         wall_time=WALL[solver] * n / 6 + 0.1 * seed, cpu_time=WALL[solver] * n / 6,
                         nfev=EVALS[solver] * n, ngev=EVALS[solver] * n // 2, nit=10, min_speed=9.0,
+                        charged=EVALS[solver] * n + GRAD_COST * (EVALS[solver] * n // 2), charge_gradient=GRAD_COST,
+                        straight_feasible=True, first_feasible=np.nan if np.isnan(t) else st,
+                        best_known_by="reference",
                         stalled=False, bound_violation=0.5 if status == "infeasible" and not zoned else 0.0,
                         max_violation=3.0 if status == "infeasible" and zoned else 0.0,
                         feasible=status != "infeasible", y=y,
@@ -79,7 +83,9 @@ def trace_rows(runs):
     for r in runs[runs["mission_time"].notna()].itertuples():
         for frac in (0.0, 0.25, 0.5, 1.0):
             rows.append(dict(key=r.key, solver=r.solver, problem_key=f"gaussian|{r.terrain_seed}", n=r.n, seed=r.seed,
-                             nfev=max(1, int(frac * r.nfev)), ngev=int(frac * r.ngev), wall_time=frac * r.wall_time,
+                             nfev=max(1, int(frac * r.nfev)), ngev=int(frac * r.ngev),
+                             charged=max(1, int(frac * r.nfev)) + GRAD_COST * int(frac * r.ngev),
+                             wall_time=frac * r.wall_time,
                              best_mission_time=r.straight_time + frac * (r.mission_time - r.straight_time)))
     return pd.DataFrame(rows)
 
@@ -102,10 +108,11 @@ def make_store(path, solvers=(*PAPER, MULTISTART), ns=(3, 6, 10), terrain_seeds=
     runs = cell_rows(list(solvers), list(ns), list(terrain_seeds), failed or {}, problem_of)
     if not reference:
         runs[REFERENCE_COLUMNS] = np.nan
+        runs["best_known_by"] = None
     meta = {"config_name": "synthetic", "config_hash": "abc123", "config_text": "[grid]\nn = [3, 6, 10]\n",
             "started_at": "2026-12-13T10:00:00", "finished_at": "2026-12-13T10:01:00", "git_commit": "deadbeef",
             "packages": {"numpy": np.__version__}, "cpu": "test cpu", "workers": 2, "executor": "local",
-            "grad_cost": 1.5, "wall_time": 62.107485843999996} if meta else None
+            "grad_cost": GRAD_COST, "wall_time": 62.107485843999996} if meta else None
     return write_store(path, runs, trace_rows(runs) if traces else (), iterate_rows(runs) if iterates else (),
                        parts, meta)
 
@@ -148,3 +155,33 @@ def install_fake_problems(monkeypatch, calls=None):
             calls.append((source, n, params))
         return FakeProblem(n, params.get("vehicle"))
     monkeypatch.setattr(problems, "make", make, raising=False)
+
+
+# A zoned terrain whose straight line crosses the zones (548.22 s, faster than any feasible path) and a plain one.
+# Per terrain seed: straight time, straight feasible, best_known_n, best_known_by, and per run (solver, seed) its
+# first feasible value and final time.
+CROSSED = {5: (548.22, False, 574.46, "sa seed 0",
+               {("sa", 0): (612.0, 574.46), ("sa", 1): (630.0, 574.55), ("sqp", 0): (601.5, 580.0),
+                ("COBYLA", 0): (640.0, 574.52)}),
+           6: (560.0, True, 540.0, "reference",
+               {("sa", 0): (560.0, 540.01), ("sa", 1): (560.0, 540.5), ("sqp", 0): (560.0, 540.0),
+                ("COBYLA", 0): (560.0, 541.0)})}
+CROSSED_ZONES = [{"circle": [1250.0 * k, 1250.0, 400.0]} for k in (1, 2, 3)]
+
+
+def crossed_store(path, changes=None):
+    """CROSSED as a store at N = 4 (no traces): terrain 5 with three 400 m zones on its straight line, terrain 6
+    without zones; `changes` maps (terrain seed, solver, seed) -> {column: value}."""
+    rows = []
+    for ts, (straight, crossed_ok, best, by, cells) in CROSSED.items():
+        params = {"seed": ts, "zones": CROSSED_ZONES} if not crossed_ok else {"seed": ts}
+        for (solver, seed), (first, t) in cells.items():
+            rows.append({**dict(
+                key=f"{solver}|{ts}|{seed}", problem="gaussian", problem_params=json.dumps(params), terrain_seed=ts,
+                n=4, m=1000, solver=solver, solver_family="scipy", stochastic=solver == "sa", seed=seed,
+                gradient="exact", budget=12000, status="converged", mission_time=t, straight_time=straight,
+                straight_feasible=crossed_ok, first_feasible=first, best_known_n=best, best_known_by=by,
+                nfev=100, ngev=50, charged=175.0, wall_time=0.2, cpu_time=0.2, bound_violation=0.0,
+                max_violation=0.0, feasible=True, plugin_success=True, started_at=STARTED),
+                **(changes or {}).get((ts, solver, seed), {})})
+    return write_store(path, rows, meta={"config_name": "crossed", "grad_cost": GRAD_COST})
