@@ -31,10 +31,7 @@ bench: $(STAMP)
 	.venv/bin/roverbench run bench/configs/seed.toml
 	.venv/bin/roverbench report results/seed
 
-microlint: $(STAMP)
-	.venv/bin/ruff check .
-
-bench: $(STAMP)
+microbench: $(STAMP)
 	$(PY) -m pytest bench/microbench -q -s -p no:randomly --benchmark-autosave $(BENCH_ARGS)
 
 # The baseline is made from a clean commit, which its meta.json names: `make regress` times that revision's code

@@ -150,15 +150,17 @@ def best_feasible(problem, names):
 
 @pytest.fixture(scope="module")
 def four_circles_best(four_circles):
-    """(The four-circle problem, its best feasible mission time over five solvers): sa's 549.6147 s, below the
-    local schemes' 549.6150 s; multistart (549.6148 s) and dual_annealing (549.6150 s) add nothing to it."""
+    """(The four-circle problem, its best feasible mission time over five solvers, about 549.615 s): the local
+    schemes and sa agree to a few 1e-4 s, and the global solvers land in the same basin."""
     return four_circles, best_feasible(four_circles, BEST_OF)
 
 
 @pytest.mark.slow
 def test_the_global_solvers_find_no_better_four_circle_path(four_circles_best):
     problem, best = four_circles_best
-    assert best_feasible(problem, GLOBAL_CHECK) >= best
+    # Same basin, same optimum to 1e-5 relative (5 ms): a different polish may gain a few 1e-4 s, a missed
+    # basin would gain seconds.
+    assert best_feasible(problem, GLOBAL_CHECK) >= best * (1 - 1e-5)
 
 
 def test_the_four_circles_cross_the_straight_line_and_the_unconstrained_optimum(four_circles):
