@@ -36,6 +36,9 @@ PLUGINS = textwrap.dedent('''
 
 
     def _stall(objective, options, seed):
+        mark = os.environ.get("ROVERBENCH_TEST_STALL_MARK")
+        if mark and objective.max_evals != WARMUP_BUDGET:
+            open(mark, "w").close()                 # tells a waiting test the cell (not the warm-up) has begun
         while objective.max_evals != WARMUP_BUDGET:  # hangs in a cell, not in its warm-up
             time.sleep(0.2)
         return _start(objective)

@@ -78,14 +78,14 @@ def test_workers_take_the_clients_path_and_environment_and_share_one_calibration
 
 def test_a_killed_client_takes_its_forkserver_and_a_busy_worker_with_it(tmp_path, hostile):
     config = grid_config(tmp_path / "stall.toml", ["t-stall"], timeout=60.0)
+    mark = tmp_path / "stalled"
     parent = subprocess.Popen([python(), "-m", "roverbench.bench.cli.main", "run", str(config), "--out",
                                str(tmp_path / "store"), "--workers", "1"], stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)
+                              stderr=subprocess.DEVNULL, env={**os.environ, "ROVERBENCH_TEST_STALL_MARK": str(mark)})
     deadline, family = time.monotonic() + 60, set()
-    while time.monotonic() < deadline and len(family) < 2:      # the forkserver and its worker
+    while time.monotonic() < deadline and (len(family) < 2 or not mark.exists()):  # forkserver, worker, its cell
         family |= descendants(parent.pid)
         time.sleep(0.1)
-    time.sleep(3.0)                                             # past the warm-up: the worker stalls in its cell
     family |= descendants(parent.pid)
     os.kill(parent.pid, signal.SIGKILL)
     parent.wait(10)
