@@ -67,6 +67,16 @@ def _sources():
     return blob.hexdigest()[:16], digests
 
 
+def package_hash(package):
+    """Hash of one hashed package's files (relative names and contents), from this process's snapshot."""
+    digests = _sources()[1]
+    blob = hashlib.sha256()
+    for owner, _, path, name in _hashed_files():
+        if owner == package:
+            blob.update(f"{name}\0{digests.get(str(path)) or _digest(path.read_bytes())}\0".encode())
+    return blob.hexdigest()[:16]
+
+
 def source_hash():
     """Hash of the .py files a worker may run (package-relative paths and contents), taken once per process."""
     return _sources()[0]

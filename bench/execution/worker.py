@@ -5,7 +5,6 @@ that fails, a problem rebuilt with another key) has `environment` set: the run d
 that ran out of its memory limit has `replace_worker` set: its worker is replaced after it."""
 import contextlib
 import importlib
-import json
 import math
 import os
 import signal
@@ -17,6 +16,7 @@ import traceback
 from roverbench.bench.cell.result import CellResult, GradCostResult
 from roverbench.bench.execution import memory
 from roverbench.bench.execution.jobs import lost
+from roverbench.bench.grid.recipe import rebuild
 
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS",
                "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
@@ -51,13 +51,7 @@ class WorkerState:
         problem = self._problems.get((cell.recipe, cell.n))
         if problem is not None:
             return problem
-        base = self._bases.get(cell.recipe)
-        if base is None:
-            from roverbench import problems
-
-            source, params, m = cell.recipe
-            base = self._bases[cell.recipe] = problems.make(source, n=cell.n, m=m, **json.loads(params))
-        problem = base if base.n == cell.n else base.with_n(cell.n)
+        problem = rebuild(cell.recipe, cell.n, self._bases)
         if problem.key != cell.problem_key:
             raise EnvironmentFailure(f"problem rebuilt in the worker has key {problem.key}, expected "
                                      f"{cell.problem_key}")

@@ -10,7 +10,9 @@ from roverbench import solvers as solvers_lib
 from roverbench.bench.cell.charges import CHARGES_VERSION
 from roverbench.bench.cell.result import CellResult
 from roverbench.bench.execution.fingerprint import module_hash
+from roverbench.bench.grid import problem_keys
 from roverbench.bench.grid.config import POSE_KEYS, ConfigError
+from roverbench.bench.grid.problem_keys import ProblemsByKey
 from roverbench.problems.zones.placement import place_circles
 
 
@@ -51,19 +53,20 @@ class Cell:
 
 @dataclass(frozen=True)
 class Grid:
-    """The expanded grid: its cells, and the built problems by problem key (for references)."""
+    """The expanded grid: its cells, and its problems by problem key (built on first access, for references)."""
     cells: tuple
-    problems: dict
+    problems: ProblemsByKey
 
 
 def expand(config):
-    """Build every problem and resolve every solver (so bad values fail here), then list the cells."""
-    built = _problems(config)
+    """Key every problem (building those the problem-key cache does not know, so bad values fail here) and
+    resolve every solver, then list the cells."""
+    planned, built = _problems(config)
     plugins = _solvers(config)
     selected = _iterate_filter(config, plugins)
     cells, seen, sources = [], {}, {}
-    for (where, problem, problem_key, recipe), (label, plugin, options) in itertools.product(built, plugins):
-        params = json.dumps(recipe, sort_keys=True, default=str)
+    for (where, problem), (label, plugin, options) in itertools.product(planned, plugins):
+        problem_key, params = problem.key, problem.recipe[1]
         terrain_seed = problem.source_params.get("seed")
         seeds = range(config.repetitions) if plugin.stochastic else [0]
         for gradient, budget, seed in itertools.product(config.gradients, config.budgets, seeds):
@@ -74,7 +77,7 @@ def expand(config):
                                   f"'{label}' duplicates a cell of {seen[key]}")
             seen[key] = where
             cells.append(Cell(
-                key=key, recipe=(problem.source, params, config.m), n=problem.n,
+                key=key, recipe=problem.recipe, n=problem.n,
                 problem_key=problem_key, source=problem.source, problem_params=params,
                 terrain_seed=terrain_seed, m=config.m,
                 solver=label, solver_name=solvers_lib.canonical_name(plugin, options), solver_family=plugin.family,
@@ -83,9 +86,8 @@ def expand(config):
                 gradient=gradient, budget=budget,
                 record_iterates=selected(label, plugin, options, problem.n, terrain_seed, seed),
                 cost=_cost(problem.n, plugin, gradient, budget),
-                kernels=problem.vehicle.MODEL + ("+constraints" if problem.n_constraints else ""),
-                solver_source=module_hash(plugin.solve, sources)))
-    return Grid(cells=tuple(cells), problems={key: p for _, p, key, _ in built})
+                kernels=problem.kernels, solver_source=module_hash(plugin.solve, sources)))
+    return Grid(cells=tuple(cells), problems=ProblemsByKey([p for _, p in planned], built))
 
 
 def content_key(problem_key, plugin, options, seed, budget, gradient):
@@ -107,24 +109,43 @@ def _make(source, n, m, params):
 
 
 def _problems(config):
-    """Every (where, Problem, its key, make() keywords rebuilding it) of the grid; one terrain per param set."""
-    built = []
+    """(Every (where, Planned) of the grid, {key: Problem} of those built here): one terrain per param set,
+    built only when the problem-key cache does not know its combination."""
+    planned, built, cache = [], {}, problem_keys.KeyCache()
     for axis in config.problems:
         names = list(axis.params)
         for combo in itertools.product(*(axis.params[k] for k in names)):
             params = dict(zip(names, combo))
-            label = f"{axis.where}" + (f" ({', '.join(f'{k}={v}' for k, v in params.items())})" if params else "")
-            try:
-                base = _make(axis.source, axis.n[0], config.m, params)
-                if base.zones:
-                    params = {**params, "zones": base.zone_specs}      # placed zones, as concrete circles
-                for n in axis.n:
-                    problem = base if n == base.n else base.with_n(n)
-                    recipe = {**problem.source_params, **{k: params[k] for k in POSE_KEYS if k in params}}
-                    built.append((axis.where, problem, problem.key, recipe))
-            except (ValueError, TypeError) as exc:
-                raise ConfigError(f"config key '{label}': {exc}") from None
-    return built
+            entry_key = problem_keys.entry_key(axis.source, params, config.m)
+            entry = cache.lookup(entry_key, axis.n)
+            if entry is None:
+                label = f"{axis.where}" + (f" ({', '.join(f'{k}={v}' for k, v in params.items())})" if params else "")
+                try:
+                    entry = _key_by_building(axis, params, config.m, built)
+                except (ValueError, TypeError) as exc:
+                    raise ConfigError(f"config key '{label}': {exc}") from None
+                cache.put(entry_key, **entry)
+            if entry["zones"]:
+                params = {**params, "zones": entry["zones"]}        # placed zones, as concrete shapes
+            recipe = {**entry["source_params"], **{k: params[k] for k in POSE_KEYS if k in params}}
+            recipe = (axis.source, json.dumps(recipe, sort_keys=True, default=str), config.m)
+            for n in axis.n:
+                planned.append((axis.where, problem_keys.Planned(entry["keys"][str(n)], n, axis.source,
+                                                                 entry["source_params"], entry["kernels"], recipe)))
+    cache.save()
+    return planned, built
+
+
+def _key_by_building(axis, params, m, built):
+    """Build the combination's problems (one terrain, re-posed per N) into `built`; the cache entry's fields."""
+    base = _make(axis.source, axis.n[0], m, params)
+    keys = {}
+    for n in axis.n:
+        problem = base if n == base.n else base.with_n(n)
+        built[problem.key] = problem
+        keys[str(n)] = problem.key
+    return {"source_params": dict(base.source_params), "zones": base.zone_specs or None,
+            "kernels": problem_keys.kernels_of(base), "keys": keys}
 
 
 def _solvers(config):
