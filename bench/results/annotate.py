@@ -42,8 +42,9 @@ def best_known(store):
     points = pd.concat([finals, traced], ignore_index=True)
     points = points[np.isfinite(points.mission_time)]
     best = points.loc[points.groupby("problem_key").mission_time.idxmin()]
-    return {row.problem_key: (float(row.mission_time), _finder(cells.solver[row.key], cells.seed[row.key]))
-            for row in best.itertuples()}
+    solvers, seeds = best.key.map(cells.solver), best.key.map(cells.seed)     # one lookup for all, not per row
+    return {key: (float(time), _finder(solver, seed))
+            for key, time, solver, seed in zip(best.problem_key, best.mission_time, solvers, seeds)}
 
 
 def _finder(solver, seed):
