@@ -51,15 +51,20 @@ def solver_lines(ax, runs, labels, colors, value, worst=None):
 
 
 def continuous_limit(ax, runs):
-    """Each terrain's straight_time − t_ref (thin) and their median (dashed) over the drawn N; the median or None."""
+    """Each terrain's straight_time − t_ref (thin) and their median (dashed) over the drawn N, the axis kept to the
+    solvers' curves and the median (a terrain whose limit is far above the medians would squash them); (the
+    median, how many terrains' lines are above the axis), or None."""
     ref = runs.dropna(subset=["t_ref", "straight_time"])
     limit = (ref["straight_time"] - ref["t_ref"]).groupby(ref["instance"]).first()
     if limit.empty:
         return None
+    bottom, top = ax.get_ylim()                       # autoscaled to the solvers' curves drawn so far
+    top = max(top, limit.median() + 0.05 * (max(top, limit.median()) - bottom))
     low, high = runs["n"].min() - 0.3, runs["n"].max() + 0.3
     ax.hlines(limit, low, high, color="0.45", lw=0.7, ls=":")
     ax.hlines(limit.median(), low, high, color="k", lw=1.3, ls="--")
-    return limit.median()
+    ax.set_ylim(bottom, top)
+    return limit.median(), int((limit > top).sum())
 
 
 def shortfall(ax, runs, labels, colors):
@@ -85,6 +90,7 @@ def fig4(store, options, colors, out):
     fig, (left, right) = plt.subplots(1, 2, figsize=(13, 4.8))
     marked = solver_lines(left, runs, labels, colors, "improvement")
     limit = continuous_limit(left, runs)
+    limit, above = limit if limit is not None else (None, 0)
     left.set_ylabel("improvement over straight line [s] (higher is better)")
     left.set_title("Improvement vs N (median over terrains)")
     shortfall(right, runs, labels, colors)
@@ -93,7 +99,8 @@ def fig4(store, options, colors, out):
     if limit is not None:
         extra += [Line2D([], [], color="k", ls="--",
                          label=f"continuous limit straight − t_ref, median ({limit:.1f} s)"),
-                  Line2D([], [], color="0.45", ls=":", label="continuous limit of each terrain")]
+                  Line2D([], [], color="0.45", ls=":", label="continuous limit of each terrain"
+                         + (f" ({above} above the axis)" if above else ""))]
     legend(left, extra)
     footnote(fig, F_L_TEXT + ". t_ref: the continuous optimum over all paths (no waypoint limit).")
     return Artifact("fig4_improvement_vs_n", "figure", "Improvement vs N (paper Fig. 4)",

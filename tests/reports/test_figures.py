@@ -221,3 +221,19 @@ def test_store_where_every_cell_failed(tmp_path, monkeypatch, makers):
     assert "| gaussian seed 0 | 518.50 | the polish of the reference path | no feasible result (error) | no feasible " \
         "result (error, timeout) | 0 of 2 reached | 0 of 2 reached |" in (tmp_path / "r" / "best_known_check.md"
                                                                           ).read_text()
+
+
+def test_fig4_keeps_its_axis_to_the_curves_when_one_terrain_limit_is_far_above():
+    """Three terrains whose straight − t_ref is 10, 12 and 165 s, improvements of 8–11 s: the axis ends just above
+    the median limit (12 s), the 165 s line is counted as above it, and the curves keep the height."""
+    from roverbench.reports.sections.fig_vs_n import continuous_limit
+
+    runs = pd.DataFrame({"n": [4, 4, 4], "instance": ["a", "b", "c"], "straight_time": [600.0, 612.0, 765.0],
+                         "t_ref": [590.0, 600.0, 600.0]})
+    fig, ax = plt.subplots()
+    ax.plot([4, 8], [8.0, 11.0])
+    median, above = continuous_limit(ax, runs)
+    bottom, top = ax.get_ylim()
+    plt.close(fig)
+    assert median == 12.0 and above == 1
+    assert 12.0 < top < 13.0 and top - bottom < 10.0
