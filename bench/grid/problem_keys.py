@@ -132,10 +132,13 @@ class KeyCache:
         """Replace the file atomically (best effort: a read-only cache costs only the rebuild next time)."""
         if not self.added:
             return
+        temporary = None
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             with tempfile.NamedTemporaryFile("w", dir=self.path.parent, delete=False, suffix=".tmp") as handle:
+                temporary = handle.name
                 json.dump({"format": FORMAT, "entries": self.entries}, handle, sort_keys=True, default=str)
-            os.replace(handle.name, self.path)
+            os.replace(temporary, self.path)
         except OSError:
-            pass
+            if temporary:
+                Path(temporary).unlink(missing_ok=True)
