@@ -18,6 +18,7 @@ from roverbench.bench.grid import expand as grid_lib
 from roverbench.bench.progress import Progress, summary_table
 from roverbench.bench.results import meta as meta_lib
 from roverbench.bench.results.annotate import annotate
+from roverbench.bench.results.contract import SCHEMA_VERSION
 from roverbench.bench.results.store import Store
 from roverbench.bench.results.writer import BackgroundWriter
 
@@ -300,10 +301,10 @@ def _start_meta(store, config, config_path, executor, scheduler, workers, cells,
     if previous:
         history.append(previous)
     kept = {"grad_cost": previous["grad_cost"]} if "grad_cost" in previous else {}   # until this run measures it
-    return {**kept, "config_name": config.name, "config_path": str(config_path), "config_hash": config.hash,
-            "config_text": config.text, "started_at": _now(), "finished_at": None, "git": meta_lib.git_commit(),
-            "packages": meta_lib.packages(), "cpu": meta_lib.cpu(), "workers": workers, "executor": executor,
-            "scheduler": scheduler, "cells": cells, "cells_run": todo, "history": history}
+    return {**kept, "schema": SCHEMA_VERSION, "config_name": config.name, "config_path": str(config_path),
+            "config_hash": config.hash, "config_text": config.text, "started_at": _now(), "finished_at": None,
+            "git": meta_lib.git_commit(), "packages": meta_lib.packages(), "cpu": meta_lib.cpu(), "workers": workers,
+            "executor": executor, "scheduler": scheduler, "cells": cells, "cells_run": todo, "history": history}
 
 
 def _now():

@@ -13,6 +13,7 @@ class Options:
     reach_rtol: float = 1e-3             # "reached the best-known optimum" = within this relative excess
     grad_cost: float | None = None       # older stores without charged counts: value evaluations per gradient
     leave_one_out: bool = False          # judge each solver against the best of the others and the reference
+    every_cell: bool = False             # also the stored cells the config of the store's last run does not have
 
 
 @dataclass
@@ -25,6 +26,7 @@ class Artifact:
     files: list = field(default_factory=list)
     note: str = ""
     html: str = ""                       # tables: the rendered HTML table shown on the page
+    scope: str = ""                      # what the numbers cover: terrains, N, runs (coverage.covered)
 
     @property
     def skipped(self):

@@ -30,3 +30,16 @@ def write_table(data, out, name, shown=None, markdown=True):
         (out / f"{name}.md").write_text(to_markdown(data if shown is None else shown))
         files.append(f"{name}.md")
     return files
+
+
+def caption_markdown(out, artifact):
+    """Put the artifact's title and scope line above each Markdown table it wrote and its caption below, so that
+    the .md file read alone says what its numbers cover."""
+    for name in artifact.files:
+        if not name.endswith(".md"):
+            continue
+        path = out / name
+        title = artifact.title if artifact.title.endswith((".", "?", ")")) else f"{artifact.title}."
+        head = f"**{title}** {artifact.scope}." if artifact.scope else f"**{title}**"
+        tail = f"\n{artifact.caption}\n" if artifact.caption else ""
+        path.write_text(f"{head}\n\n{path.read_text()}{tail}")

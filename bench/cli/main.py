@@ -15,6 +15,7 @@ COMMANDS = {        # subcommand -> its one-line help; bench/cli/<name>.py adds 
     "run": "run a benchmark grid (TOML config) into a results store",
     "report": "write the figures, tables and index.html of a results store",
     "compare": "compare two results stores and fail on regressions",
+    "archive": "keep stores in a results archive to report against (add, list, report)",
     "reference": "continuous global reference (grid shortest path + polish)",
     "check-plugin": "run the plugin conformance checks on one solver",
     "show": "show stored cells: a cell's problem, solver, result and traceback",

@@ -1,4 +1,5 @@
-"""`roverbench report DIR [--out REPORT_DIR]`: figures, tables and index.html from a results store."""
+"""`roverbench report STORE [STORE ...] [--against archive:NAME]`: figures, tables and index.html from one results
+store or several."""
 import sys
 from pathlib import Path
 
@@ -9,8 +10,18 @@ CHECKED = {"--paths-n": "paths_n", "--iterations-n": "iterations_n", "--iteratio
 def add_arguments(p):
     """The `report` subcommand's arguments."""
     p.description = __doc__.split(": ", 1)[1]
-    p.add_argument("store", type=Path, metavar="DIR", help="results store (runs/, traces/, iterates/, meta.json)")
-    p.add_argument("--out", type=Path, metavar="REPORT_DIR", help="output directory (default DIR/report)")
+    p.add_argument("stores", nargs="+", metavar="STORE",
+                   help="results store (runs/, traces/, iterates/, meta.json), or archive:NAME; several are joined "
+                        "by problem key, each solver labelled with its store where names clash")
+    p.add_argument("--against", action="append", default=[], metavar="STORE",
+                   help="a store to compare against (archive:NAME or a directory), repeatable: only the problems the "
+                        "reported stores ran count")
+    p.add_argument("--archive", type=Path, metavar="DIR",
+                   help="the results archive that archive:NAME names a store of (default results/archive)")
+    p.add_argument("--all-cells", action="store_true",
+                   help="also cover the stored cells that are not in the config of their store's last run")
+    p.add_argument("--out", type=Path, metavar="REPORT_DIR", help="output directory (default STORE/report of the "
+                   "first store)")
     p.add_argument("--paths-n", type=int, help="N of fig2_paths, table2, convergence, best-known check (default 6)")
     p.add_argument("--iterations-n", type=int, help="N of fig3_iterations (default 10)")
     p.add_argument("--iterations-solver", help="solver whose iterates fig3 draws (default quasi-newton)")
@@ -42,22 +53,30 @@ def options_of(args):
         raise ValueError(f"--grad-cost must be >= 0, got {args.grad_cost}")
     given = {field: getattr(args, field) for field in CHECKED.values() if getattr(args, field) is not None}
     return Options(**given, tau=args.tau, reach_rtol=args.reach_rtol, grad_cost=args.grad_cost,
-                   leave_one_out=args.leave_one_out)
+                   leave_one_out=args.leave_one_out, every_cell=args.all_cells)
 
 
 def handler(args):
     """Build the report and print where it is. An option the store does not match is an error when given (exit 2)
     and a printed warning when it is the default."""
-    from roverbench.reports import build_report, load_store
+    from roverbench.bench.results.archive import DEFAULT_DIR
+    from roverbench.reports import build_report
+    from roverbench.reports.data.sources import resolve
+    from roverbench.reports.data.store import load_stores
     from roverbench.reports.options_check import mismatches
     options = options_of(args)
-    store = load_store(args.store)
+    archive = args.archive or DEFAULT_DIR
+    found = [resolve(spec, archive) for spec in args.stores]
+    found += [resolve(spec, archive, against=True) for spec in args.against]
+    store = load_stores(found, options.every_cell)
+    for line in store.warnings:
+        print(f"roverbench: warning: {line}", file=sys.stderr)
     for flag, message in mismatches(store, options):
         if getattr(args, CHECKED[flag]) is not None:
             raise ValueError(f"{flag}: {message}")
         print(f"roverbench: warning: {message}", file=sys.stderr)
     artifacts = build_report(store, args.out, options)
-    out = args.out or args.store / "report"
+    out = args.out or store.path / "report"
     for a in artifacts:
         print(f"{a.name:24s} {a.note if a.skipped else ', '.join(a.files)}")
     print(f"report: {out / 'index.html'}")

@@ -10,6 +10,7 @@ import pyarrow.parquet as pq
 from roverbench.problems.zones.shapes import FEASIBLE_VIOLATION
 
 TABLES = ("runs", "traces", "iterates")
+SCHEMA_VERSION = 1      # the store layout: meta.json's "schema" (absent in stores older than the field: this one)
 _STR, _F, _I, _B = pa.string(), pa.float64(), pa.int64(), pa.bool_()
 SCHEMAS = {
     "runs": pa.schema([

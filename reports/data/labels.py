@@ -4,18 +4,11 @@ import numpy as np
 import pandas as pd
 
 
-def budget_rule(budgets, ns):
-    """One budget rule of rows as text: '3000·N' when every budget is that multiple of its N, else the total
-    ('1,200') when they share one, else their range."""
-    budgets, ns = np.asarray(budgets, float), np.asarray(ns, float)
-    if not len(budgets) or not np.isfinite(budgets).all():
+def budget_class(budget, n):
+    """A cell's budget as a rule: '3000·N' when it is a multiple of N, else the total ('1,201'); 'unknown'."""
+    if not np.isfinite(budget):
         return "unknown"
-    per = budgets / ns
-    if np.all(per == np.round(per)) and len(set(per)) == 1:
-        return f"{int(per[0])}·N"
-    if len(set(budgets)) == 1:
-        return f"{int(budgets[0]):,}"
-    return f"{int(budgets.min()):,}–{int(budgets.max()):,}"
+    return f"{int(budget) // n}·N" if int(budget) % n == 0 else f"{int(budget):,}"
 
 
 def budget_at(budget, n):
@@ -27,18 +20,25 @@ def budget_at(budget, n):
 
 def solver_labels(runs):
     """A label per row: the solver, then in brackets its gradient mode when the store holds several and it is not
-    exact ('quasi-newton [fd]'), and its budget when the solver ran several budgets on one problem
-    ('sa [budget 50·N]')."""
+    exact ('quasi-newton [fd]'), its budget (budget_class) on every row of a solver that ran several budgets on one
+    problem ('sa [budget 50·N]'), and, when the rows come from several stores, its store wherever the same label
+    comes from more than one ('sa [mine]', 'sa [budget 50·N, suite]'): no two stores' runs pool under one name."""
     several_modes = runs["gradient"].nunique() > 1
-    cell = ["solver", "gradient", "instance", "n"]
-    rank = runs.groupby(cell, observed=True)["budget"].rank(method="dense")
-    several = rank.groupby(runs["solver"]).transform("max").fillna(1) > 1
-    rules = {key: budget_rule(rows["budget"], rows["n"])
-             for key, rows in runs.groupby([runs["solver"], runs["gradient"], rank], observed=True)}
-    labels = []
-    for solver, gradient, r, many in zip(runs["solver"], runs["gradient"], rank, several):
-        parts = [gradient] if several_modes and gradient != "exact" else []
-        if many and np.isfinite(r):
-            parts.append(f"budget {rules[(solver, gradient, r)]}")
-        labels.append(f"{solver} [{', '.join(parts)}]" if parts else solver)
-    return pd.Series(labels, index=runs.index)
+    budgets = runs.groupby(["solver", "gradient", "instance", "n"], observed=True)["budget"].transform("nunique")
+    several = budgets.groupby(runs["solver"]).transform("max").fillna(1) > 1
+    parts = []
+    for gradient, budget, n, many in zip(runs["gradient"], runs["budget"], runs["n"], several):
+        part = [gradient] if several_modes and gradient != "exact" else []
+        if many and np.isfinite(budget):
+            part.append(f"budget {budget_class(budget, n)}")
+        parts.append(part)
+    base = pd.Series([f"{s} [{', '.join(p)}]" if p else s for s, p in zip(runs["solver"], parts)], index=runs.index)
+    if "store" in runs and runs["store"].nunique() > 1:
+        clash = base.groupby(runs["store"].to_numpy()).unique().explode().value_counts()
+        clash = set(clash[clash > 1].index)
+        for i, (label, store) in enumerate(zip(base, runs["store"])):
+            if label in clash:
+                parts[i] = [*parts[i], str(store)]
+        base = pd.Series([f"{s} [{', '.join(p)}]" if p else s for s, p in zip(runs["solver"], parts)],
+                         index=runs.index)
+    return base

@@ -14,10 +14,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from roverbench.bench.results.contract import BOUND_TOL, LEGACY_STATUSES, ZONE_TOL, StoreError, read_table
-from roverbench.reports.data import targets
+from roverbench.bench.results.contract import BOUND_TOL, LEGACY_STATUSES, ZONE_TOL
+from roverbench.reports.data import combine, sources, targets
 from roverbench.reports.data.classes import describe, params_of, vehicle_model, zones_of
 from roverbench.reports.data.labels import solver_labels
+from roverbench.reports.data.sources import ReportError  # noqa: F401  (raised by the loader; reports exports it)
 
 PAPER_SCHEMES = ("interior-point", "sqp", "active-set", "quasi-newton", "sa")
 REQUIRED = ("solver", "n", "status", "mission_time")
@@ -31,10 +32,6 @@ TEXT_DEFAULTS = {"problem": "problem", "problem_key": "", "problem_params": "{}"
                  "gradient": "exact", "message": "", "solver_params": "{}", "constraint_mode": ""}
 
 
-class ReportError(StoreError):
-    """A store the report cannot read (missing table, missing required column)."""
-
-
 @dataclass
 class StoreTables:
     """The normalized tables of one store, plus what the loader had to note about it."""
@@ -46,6 +43,10 @@ class StoreTables:
     notes: list = field(default_factory=list)
     grad_cost: float | None = None       # meta.json's measured cost of a gradient in value evaluations, if any
     leave_one_out: bool = False          # f_L of every run is the best of the other solvers (targets.for_options)
+    others: pd.DataFrame = field(default_factory=pd.DataFrame)   # stored cells not in their last run's config
+    apart: pd.DataFrame = field(default_factory=pd.DataFrame)    # cells on problems whose keys differ: not compared
+    stores: list = field(default_factory=list)   # the stores read: name, path, meta, cells, cross_machine, against
+    warnings: list = field(default_factory=list)     # one line per store that is half-written or did not finish
 
     @property
     def labels(self):
@@ -56,12 +57,6 @@ class StoreTables:
     def reference_labels(self):
         """Labels of the solvers that used the harness's continuous reference (shown as their own category)."""
         return set(self.runs.loc[self.runs["uses_reference"], "label"])
-
-
-def read_frame(root, table):
-    """A table of the store as the parts hold it (None when it has no parts): older stores lack columns."""
-    parts = read_table(root, table, conform=False)
-    return None if parts is None else parts.to_pandas()
 
 
 def instance_key(problem, params_json, m):
@@ -134,9 +129,15 @@ def normalize_runs(runs):
     runs["instance"] = [instance_key(p, q, m) for p, q, m in zip(runs["problem"], runs["problem_params"], runs["m"])]
     runs["instance_label"] = instance_labels(runs)
     describe(runs)
+    labelled(runs)
+    runs["total_time"] = runs["wall_time"] + runs["reference_time"].fillna(0.0).where(runs["uses_reference"], 0.0)
+    return runs
+
+
+def labelled(runs):
+    """Set each row's solver label (labels.py), ordered as the report orders solvers (in place); returns runs."""
     labels = solver_labels(runs)
     runs["label"] = pd.Categorical(labels, categories=solver_order(set(labels)))
-    runs["total_time"] = runs["wall_time"] + runs["reference_time"].fillna(0.0).where(runs["uses_reference"], 0.0)
     return runs
 
 
@@ -179,16 +180,6 @@ def declared_grad_cost(meta, notes):
     return None
 
 
-def dedupe(runs, notes):
-    """Keep one row per cell key (the latest started_at) and note how many repeats were dropped."""
-    if not runs["key"].duplicated().any():
-        return runs
-    order = runs.sort_values("started_at", kind="stable") if "started_at" in runs else runs
-    kept = order.drop_duplicates("key", keep="last").sort_index()
-    notes.append(f"{len(runs) - len(kept)} repeated cell row(s) dropped (kept the latest per key)")
-    return kept.reset_index(drop=True)
-
-
 def attach_cells(table, runs, name, notes):
     """Join trace/iterate rows to their cell (label, instance, n, seed, straight_time) by key."""
     if table is None or table.empty:
@@ -204,31 +195,36 @@ def attach_cells(table, runs, name, notes):
     return joined
 
 
-def load_store(path):
-    """Read the store at `path`; raises FileNotFoundError / ReportError when it has no readable runs."""
-    path = Path(path)
-    if not (path / "runs").is_dir():
-        raise FileNotFoundError(f"no runs table in {path} (expected {path / 'runs'}/*.parquet)")
-    raw = read_frame(path, "runs")
-    if raw is None or raw.empty:
-        raise ReportError(f"the runs table in {path} has no rows")
-    notes = []
-    runs = dedupe(migrate_statuses(normalize_runs(raw), notes), notes)
-    meta_file = path / "meta.json"
-    try:
-        meta = json.loads(meta_file.read_text()) if meta_file.is_file() else {}
-    except json.JSONDecodeError as exc:
-        raise ReportError(f"{meta_file} is not valid JSON: {exc}") from exc
+def load_store(path, every_cell=False):
+    """Read the store at `path`; raises FileNotFoundError / ReportError when it has no readable runs. Only the cells
+    of its last run's config are covered unless every_cell."""
+    return load_stores([sources.store_source(path)], every_cell)
+
+
+def load_stores(found, every_cell=False):
+    """Read several Sources (sources.py) as one store: the first one's path and meta.json, every store's rows
+    tagged with it; cells left out, set apart or shared are kept aside or noted (combine.py)."""
+    found = sources.unique_names(list(found))
+    merged = combine.merge(found, every_cell)
+    notes = list(merged.notes)
+    runs = migrate_statuses(normalize_runs(merged.runs), notes)
+    runs, apart, elsewhere = combine.comparable(runs, merged.stores)
+    if len(elsewhere):
+        notes.append(f"{len(elsewhere)} cell(s) of {', '.join(sorted(set(elsewhere['store'])))} are on problems the "
+                     "reported stores did not run: left out")
+    runs = labelled(runs.reset_index(drop=True))
+    others = labelled(normalize_runs(merged.others)) if len(merged.others) else pd.DataFrame()
+    meta = found[0].meta
     if not meta:
         notes.append("no meta.json in the store")
-    traces = attach_cells(read_frame(path, "traces"), runs, "traces", notes)
+    traces = attach_cells(merged.traces, runs, "traces", notes)
     if not traces.empty and "ngev" not in traces:
         traces["ngev"] = 0
         notes.append("the traces have no ngev (an older store): gradient evaluations before a first hit count as 0")
     if not traces.empty:
         traces["charged"] = pd.to_numeric(traces["charged"], errors="coerce").astype(float) \
             if "charged" in traces else np.nan
-    iterates = attach_cells(read_frame(path, "iterates"), runs, "iterates", notes)
+    iterates = attach_cells(merged.iterates, runs, "iterates", notes)
     targets.attach(runs, traces, notes)
     # a row that counted nothing (an error before the first call) has no cost to charge
     counted = runs["nfev"].fillna(0) > 0
@@ -239,4 +235,7 @@ def load_store(path):
         notes.append(f"{uncharged} run or trace row(s) have no charged evaluation count (an older store): they are "
                      "charged nfev + g·ngev, g the gradient cost of meta.json or --grad-cost, and no constraint "
                      "evaluations")
-    return StoreTables(path, runs, traces, iterates, meta, notes, grad_cost)
+    warnings = [w for source in found for w in source.warnings]
+    notes += warnings
+    return StoreTables(found[0].path, runs, traces, iterates, meta, notes, grad_cost, others=others, apart=apart,
+                       stores=merged.stores, warnings=warnings)

@@ -6,6 +6,7 @@ import pandas as pd
 from roverbench.bench.results.anchors import REFERENCE
 from roverbench.reports.artifact import Artifact
 from roverbench.reports.data.aggregate import F_L_TEXT, instance_order, misses, nearest_n
+from roverbench.reports.data.coverage import covered
 from roverbench.reports.data.store import PAPER_SCHEMES
 from roverbench.reports.data.targets import circular_caveat, independent
 from roverbench.reports.table_io import to_html, write_table
@@ -112,4 +113,5 @@ def best_known_check(store, options, out):
                     "a miss, and any failed run is named. 'not run': the solver has no cell on that terrain at this "
                     "N; 'no feasible result': none of its cells ended at a feasible point (their statuses named)."
                     + (f" {caveat}" if (caveat := circular_caveat(at, store.leave_one_out)) else ""),
-                    write_table(raw, out, "best_known_check", shown), "; ".join(notes), to_html(shown))
+                    write_table(raw, out, "best_known_check", shown), "; ".join(notes), to_html(shown),
+                    scope=covered(at))

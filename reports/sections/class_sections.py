@@ -6,6 +6,7 @@ import pandas as pd
 from roverbench.reports.artifact import Artifact
 from roverbench.reports.data.aggregate import F_L_TEXT, converged, gap_to_bound, instance_order, nearest_n
 from roverbench.reports.data.classes import CLASSES
+from roverbench.reports.data.coverage import covered
 from roverbench.reports.data.numbers import percent, share
 from roverbench.reports.data.targets import circular_caveat, judged
 from roverbench.reports.sections.fig_paths import paths_figure, pick_instance
@@ -62,7 +63,8 @@ def class_table(store, cls, options, out):
                                            "(the harness's penalty rounds)." if cls == "constrained" else "")
                     + (f" {caveat}" if (caveat := circular_caveat(at, store.leave_one_out)) else ""),
                     write_table(pd.DataFrame(raw), out, f"class_{cls}", shown),
-                    "; ".join(f"{label} did not run on this class" for label in absent), to_html(shown))
+                    "; ".join(f"{label} did not run on this class" for label in absent), to_html(shown),
+                    scope=covered(at))
 
 
 def drawn_at(runs, instance, options):

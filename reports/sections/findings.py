@@ -2,6 +2,7 @@
 per terrain, success rates (with their caveat), speed ratios, feasibility with keep-out zones, start values off the
 straight line, budgets, runs that waited, vehicle model differences; and reference warnings."""
 import numpy as np
+import pandas as pd
 
 from roverbench.bench.results.anchors import FIRST, STRAIGHT
 from roverbench.reports.data.aggregate import converged, feasible, misses, nearest_n
@@ -9,6 +10,7 @@ from roverbench.reports.data.classes import model_order
 from roverbench.reports.data.labels import budget_at
 from roverbench.reports.data.numbers import sig
 from roverbench.reports.data.targets import circular_caveat, independent, judged, provenance
+from roverbench.reports.sections import left_out
 from roverbench.reports.sections.model_error import model_differences
 from roverbench.reports.sections.timing import WAIT_RATIO, not_the_solvers
 
@@ -115,8 +117,12 @@ def success_finding(runs, labels, tau, given=(), leave_one_out=False):
 
 def speed_finding(runs, n, given=()):
     """Median time per solve at N = n (the reference's time included for the solvers given it): the fastest solver
-    and how many times slower the others are; solvers given the reference ranked apart."""
+    and how many times slower the others are; solvers given the reference ranked apart, and those timed on another
+    machine than the first store's only named with their times."""
     at = runs[(runs["n"] == n) & np.isfinite(runs["total_time"])]
+    elsewhere = at["cross_machine"].astype(bool) if "cross_machine" in at else pd.Series(False, index=at.index)
+    away = at[elsewhere].groupby("label", observed=True)["total_time"].median().dropna().sort_values()
+    at = at[~elsewhere]
     times = at.groupby("label", observed=True)["total_time"].median().sort_values()
     alone, helped = split(list(times.index), given)
     if not alone or not times[alone[0]] > 0:
@@ -128,6 +134,9 @@ def speed_finding(runs, n, given=()):
     if helped:
         line += (f" {GIVEN} (their time includes computing it): "
                  + ", ".join(f"{label} {sig(times[label])} s" for label in helped) + ".")
+    if len(away):
+        line += (" Timed on another machine (cross-machine, not ranked): "
+                 + ", ".join(f"{label} {sig(t)} s" for label, t in away.items()) + ".")
     return [line]
 
 
@@ -211,7 +220,7 @@ def model_finding(runs):
 def findings(store, options):
     """(warnings, findings): the red warnings and the plain findings of the store, as text lines."""
     runs, n, given = store.runs, nearest_n(store.runs["n"], options.paths_n), store.reference_labels
-    lines = (miss_findings(runs, n, options.reach_rtol)
+    lines = (left_out.findings(store) + miss_findings(runs, n, options.reach_rtol)
              + success_finding(runs, store.labels, options.tau, given, store.leave_one_out)
              + speed_finding(runs, n, given) + feasibility_finding(runs, store.labels, given) + anchor_finding(runs)
              + budget_finding(runs, store.labels, n) + timing_finding(runs) + model_finding(runs))

@@ -6,6 +6,7 @@ import pandas as pd
 from roverbench.reports.artifact import Artifact
 from roverbench.reports.data.aggregate import feasible
 from roverbench.reports.data.classes import model_order, params_of
+from roverbench.reports.data.coverage import covered
 from roverbench.reports.data.numbers import percent, seconds
 from roverbench.reports.sections.fig_paths import rebuild_problem
 from roverbench.reports.table_io import to_html, write_table
@@ -95,7 +96,9 @@ def artifacts(store, options, out):
     models = model_order(runs["vehicle_model"].unique())
     if len(models) < 2:
         return []
-    raw, shown, notes = rows_for(best_by_model(runs), models, options.reach_rtol)
+    best = best_by_model(runs)
+    raw, shown, notes = rows_for(best, models, options.reach_rtol)
+    compared = runs.set_index(["terrain", "n"]).index.isin(best.set_index(["terrain", "n"]).index)
     return [Artifact(NAME, "table", f"Model error: {' vs '.join(models)}",
                      f"Per terrain and N: the best feasible mission time the store found under each vehicle model, "
                      f"their relative difference, and the best {models[0]} path evaluated under each other model: "
@@ -105,4 +108,5 @@ def artifacts(store, options, out):
                      f"{options.reach_rtol * 100:g} % (its optimum is a different path). max |v/v0 − 1|: how far "
                      f"the speed strays from v0 along the best {models[0]} path under each model (the paper "
                      "claims the v ≈ v0 linearization holds within 10 %, i.e. 0.10).",
-                     write_table(raw, out, NAME, shown), "; ".join(notes), to_html(shown))]
+                     write_table(raw, out, NAME, shown), "; ".join(notes), to_html(shown),
+                     scope=covered(runs[compared]))]

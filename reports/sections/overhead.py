@@ -5,6 +5,7 @@ import pandas as pd
 from matplotlib.lines import Line2D
 
 from roverbench.reports.artifact import Artifact
+from roverbench.reports.data.coverage import covered
 from roverbench.reports.data.first_hit import charged, grad_cost
 from roverbench.reports.data.numbers import count, sig
 from roverbench.reports.style import log_ticks, plt, save
@@ -73,7 +74,8 @@ def figure(table, colors, out):
 def artifacts(store, options, colors, out):
     """The overhead figure and table when the store has objective times, else nothing."""
     g = grad_cost(store, options)
-    table = summary(per_evaluation(store.runs, g), store.labels)
+    per_run = per_evaluation(store.runs, g)
+    table = summary(per_run, store.labels)
     if table.empty:
         return []
     files = figure(table, colors, out) + write_table(table, out, NAME, shown(table))
@@ -83,4 +85,5 @@ def artifacts(store, options, colors, out):
                      "declared share), split into the time inside the harness's counted objective calls (values, "
                      "gradients, constraints: the problem's cost, the harness's counting included) and the rest (the "
                      "solver's own: its library's bookkeeping, linear algebra, random numbers). Objective share: the "
-                     "median of objective time over wall time.", files, html=to_html(shown(table)))]
+                     "median of objective time over wall time.", files, html=to_html(shown(table)),
+                     scope=covered(store.runs.loc[per_run.index]))]

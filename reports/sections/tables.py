@@ -13,6 +13,7 @@ from roverbench.reports.data.aggregate import (
     per_terrain,
     status_counts,
 )
+from roverbench.reports.data.coverage import covered
 from roverbench.reports.data.first_hit import charged, grad_cost, more_wild_targets, run_hits
 from roverbench.reports.data.labels import budget_at
 from roverbench.reports.data.numbers import FEW_TERRAINS, count, never, percent, seconds, share, sig, spread
@@ -146,7 +147,8 @@ def table2(store, options, out):
                     "t_ref: the continuous optimum over all paths. A status says how a run ended, "
                     "not whether it succeeded. sa (ours) is this project's simulated annealing, not the paper's "
                     "MATLAB simulannealbnd." + (f" {caveat}" if caveat else ""),
-                    write_table(raw, out, "table2", shown), "; ".join(notes), to_html(shown))
+                    write_table(raw, out, "table2", shown), "; ".join(notes), to_html(shown),
+                    scope=covered(runs[runs["n"] == n]))
 
 
 def status_table(store, options, out):
@@ -157,4 +159,5 @@ def status_table(store, options, out):
                     "budget ran out; infeasible: the final point leaves the map or enters a keep-out zone; error: "
                     "it raised or returned no usable point; timeout: stopped by the harness. None of these says "
                     "the optimum was reached (see Success in Table 2). 'no value': cells without a mission time.",
-                    write_table(counts, out, "status_counts"), html=to_html(counts))
+                    write_table(counts, out, "status_counts"), html=to_html(counts),
+                    scope=covered(store.runs, "cells"))

@@ -6,6 +6,7 @@ import pandas as pd
 from roverbench.bench.results import anchors
 from roverbench.reports.artifact import Artifact
 from roverbench.reports.data.aggregate import F0_TEXT, F_L_TEXT
+from roverbench.reports.data.coverage import covered
 from roverbench.reports.data.targets import circular_caveat, provenance
 from roverbench.reports.table_io import to_html, write_table
 
@@ -50,4 +51,4 @@ def targets_table(store, options, out):
                     "place of τ." + (" Under leave-one-out each solver's own f_L is the best of the other "
                                      "solvers and the reference, not the shared value shown here."
                                      if store.leave_one_out else "") + (f" {caveat}" if caveat else ""),
-                    write_table(raw, out, NAME, shown), html=to_html(shown))
+                    write_table(raw, out, NAME, shown), html=to_html(shown), scope=covered(store.runs))

@@ -4,6 +4,7 @@ import numpy as np
 import pandas as pd
 
 from roverbench.reports.artifact import Artifact
+from roverbench.reports.data.coverage import covered
 from roverbench.reports.data.numbers import sig
 from roverbench.reports.table_io import to_html, write_table
 
@@ -36,4 +37,5 @@ def artifacts(store, options, out):
                      f"Runs whose wall time is more than {WAIT_RATIO:g}× the processor time they used. A solve runs "
                      "on one core, so the difference is time spent waiting for a processor (another process held "
                      "it) or compiling code: their computation times and times to target overstate the solver's.",
-                     write_table(raw, out, NAME, shown), html=to_html(shown))]
+                     write_table(raw, out, NAME, shown), html=to_html(shown),
+                     scope=f"{len(raw)} listed of {covered(store.runs)}")]

@@ -54,7 +54,10 @@ def test_full_store_writes_every_fixed_name(full_report):
     assert page.index('id="findings"') < page.index('id="run"') and 'class="warning"' not in page
     assert "<td>62.11</td>" in page and "62.1074" not in page          # meta floats rounded in the run table
     manifest = json.loads((out / "report.json").read_text())
-    assert [a["name"] for a in manifest["artifacts"]] == TABLES + FIGURES and manifest["notes"] == []
+    assert [a["name"] for a in manifest["artifacts"]] == TABLES + FIGURES
+    # the one note: the synthetic config_text is no grid config, so every stored cell is covered
+    assert len(manifest["notes"]) == 1 and manifest["notes"][0].startswith("the config of the last run (meta.json "
+                                                                          "config_text) cannot be expanded here")
     assert manifest["warnings"] == [] and len(manifest["findings"]) == 5
 
 

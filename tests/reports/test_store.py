@@ -7,6 +7,10 @@ import pytest
 from roverbench.reports import ReportError, load_store
 from support.report_store import MULTISTART, PAPER, REFERENCE_COLUMNS, make_store
 
+UNSCOPED = ("the config of the last run (meta.json config_text) cannot be expanded here (ConfigError: config key "
+            "'grid': unknown key (known: budget, description, gradient, iterates, m, memory, n, name, proble…): every "
+            "stored cell is covered")
+
 
 def test_store_reads_every_part_and_orders_paper_schemes_first(tmp_path):
     store = load_store(make_store(tmp_path / "s", parts=3))
@@ -16,7 +20,8 @@ def test_store_reads_every_part_and_orders_paper_schemes_first(tmp_path):
     assert store.runs["instance"].nunique() == 3
     assert set(store.runs["instance_label"]) == {"gaussian seed 0", "gaussian seed 1", "gaussian seed 2"}
     assert len(store.traces) == 4 * 63 and len(store.iterates) == 5 * 3
-    assert store.meta["config_name"] == "synthetic" and store.notes == []
+    # the synthetic meta.json's config_text is no grid config, so no cell can be told apart from the last run's
+    assert store.meta["config_name"] == "synthetic" and store.notes == [UNSCOPED]
 
 
 def test_missing_reference_columns_become_nan_and_gaps_are_recomputed(tmp_path):

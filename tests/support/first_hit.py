@@ -37,7 +37,7 @@ def first_hit_store(path, grad_cost=1.5, legacy_traces=False, **changes):
     if legacy_traces:       # an older store: traces written before they had ngev, n, seed and problem_key
         write_store(path, rows, meta={} if grad_cost is None else {"grad_cost": grad_cost})
         traces[["key", "solver", "nfev", "wall_time", "best_mission_time"]].to_parquet(
-            path / "traces" / "part-legacy.parquet", index=False)
+            path / "traces" / "part-0.parquet", index=False)          # beside its runs part, as a store names it
         return path
     write_store(path, rows, traces, meta={} if grad_cost is None else {"grad_cost": grad_cost})
     return path
