@@ -1,4 +1,4 @@
-"""`roverbench archive add STORE | list | report [NAME ...]`: a directory of stores to compare against, each cell
+"""`roverbench archive add STORE | list | report [NAME ...] | site`: a directory of stores to compare against, each cell
 once."""
 import sys
 from pathlib import Path
@@ -15,7 +15,10 @@ def add_arguments(p):
     report = actions.add_parser("report", help="one report of archived stores (default all of them)")
     report.add_argument("names", nargs="*", metavar="NAME")
     report.add_argument("--out", type=Path, metavar="REPORT_DIR", help="output directory (default ARCHIVE/report)")
-    for action in (add, listing, report):
+    site = actions.add_parser("site", help="the static results site: a leaderboard per problem class, a page per "
+                              "solver, each store's report")
+    site.add_argument("--out", type=Path, metavar="SITE_DIR", help="output directory (default ARCHIVE/site)")
+    for action in (add, listing, report, site):
         action.add_argument("--archive", type=Path, metavar="DIR", help="the archive directory (default "
                             "results/archive)")
     p.set_defaults(func=handler)
@@ -23,7 +26,7 @@ def add_arguments(p):
 
 def handler(args):
     """Run the action given."""
-    return {"add": handle_add, "list": handle_list, "report": handle_report}[args.action](args)
+    return {"add": handle_add, "list": handle_list, "report": handle_report, "site": handle_site}[args.action](args)
 
 
 def archive_of(args):
@@ -73,3 +76,24 @@ def handle_report(args):
     argv = ["report", *[f"archive:{name}" for name in names], "--archive", str(where),
             "--out", str(args.out or where / "report")]
     return report.handler(build_parser().parse_args(argv))
+
+
+def handle_site(args):
+    """Each archived store's report under SITE_DIR/reports/NAME, then the site's pages over all of them."""
+    from roverbench.bench.results import archive
+    from roverbench.reports import build_report
+    from roverbench.reports.data.sources import archived_source
+    from roverbench.reports.data.store import load_stores
+    from roverbench.reports.site import build_site
+    where = archive_of(args)
+    out = args.out or where / "site"
+    names = [s["name"] for s in archive.read_index(where)["stores"]]
+    if not names:
+        raise ValueError(f"archive {where} holds no stores")
+    reports = {}
+    for name in names:
+        build_report(load_stores([archived_source(where, name, against=False)]), out / "reports" / name)
+        reports[name] = f"reports/{name}/index.html"
+    files = build_site(load_stores([archived_source(where, name, against=False) for name in names]), out, reports)
+    print(f"site: {out / 'index.html'} ({len(files)} pages, {len(names)} store reports)")
+    return 0

@@ -18,7 +18,7 @@ from roverbench.bench.results.contract import BOUND_TOL, LEGACY_STATUSES, ZONE_T
 from roverbench.reports.data import combine, sources, targets
 from roverbench.reports.data.classes import describe, params_of, vehicle_model, zones_of
 from roverbench.reports.data.labels import solver_labels
-from roverbench.reports.data.sources import ReportError  # noqa: F401  (raised by the loader; reports exports it)
+from roverbench.reports.data.sources import ReportError
 
 PAPER_SCHEMES = ("interior-point", "sqp", "active-set", "quasi-newton", "sa")
 REQUIRED = ("solver", "n", "status", "mission_time")

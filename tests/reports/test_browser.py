@@ -1,12 +1,11 @@
 """index.html in a real headless browser (Debian's chromium): offline, every image loads, the findings block is
 shown first and no text mentions issues; takes a screenshot."""
 import re
-import shutil
-import subprocess
 
 import pytest
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+from support.browser import CHROMIUM, SKIP, chromium
+
 CHECK = """<script>
 window.addEventListener("load", () => {
   const lines = [...document.images].map(i => `IMG ${i.getAttribute("src")} ${i.complete} ${i.naturalWidth}`);
@@ -21,18 +20,7 @@ window.addEventListener("load", () => {
 </script></body>"""
 
 
-def chromium(profile, *args):
-    """Run headless chromium with networking features off and every host unresolvable."""
-    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-             "--disable-background-networking", "--disable-component-update", "--disable-sync",
-             f"--user-data-dir={profile}", "--host-resolver-rules=MAP * ~NOTFOUND", "--virtual-time-budget=15000"]
-    done = subprocess.run([CHROMIUM, *flags, *args], capture_output=True, text=True, timeout=90)
-    assert done.returncode == 0, done.stderr[-2000:]
-    return done.stdout
-
-
-@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install -y chromium; "
-                                               ".ci/run installs it): the browser test cannot run")
+@pytest.mark.skipif(CHROMIUM is None, reason=SKIP)
 def test_every_image_loads_offline_and_a_screenshot_is_taken(full_report, tmp_path):
     out = full_report.copy_to(tmp_path / "report")
     figures = [a.name for a in full_report.artifacts.values() if a.kind == "figure" and not a.skipped]

@@ -140,3 +140,13 @@ def test_the_command_writes_one_report_of_both_stores(tmp_path, capsys, monkeypa
     table = pd.read_csv(tmp_path / "r" / "stores.csv")
     assert table["store"].tolist() == ["mine", "suite"] and table["cells"].tolist() == [
         len(cells(["quasi-newton", "sa"])), len(cells(["quasi-newton", "sqp"]))]
+
+
+def test_a_store_compared_against_counts_only_on_the_problems_reported(tmp_path):
+    mine = write(tmp_path / "mine", cells(["sa"], "m:", lambda r: r[r["terrain_seed"] == 0]), meta_of("mine"))
+    suite = write(tmp_path / "suite", cells(["quasi-newton", "sqp"], "s:"), meta_of("suite"))
+    store = load_stores([store_source(mine), store_source(suite, against=True)])
+    assert set(store.runs["terrain_seed"]) == {0}
+    assert len(store.runs[store.runs["store"] == "suite"]) == len(cells(["quasi-newton", "sqp"]).query(
+        "terrain_seed == 0"))
+    assert any("4 cell(s) of suite are on problems the reported stores did not run" in n for n in store.notes)
