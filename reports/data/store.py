@@ -130,8 +130,14 @@ def normalize_runs(runs):
     runs["instance_label"] = instance_labels(runs)
     describe(runs)
     labelled(runs)
-    runs["total_time"] = runs["wall_time"] + runs["reference_time"].fillna(0.0).where(runs["uses_reference"], 0.0)
+    runs["total_time"] = solve_seconds(runs) + runs["reference_time"].fillna(0.0).where(runs["uses_reference"], 0.0)
     return runs
+
+
+def solve_seconds(runs):
+    """A solve's own time: its processor time where that is less than its wall time (the worker shared its core
+    or waited), else the wall time (solves are single-threaded, so on an idle core the two agree)."""
+    return np.fmin(runs["wall_time"], runs["cpu_time"])
 
 
 def labelled(runs):

@@ -128,7 +128,8 @@ def speed_finding(runs, n, given=()):
     if not alone or not times[alone[0]] > 0:
         return []
     ratios = ", ".join(f"{label} {sig(times[label] / times[alone[0]])}×" for label in alone[1:])
-    line = f"Speed at N = {n} waypoints (median computation time per solve): " + (
+    line = (f"Speed at N = {n} waypoints (median computation time per solve, in processor time where a worker "
+            f"shared its core): ") + (
         f"{alone[0]} is the fastest at {sig(times[alone[0]])} s; the others take {ratios} as long." if ratios
         else f"{alone[0]} takes {sig(times[alone[0]])} s.")
     if helped:

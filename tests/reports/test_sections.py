@@ -136,8 +136,9 @@ def test_findings_name_the_misses_success_and_speed(tmp_path):
         "Success rate over every terrain and N (a run succeeds when it ends at a feasible path that closes all but "
         "0.1 % of the gap between its start and the best path known; an infeasible, failed or timed-out run fails): "
         f"{MULTISTART} 100 %, interior-point 67 %, sqp 67 %, active-set 67 %, quasi-newton 67 %, sa 50 %.",
-        "Speed at N = 6 waypoints (median computation time per solve): quasi-newton is the fastest at 0.10 s; the "
-        f"others take active-set 2.0×, sqp 3.0×, interior-point 4.0×, {MULTISTART} 8.0×, sa 20× as long."]
+        "Speed at N = 6 waypoints (median computation time per solve, in processor time where a worker shared its "
+        "core): quasi-newton is the fastest at 0.10 s; the others take active-set 2.0×, sqp 3.0×, interior-point "
+        f"4.0×, {MULTISTART} 8.0×, sa 20× as long."]
     zoned = load_store(mixed_store(tmp_path / "z", failed={("quasi-newton", 2, 6, 0): "infeasible"}))
     assert findings(zoned, Options())[1][-1] == (
         "With keep-out zones (21 runs), the share of runs ending at a path outside every zone: interior-point 100 %, "

@@ -54,6 +54,15 @@ def test_minimal_columns_are_enough(tmp_path):
     assert store.runs["constraint_mode"].tolist() == ["", ""] and store.runs["problem_class"].tolist() == ["other"] * 2
 
 
+def test_a_solve_is_timed_in_processor_time_where_its_core_was_shared(tmp_path):
+    (tmp_path / "runs").mkdir()
+    runs = pd.DataFrame({"solver": ["sqp"] * 3, "n": [6] * 3, "status": ["converged"] * 3,
+                         "mission_time": [519.0] * 3, "wall_time": [3.0, 1.0, 2.0], "cpu_time": [1.0, 1.2, np.nan]})
+    runs.to_parquet(tmp_path / "runs" / "a.parquet")
+    # waited 2 s for a core: 1 s; CPU clock ticks past a short wall time: the wall time; no CPU time: the wall time
+    assert load_store(tmp_path).runs["total_time"].tolist() == [1.0, 1.0, 2.0]
+
+
 def test_feasible_is_derived_where_a_store_predates_it(tmp_path):
     (tmp_path / "runs").mkdir()
     pd.DataFrame({"solver": ["sqp"] * 4, "n": [6] * 4, "status": ["converged", "converged", "infeasible", "budget"],

@@ -127,7 +127,8 @@ def test_solvers_given_the_reference_are_ranked_apart_and_pay_for_it(tmp_path):
                             f"because they start from another method's answer: {MULTISTART} 100 %.")
     [speed] = [line for line in lines if line.startswith("Speed")]
     # multistart's 0.8 s solve plus its 1 s reference
-    assert speed == ("Speed at N = 6 waypoints (median computation time per solve): quasi-newton takes 0.10 s. "
+    assert speed == ("Speed at N = 6 waypoints (median computation time per solve, in processor time where a worker "
+                     "shared its core): quasi-newton takes 0.10 s. "
                      "Solvers given the continuous reference path, ranked apart because they start from another "
                      f"method's answer (their time includes computing it): {MULTISTART} 1.8 s.")
     table2(store, Options(), tmp_path)
