@@ -6,7 +6,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: test test-slow lint bench microbench baseline regress clean
+.PHONY: test test-slow lint bench microbench baseline regress archive clean
 
 # constraints.txt pins the versions the committed baseline was made with: cell keys carry library
 # versions, so a drifting scipy would make every baseline cell "missing". Update both together.
@@ -47,6 +47,15 @@ regress: $(STAMP)
 	@tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
 	.venv/bin/roverbench run bench/configs/quick.toml --out "$$tmp/quick" && \
 	.venv/bin/roverbench compare bench/baselines/quick "$$tmp/quick" --fail-on-missing --ab
+
+# The shipped study as a results archive (bench/archive, committed), so a new plugin's grid is reported against it
+# in one command: roverbench report STORE --against archive:seed --archive bench/archive. Rerun when keys change.
+archive: $(STAMP)
+	.venv/bin/roverbench run bench/configs/seed.toml
+	.venv/bin/roverbench run bench/configs/suite.toml
+	rm -rf bench/archive
+	.venv/bin/roverbench archive add results/seed --archive bench/archive
+	.venv/bin/roverbench archive add results/suite --archive bench/archive
 
 clean:
 	rm -rf .venv results report
