@@ -9,7 +9,7 @@ from typing import ClassVar
 
 from roverbench.bench.cell.result import ReferenceResult
 
-REFERENCE_COST = 4.0        # s: a 5 x 2.5 km map at 25 m cells takes 1.7-4.9 s CPU here, plus its polishes
+REFERENCE_COST = 10.0       # s: a 5 x 2.5 km map at 25 m cells takes about this CPU (more when rugged), plus polishes
 
 
 @dataclass(frozen=True)
@@ -29,9 +29,11 @@ class ReferenceJob:
 
 @dataclass
 class Known:
-    """Per problem key: t_ref [s] and the reference-seeded optimum's mission time [s]."""
+    """Per problem key: t_ref [s] (a feasible path's time), the lower end of its interval [s], and the
+    reference-seeded optimum's mission time [s]."""
     t_ref: dict = field(default_factory=dict)
     seeded: dict = field(default_factory=dict)
+    t_ref_lower: dict = field(default_factory=dict)
 
 
 def plan(grid):
@@ -57,6 +59,7 @@ def plan(grid):
         ref = reference_lib.Reference.from_record(record)
         for key, problem in members.items():
             known.t_ref[key] = ref.t_ref
+            known.t_ref_lower[key] = ref.t_ref_lower
             known.seeded[key] = reference_lib.reference_seeded_optimum(problem, ref)[1]
     return known, jobs
 
@@ -71,7 +74,7 @@ def compute(job, problem_of):
                                                           ref)[1]
               for n, key in job.variants}
     return ReferenceResult("ok", t_ref=ref.t_ref, seeded=seeded, error_estimate=ref.error_estimate,
-                           wall_time=time.perf_counter() - start)
+                           t_ref_lower=ref.t_ref_lower, wall_time=time.perf_counter() - start)
 
 
 def absorb(job, result, known):
@@ -79,5 +82,6 @@ def absorb(job, result, known):
     if result.status != "ok" or not math.isfinite(result.t_ref):
         return False
     known.t_ref.update({key: result.t_ref for _, key in job.variants})
+    known.t_ref_lower.update({key: result.t_ref_lower for _, key in job.variants})
     known.seeded.update(result.seeded)
     return True

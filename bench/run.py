@@ -78,7 +78,7 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
             store.write_meta(meta)
             report, calibrations = _execute(store, grid, config, todo, ref_jobs, known, pool, environment, stream,
                                             start)
-            annotate(store, known.t_ref, known.seeded)
+            annotate(store, known.t_ref, known.seeded, known.t_ref_lower)
             store.compact()             # one part per table: reads stay cheap however many batches a run took
             keys = {c.key for c in grid.cells}
             summary_columns = ["key", "solver", "status", "improvement", "improvement_pct", "wall_time"]

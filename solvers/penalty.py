@@ -9,6 +9,11 @@ through the counted objective, charged in its budget, and a round may use all th
 method ends its round by its own test, so no round cap cuts it short. A budget-driven method (Plugin.
 budget_driven: annealing, evolution) would spend the whole budget in its first round, so it runs one round
 at W_ONE, a weight whose violation estimate is within the tolerance.
+
+Slope constraints (grade^2 - tan^2 theta_max, one per sample interval, after the zones' rows) are penalized
+MARGIN_DEG tighter (theta_max - MARGIN_DEG), so that the violation a quadratic penalty leaves lands below
+theta_max itself, and the rounds go on to SLOPE_ROUNDS: a round ends only at a point within the limit, so a
+feasible answer comes back feasible.
 """
 import functools
 import math
@@ -22,6 +27,26 @@ W0 = 1e-2          # s/m^2: first weight, small enough that the first round find
 GROWTH = 10.0
 ROUNDS = 7         # W0 * GROWTH^6 = 1e4 s/m^2
 W_ONE = 1e3        # s/m^2: a budget-driven method's one round (violation ~ lambda / (2 w) <= 5e-5 m)
+MARGIN_DEG = 0.05  # deg: the slope rows are penalized this far below theta_max, ...
+SLOPE_ROUNDS = 10  # ... with up to this many rounds (W0 * GROWTH^9 = 1e7): a grade's multiplier is ~10 s
+
+
+def slope_margin(objective):
+    """Per constraint row, what the penalty adds to c: 0 on zone rows, tan^2 theta - tan^2 (theta - MARGIN_DEG) on
+    the slope rows (the last m - 1 rows when the vehicle has a slope limit)."""
+    m = objective.constraints.m
+    shift = np.zeros(m)
+    theta = objective.description.vehicle.get("theta_max_deg")
+    if theta is not None:
+        rows = objective.description.m - 1
+        shift[m - rows:] = math.tan(math.radians(theta)) ** 2 - math.tan(math.radians(theta - MARGIN_DEG)) ** 2
+    return shift
+
+
+def round_feasible(objective, c):
+    """A round's point is done: zone rows within FEASIBLE_VIOLATION, slope rows (where shifted) at most 0."""
+    shifted = slope_margin(objective) > 0
+    return bool(np.all(c[~shifted] <= FEASIBLE_VIOLATION) and np.all(c[shifted] <= 0.0))
 
 
 def constraints_of(objective):
@@ -37,7 +62,7 @@ class _Penalized:
         self.n, self.bounds, self.x0 = objective.n, objective.bounds, np.asarray(x0, dtype=float)
         self.description, self.reference, self.constraints = objective.description, objective.reference, None
         self.max_evals = max(1, math.ceil(objective.max_evals - objective.charged))
-        self.weight = weight
+        self.weight, self.shift = weight, slope_margin(objective)
         self.best = (None, np.inf)          # the round's best penalized point, kept if the budget cuts the round
         self._objective, self._first = objective, (objective.nfev, objective.ngev)
 
@@ -54,7 +79,7 @@ class _Penalized:
         return self._objective.exhausted
 
     def f(self, y):
-        violation = np.maximum(self._objective.constraints.c(y), 0.0)
+        violation = np.maximum(self._objective.constraints.c(y) + self.shift, 0.0)
         return self._keep(y, self._objective.f(y) + self.weight * float(violation @ violation))
 
     def f_batch(self, ys):
@@ -63,7 +88,7 @@ class _Penalized:
 
     def fg(self, y):
         value, grad = self._objective.fg(y)
-        violation = np.maximum(self._objective.constraints.c(y), 0.0)
+        violation = np.maximum(self._objective.constraints.c(y) + self.shift, 0.0)
         jac = self._objective.constraints.jac(y)
         penalized = self._keep(y, value + self.weight * float(violation @ violation))
         return penalized, grad + 2.0 * self.weight * (violation @ jac)
@@ -91,7 +116,8 @@ def with_penalty(solve, budget_driven=False):
     def penalized(objective, options, seed):
         if constraints_of(objective) is None:
             return solve(objective, options, seed)
-        weights = (W_ONE,) if budget_driven else tuple(W0 * GROWTH ** k for k in range(ROUNDS))
+        rounds = SLOPE_ROUNDS if np.any(slope_margin(objective) > 0) else ROUNDS
+        weights = (W_ONE,) if budget_driven else tuple(W0 * GROWTH ** k for k in range(rounds))
         return _rounds(solve, objective, options, seed, weights)
 
     return penalized
@@ -113,9 +139,9 @@ def _rounds(solve, objective, options, seed, weights):
             return _penalty_result(x, last.mission_time, last, messages, nit)
         if result is not None:
             x, nit, last = np.asarray(result.y, dtype=float), nit + int(result.nit or 0), result
-            violation = max(0.0, float(np.max(objective.constraints.c(x))))
-            messages.append(f"w={weight:g}: {violation:.3g} m")
-            if violation <= FEASIBLE_VIOLATION:
+            c = objective.constraints.c(x)
+            messages.append(f"w={weight:g}: {max(0.0, float(np.max(c))):.3g}")
+            if round_feasible(objective, c):
                 break
     if last is None:
         raise BudgetExhausted("the budget ran out before a penalty round finished")

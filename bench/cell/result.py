@@ -74,7 +74,7 @@ class CellResult(JobResult):
             "min_speed": _float(ev.get("min_speed")), "stalled": ev.get("stalled"),
             "bound_violation": _float(ev.get("bound_violation")), "max_violation": _float(ev.get("max_violation")),
             "max_slope_deg": _float(ev.get("max_slope_deg")), "feasible": ev.get("feasible"), "y": self.y,
-            "t_ref": math.nan, "gap": math.nan, "best_known_n": math.nan, "gap_best": math.nan,
+            "t_ref": math.nan, "t_ref_lower": math.nan, "gap": math.nan, "best_known_n": math.nan, "gap_best": math.nan,
             "reference_violated": False, "uses_reference": self.uses_reference,
             "reference_time": _float(self.reference_time), "calibration": _float(self.calibration),
             "started_at": datetime.fromtimestamp(self.started_at or 0.0, tz=timezone.utc),
@@ -99,6 +99,7 @@ class ReferenceResult(JobResult):
     t_ref: float = math.nan
     seeded: dict = field(default_factory=dict)      # problem key -> mission time [s]
     error_estimate: float = math.nan
+    t_ref_lower: float = math.nan
 
 
 @dataclass

@@ -11,7 +11,7 @@ from roverbench.bench.cell.charges import CHARGES_VERSION
 from roverbench.bench.cell.result import CellResult
 from roverbench.bench.execution.fingerprint import module_hash
 from roverbench.bench.grid.config import POSE_KEYS, ConfigError
-from roverbench.problems.zones.placement import place_circles
+from roverbench.problems.zones.placement import place_circles, placement_version
 
 
 @dataclass(frozen=True)
@@ -62,13 +62,13 @@ def expand(config):
     plugins = _solvers(config)
     selected = _iterate_filter(config, plugins)
     cells, seen, sources = [], {}, {}
-    for (where, problem, problem_key, recipe), (label, plugin, options) in itertools.product(built, plugins):
+    for (where, problem, problem_key, recipe, placed), (label, plugin, options) in itertools.product(built, plugins):
         params = json.dumps(recipe, sort_keys=True, default=str)
         terrain_seed = problem.source_params.get("seed")
         seeds = range(config.repetitions) if plugin.stochastic else [0]
         for gradient, budget, seed in itertools.product(config.gradients, config.budgets, seeds):
             budget = budget.evals(plugin, problem.n)
-            key = content_key(problem_key, plugin, options, seed, budget, gradient)
+            key = content_key(problem_key, plugin, options, seed, budget, gradient, placed)
             if key in seen:
                 raise ConfigError(f"config key '{where}': problem {problem_key} (n={problem.n}) with solver "
                                   f"'{label}' duplicates a cell of {seen[key]}")
@@ -85,15 +85,17 @@ def expand(config):
                 cost=_cost(problem.n, plugin, gradient, budget),
                 kernels=problem.vehicle.MODEL + ("+constraints" if problem.n_constraints else ""),
                 solver_source=module_hash(plugin.solve, sources)))
-    return Grid(cells=tuple(cells), problems={key: p for _, p, key, _ in built})
+    return Grid(cells=tuple(cells), problems={key: p for _, p, key, _, _ in built})
 
 
-def content_key(problem_key, plugin, options, seed, budget, gradient):
+def content_key(problem_key, plugin, options, seed, budget, gradient, placement=None):
     """Hash of everything that determines a cell's result (the plugin version stands for its code, the charges
-    version for the unit its budget is counted in)."""
-    blob = json.dumps({"problem": problem_key, "solver": plugin.name, "options": options,
-                       "version": str(plugin.version), "seed": seed, "budget": budget,
-                       "gradient": gradient, "charges": CHARGES_VERSION}, sort_keys=True, default=str)
+    version for the unit its budget is counted in, `placement` for the method that placed its zones, if any)."""
+    fields = {"problem": problem_key, "solver": plugin.name, "options": options, "version": str(plugin.version),
+              "seed": seed, "budget": budget, "gradient": gradient, "charges": CHARGES_VERSION}
+    if placement is not None:       # only then: other cells keep their keys
+        fields["placement"] = placement
+    blob = json.dumps(fields, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
@@ -107,7 +109,8 @@ def _make(source, n, m, params):
 
 
 def _problems(config):
-    """Every (where, Problem, its key, make() keywords rebuilding it) of the grid; one terrain per param set."""
+    """Every (where, Problem, its key, make() keywords rebuilding it, its zone placement's version or None) of the
+    grid; one terrain per param set."""
     built = []
     for axis in config.problems:
         names = list(axis.params)
@@ -116,12 +119,14 @@ def _problems(config):
             label = f"{axis.where}" + (f" ({', '.join(f'{k}={v}' for k, v in params.items())})" if params else "")
             try:
                 base = _make(axis.source, axis.n[0], config.m, params)
+                zones = params.get("zones")
+                placed = placement_version(zones["place"]) if isinstance(zones, dict) and "place" in zones else None
                 if base.zones:
                     params = {**params, "zones": base.zone_specs}      # placed zones, as concrete circles
                 for n in axis.n:
                     problem = base if n == base.n else base.with_n(n)
                     recipe = {**problem.source_params, **{k: params[k] for k in POSE_KEYS if k in params}}
-                    built.append((axis.where, problem, problem.key, recipe))
+                    built.append((axis.where, problem, problem.key, recipe, placed))
             except (ValueError, TypeError) as exc:
                 raise ConfigError(f"config key '{label}': {exc}") from None
     return built

@@ -1,5 +1,5 @@
-"""After a grid: the reference columns of every runs row (t_ref, gap, best_known_n, best_known_by, gap_best,
-reference_violated).
+"""After a grid: the reference columns of every runs row (t_ref, t_ref_lower, gap, best_known_n, best_known_by,
+gap_best, reference_violated).
 
 best_known_n (f_L) is the least mission time of every feasible point the store evaluated for the same
 problem key (the key includes N): final points of rows of any status, and every best-so-far value of the
@@ -7,8 +7,11 @@ traces (a run cut by its budget or ended by an error still found what it found),
 reference-seeded optimum of that problem when known; solvers such as reference-polish count like any other.
 best_known_by says who found it: "SOLVER seed S", or "reference" for the reference-seeded optimum.
 
-A reference is a lower bound on every path, so a feasible point below t_ref proves it wrong: then every
-row of that reference (all its problems share its t_ref, any N) gets reference_violated = True.
+t_ref is the time of a feasible path (an upper bound on the optimum over all paths) and t_ref_lower the lower end
+of the interval the reference claims the optimum lies in. A feasible point below t_ref_lower proves the claim
+wrong: then every row of that reference (all its problems share it, any N) gets reference_violated = True.
+(An N-waypoint point is feasible at its M samples; `reference --check` also reads it continuously, as the
+reference reads its own paths, before calling the reference wrong.)
 """
 import numpy as np
 import pandas as pd
@@ -17,7 +20,7 @@ import pyarrow.compute as pc
 
 from roverbench.bench.results.contract import BOUND_TOL
 
-COLUMNS = ("t_ref", "gap", "best_known_n", "gap_best")
+COLUMNS = ("t_ref", "t_ref_lower", "gap", "best_known_n", "gap_best")
 FLAG = "reference_violated"
 BY = "best_known_by"
 SEEDED = "reference"        # best_known_by of the reference-seeded optimum
@@ -51,35 +54,49 @@ def _finder(solver, seed):
     return str(solver) if pd.isna(seed) else f"{solver} seed {int(seed)}"
 
 
+def lower_end(runs):
+    """t_ref_lower of each row of a runs DataFrame (t_ref where a row predates the column): a float array."""
+    lower = runs.t_ref_lower.to_numpy(float) if "t_ref_lower" in runs else np.full(len(runs), np.nan)
+    return np.where(np.isnan(lower), runs.t_ref.to_numpy(float), lower)
+
+
 def violations(runs):
-    """The problems of a runs DataFrame whose least feasible mission time is below their t_ref, most below
-    first: problem_key, problem, n, t_ref, mission_time, solver, seed, below (relative to t_ref)."""
-    ok = feasible(runs) & np.isfinite(runs.mission_time.to_numpy(float)) & np.isfinite(runs.t_ref.to_numpy(float))
-    rows = runs[ok & (runs.mission_time < runs.t_ref).to_numpy(bool)]
+    """The problems of a runs DataFrame whose least feasible mission time is below their t_ref_lower, most below
+    first: problem_key, problem, n, t_ref, t_ref_lower, mission_time, solver, seed, below (relative to
+    t_ref_lower)."""
+    runs = runs.assign(t_ref_lower=lower_end(runs))
+    ok = feasible(runs) & np.isfinite(runs.mission_time.to_numpy(float)) & np.isfinite(runs.t_ref_lower.to_numpy(float))
+    rows = runs[ok & (runs.mission_time < runs.t_ref_lower).to_numpy(bool)]
     worst = rows.loc[rows.groupby("problem_key").mission_time.idxmin()]
-    worst = worst.assign(below=(worst.t_ref - worst.mission_time) / worst.t_ref)
-    columns = ["problem_key", "problem", "n", "t_ref", "mission_time", "solver", "seed", "below"]
+    worst = worst.assign(below=(worst.t_ref_lower - worst.mission_time) / worst.t_ref_lower)
+    columns = ["problem_key", "problem", "n", "t_ref", "t_ref_lower", "mission_time", "solver", "seed", "below"]
     return worst[columns].sort_values("below", ascending=False).reset_index(drop=True)
 
 
-def annotate(store, t_refs, seeded=None):
-    """Rewrite the runs parts whose reference columns change; t_refs maps problem key -> t_ref [s],
-    seeded problem key -> the reference-seeded optimum [s] (other problems keep the t_ref their rows have)."""
+def annotate(store, t_refs, seeded=None, lowers=None):
+    """Rewrite the runs parts whose reference columns change; t_refs maps problem key -> t_ref [s], seeded
+    problem key -> the reference-seeded optimum [s], lowers problem key -> t_ref_lower [s] (t_ref where missing);
+    other problems keep the values their rows have."""
     best = best_known(store)
     for key, value in (seeded or {}).items():
         if value < best.get(key, (np.inf, ""))[0]:
             best[key] = (value, SEEDED)
-    stored = store.read("runs", columns=["problem_key", "t_ref"]).to_pandas().dropna()
+    stored = store.read("runs", columns=["problem_key", "t_ref", "t_ref_lower"]).to_pandas()
+    stored = stored.dropna(subset=["t_ref"]).assign(t_ref_lower=lambda frame: lower_end(frame))
     refs = {**stored.groupby("problem_key").t_ref.first().to_dict(), **t_refs}
-    violated = [t for key, t in refs.items() if best.get(key, (np.inf, ""))[0] < t]
+    lows = {k: v for k, v in stored.groupby("problem_key").t_ref_lower.first().items() if k not in t_refs}
+    lows.update(lowers or {})
+    lows = {key: lows.get(key, t) for key, t in refs.items()}
+    violated = [refs[key] for key, low in lows.items() if best.get(key, (np.inf, ""))[0] < low]
 
     def update(table):
         keys = table.column("problem_key").to_pylist()
         mission = _floats(table, "mission_time")
         t_ref = np.array([refs.get(k, np.nan) for k in keys], dtype=float)
+        t_low = np.array([lows.get(k, np.nan) for k in keys], dtype=float)
         best_n = np.array([best.get(k, (np.nan, ""))[0] for k in keys], dtype=float)
         by = [best.get(k, (np.nan, None))[1] for k in keys]
-        new = {"t_ref": t_ref, "gap": (mission - t_ref) / t_ref,
+        new = {"t_ref": t_ref, "t_ref_lower": t_low, "gap": (mission - t_ref) / t_ref,
                "best_known_n": best_n, "gap_best": (mission - best_n) / best_n}
         flag = np.isin(t_ref, violated)
         old_flag = pc.fill_null(table.column(FLAG), False).to_numpy(zero_copy_only=False)

@@ -4,9 +4,11 @@ Dijkstra from the start and from the goal gives D(v) = d_start(v) + d_goal(v), t
 through node v. A node where D is a local minimum along its grid column or row is the via node of a locally
 best corridor. Taken by increasing D, a via node more than SEPARATION cells from the cells that every
 corridor taken so far crosses opens a new one (the path start -> v -> goal). The first corridor is the
-graph's shortest path, so its gain g (graph cost minus polished time, relative) is the graph's own error;
-the corridors are polished in order until the next one's cost, less SAFETY * g of it, cannot beat the best
-polished time. When MAX_CORRIDORS were polished first, that shortfall is the basin error. The shortest
+graph's shortest path, so its gain g (graph cost minus polished time, relative) is the graph's own error; the
+corridors are polished in order until the next one's cost, less SAFETY * g of it, cannot beat the best
+polished time (where every polish ended above its graph cost, g < 0, the next one is taken to lose at least
+|g| / SAFETY: graph costs on a coarse grid may read a steep slowness low). When MAX_CORRIDORS were polished
+first, that shortfall is the basin error. The shortest
 paths of the coarser stencils are polished too (first): a basin's gain varies, and a coarse graph may rank
 it first.
 """
@@ -103,15 +105,15 @@ def explore(candidates, polish_one, separation, limit=MAX_CORRIDORS, seeds=()):
 
     for cost, xy in seeds:
         add(cost, xy)
-    margin = None                   # the first candidate's relative gain, once it is polished
+    gain = None                     # the first candidate's relative gain on its graph cost, once it is polished
     for polished, (cost, xy) in enumerate(candidates):
-        if margin is not None:
-            reach = cost * (1.0 - SAFETY * margin)
+        if gain is not None:
+            reach = cost * (1.0 - (SAFETY * gain if gain >= 0 else gain / SAFETY))
             if reach >= basins[0].time:
                 break
             if polished == limit:
                 return basins, (basins[0].time - reach) / basins[0].time
         t = add(cost, xy)
-        if margin is None:
-            margin = max(0.0, (cost - t) / cost)
+        if gain is None and np.isfinite(t):
+            gain = (cost - t) / cost
     return basins, 0.0

@@ -8,7 +8,6 @@ import tempfile
 from collections import OrderedDict
 from pathlib import Path
 
-METHOD_VERSION = "3"       # the reference method's version: part of every reference's cache key
 MEMORY_SIZE = 64
 _memory = OrderedDict()
 

@@ -1,22 +1,26 @@
-"""Shortest paths on the terrain grid: a stencil graph grown by radius, whose edges integrate a path-free cost.
+"""Shortest paths on a lattice of the map: a stencil graph grown by radius, whose edges integrate a path-free cost.
 
-Each edge cost sums an interval cost (reference.edge_costs) over SAMPLES_PER_CELL samples per grid cell
-crossed. A slowness w(h) (cruise torque) costs the same both ways: the graph is undirected; the
-slope-limited model's costs differ uphill and downhill: the graph is directed, and its impassable (too
-steep) edges are left out. The samples of all edges with one offset (di, dj) at one fraction t form a
-tensor grid, so each costs one spline evaluation on a grid. Edges that enter a keep-out zone are left out.
+The lattice is the terrain's own grid, or a finer uniform one restricted to a band around given paths (the
+resolution levels: refinement where the path runs, not over the whole map). Each edge sums an interval cost
+(reference.edge_costs) over SAMPLES_PER_CELL samples per lattice cell crossed, heights from the terrain's
+per-cell polynomials (reference.bicubic), compiled. Undirected for a slowness, directed for the slope-limited
+model, whose too-steep edges are left out; edges that enter a keep-out zone are left out too.
 """
 from math import gcd
 
+import numba
 import numpy as np
+from scipy.ndimage import distance_transform_edt
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from roverbench.problems.errors import ProblemError
+from roverbench.problems.reference.bicubic import bicubic, gradient, guess, height, walk
+from roverbench.problems.reference.edge_costs import SLOPE_LIMITED, interval, slowness
 from roverbench.problems.reference.zones import FreeZones
 
-SAMPLES_PER_CELL = 3            # edge samples per grid cell crossed (|di| + |dj| cells)
-ENDPOINT_RADIUS = 3             # an off-node start/goal links to nodes within this box
+SAMPLES_PER_CELL = 3            # edge samples per lattice cell crossed (|di| + |dj| cells)
+ENDPOINT_RADIUS = 3             # an off-lattice start/goal links to the nodes within this box
 
 
 def stencil(radius, inner=0):
@@ -24,7 +28,7 @@ def stencil(radius, inner=0):
     if not isinstance(radius, (int, np.integer)) or radius < 1:
         raise ProblemError(f"graph stencil radius must be an integer >= 1, got {radius!r}")
     return np.array([(di, dj) for di in range(0, radius + 1) for dj in range(-radius, radius + 1)
-                     if (di > 0 or dj > 0) and gcd(di, dj) == 1 and max(di, abs(dj)) > inner], dtype=int)
+                     if (di > 0 or dj > 0) and gcd(di, dj) == 1 and max(di, abs(dj)) > inner], dtype=np.int64)
 
 
 def cell_size(terrain):
@@ -37,54 +41,74 @@ def connectivity(radius):
     return 2 * len(stencil(radius))
 
 
-def segment_costs(terrain, cost, a, b, samples):
-    """(forward, backward) times along straight segments a[e] -> b[e] (arrays (E, 2)) from samples+1 points."""
-    t = np.linspace(0.0, 1.0, samples + 1)
-    px = a[:, :1] + t * (b[:, :1] - a[:, :1])
-    py = a[:, 1:] + t * (b[:, 1:] - a[:, 1:])
-    h = terrain.height(px, py)
-    flat = np.hypot(b[:, 0] - a[:, 0], b[:, 1] - a[:, 1])[:, None] / samples
-    forward, backward = cost.intervals(flat, cost.sample(h[:, :-1]), cost.sample(h[:, 1:]))
-    return np.sum(forward, axis=1), np.sum(backward, axis=1)
+class Lattice:
+    """Graph nodes: the points (xs[i], ys[j]) where `active` holds, numbered in row-major order."""
 
+    def __init__(self, xs, ys, active=None):
+        self.xs, self.ys = np.ascontiguousarray(xs, dtype=float), np.ascontiguousarray(ys, dtype=float)
+        active = np.ones((self.xs.size, self.ys.size), dtype=bool) if active is None else active
+        self.ids = np.full(active.shape, -1, dtype=np.int64)
+        self.node_i, self.node_j = np.nonzero(active)
+        self.ids[self.node_i, self.node_j] = np.arange(self.node_i.size)
+        self.size = int(self.node_i.size)
+        self.full = bool(active.all())
+        self.spacing = float(min(np.diff(self.xs).min(), np.diff(self.ys).min()))
 
-def offset_costs(terrain, cost, di, dj):
-    """(forward, backward) costs (ni, nj) of every edge (i, j) -> (i + di, j + dj), with the tail ranges i, j."""
-    x, y = terrain.x, terrain.y
-    i = np.arange(max(0, -di), x.size - max(0, di))
-    j = np.arange(max(0, -dj), y.size - max(0, dj))
-    xa, xb, ya, yb = x[i], x[i + di], y[j], y[j + dj]
-    samples = SAMPLES_PER_CELL * (abs(di) + abs(dj))
-    flat = np.hypot((xb - xa)[:, None], (yb - ya)[None, :]) / samples
-    forward, backward = np.zeros(flat.shape), np.zeros(flat.shape if cost.directed else 0)
-    previous = None
-    for t in np.linspace(0.0, 1.0, samples + 1):
-        here = cost.sample(terrain.spline((1 - t) * xa + t * xb, (1 - t) * ya + t * yb))
-        if previous is not None:
-            step = cost.intervals(flat, previous, here)
-            forward += step[0]
-            if cost.directed:
-                backward += step[1]
-        previous = here
-    return forward, backward if cost.directed else forward, i, j
+    @classmethod
+    def of_terrain(cls, terrain):
+        """The terrain's own grid, every node."""
+        return cls(terrain.x, terrain.y)
+
+    @classmethod
+    def band(cls, terrain, spacing, paths, width):
+        """A uniform lattice of `spacing` [m] over the map, its nodes within `width` [m] of any of the polylines."""
+        xs, ys = (np.unique(np.append(np.arange(lo, hi, spacing), hi)) for lo, hi in
+                  ((terrain.x0, terrain.x1), (terrain.y0, terrain.y1)))
+        seen = np.ones((xs.size, ys.size), dtype=bool)          # False on the cells the paths cross
+        for xy in paths:
+            xy = np.asarray(xy, dtype=float)
+            lengths = np.hypot(*np.diff(xy, axis=0).T)
+            for a, b, length in zip(xy[:-1], xy[1:], lengths):
+                t = np.linspace(0.0, 1.0, max(2, int(np.ceil(2.0 * length / spacing)) + 1))
+                px, py = a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])
+                i = np.clip(np.searchsorted(xs, px), 1, xs.size - 1)
+                j = np.clip(np.searchsorted(ys, py), 1, ys.size - 1)
+                for di in (0, 1):
+                    for dj in (0, 1):
+                        seen[i - di, j - dj] = False
+        return cls(xs, ys, distance_transform_edt(seen, sampling=spacing) <= width)
+
+    def xy(self, nodes):
+        """Plane coordinates of lattice nodes."""
+        nodes = np.asarray(nodes)
+        return np.column_stack((self.xs[self.node_i[nodes]], self.ys[self.node_j[nodes]]))
 
 
 class Graph:
-    """The grid graph of a terrain with start and goal linked in, grown one stencil shell at a time."""
+    """The lattice graph of a terrain with start and goal linked in, grown one stencil shell at a time; edges
+    listed in `banned` ((tail, head) pairs) are left out (reference.feasible found them too steep between samples)."""
 
-    def __init__(self, terrain, cost, start, goal, zones=()):
-        self.terrain, self.cost = terrain, cost
+    def __init__(self, terrain, model, start, goal, zones=(), lattice=None):
+        self.terrain, self.model = terrain, model
+        self.table = bicubic(terrain).table
+        self.lattice = Lattice.of_terrain(terrain) if lattice is None else lattice
         self.zones = FreeZones(zones) if zones else None
-        self.n_grid = self.size = terrain.x.size * terrain.y.size
-        self.radius, self.parts, self.ends = 0, [], []
+        self.n_grid = self.size = self.lattice.size
+        self.radius, self.parts, self.ends, self.banned = 0, [], [], set()
         self.points = np.array([start, goal], dtype=float)
-        for point in self.points:
-            node, around = self._endpoint(point)
+        for point_xy in self.points:
+            node, around = self._endpoint(point_xy)
             if node is None:
                 node, self.size = self.size, self.size + 1
-                self._add(np.full(around.size, node), around, *self._link(point, around))
+                a = np.broadcast_to(point_xy, (around.size, 2))
+                b = self.lattice.xy(around)
+                self._add(np.full(around.size, node), around, self._segment_costs(a, b), a, b)
             self.ends.append(node)
         self._matrix = None
+
+    @property
+    def directed(self):
+        return self.model.kind == SLOPE_LIMITED
 
     @property
     def n_edges(self):
@@ -93,43 +117,56 @@ class Graph:
     def node_xy(self, nodes):
         """Plane coordinates of graph nodes (the extra start/goal nodes included)."""
         nodes = np.asarray(nodes)
-        ny = self.terrain.y.size
-        grid = np.minimum(nodes, self.n_grid - 1)
-        xy = np.column_stack((self.terrain.x[grid // ny], self.terrain.y[grid % ny]))
-        for end, point in zip(self.ends, self.points):
-            xy[nodes == end] = point
+        xy = self.lattice.xy(np.minimum(nodes, self.n_grid - 1)) if self.n_grid else np.zeros((nodes.size, 2))
+        for end, point_xy in zip(self.ends, self.points):
+            xy[nodes == end] = point_xy
         return xy
 
     def grow(self, radius):
         """Add every stencil edge of radius up to `radius`."""
-        nx, ny = self.terrain.x.size, self.terrain.y.size
-        for di, dj in stencil(radius, self.radius):
-            if di >= nx or abs(dj) >= ny:           # longer than the grid
-                continue
-            forward, backward, i, j = offset_costs(self.terrain, self.cost, di, dj)
-            tails = (i[:, None] * ny + j[None, :]).ravel()
-            heads = tails + di * ny + dj
-            ends = () if self.zones is None else (self.node_xy(tails), self.node_xy(heads))
-            self._add(tails, heads, (forward.ravel(), backward.ravel()), *ends)
+        offsets = stencil(radius, self.radius)
+        lat = self.lattice
+        tails, heads, forward, backward = _lattice_edges(*self.table, lat.xs, lat.ys, lat.ids, offsets,
+                                                         SAMPLES_PER_CELL, self.model.kind, self.model.params,
+                                                         self.model.tan_max)
+        ends = () if self.zones is None else (lat.xy(tails), lat.xy(heads))
+        self._add(tails, heads, (forward, backward), *ends)
         self.radius = max(self.radius, radius)
+
+    def ban(self, pairs):
+        """Leave these (tail, head) edges out from now on (both directions of an undirected edge)."""
+        self.banned |= {tuple(map(int, p)) for p in pairs}
+        if not self.directed:
+            self.banned |= {(h, t) for t, h in pairs}
+        self._matrix = None
+
+    def matrix(self):
+        """The sparse adjacency (size x size) of the edges not banned."""
+        if self._matrix is None:
+            t, h, c = (np.concatenate(p) for p in zip(*self.parts))
+            if self.banned:
+                codes = t.astype(np.int64) * self.size + h
+                banned = np.array([a * self.size + b for a, b in self.banned], dtype=np.int64)
+                keep = ~np.isin(codes, banned)
+                t, h, c = t[keep], h[keep], c[keep]
+            self._matrix = csr_matrix((c, (t, h)), shape=(self.size, self.size))
+        return self._matrix
 
     def distances(self):
         """Dijkstra from the start and to the goal: (dist, pred), arrays (2, size); pred[1] leads to the goal."""
-        if self._matrix is None:
-            t, h, c = (np.concatenate(p) for p in zip(*self.parts))
-            self._matrix = csr_matrix((c, (t, h)), shape=(self.size, self.size))
-        if self.cost.directed:
+        matrix = self.matrix()
+        if self.directed:
             runs = [dijkstra(m, directed=True, indices=end, return_predecessors=True)
-                    for m, end in ((self._matrix, self.ends[0]), (self._matrix.T.tocsr(), self.ends[1]))]
+                    for m, end in ((matrix, self.ends[0]), (matrix.T.tocsr(), self.ends[1]))]
             dist, pred = (np.vstack(part) for part in zip(*runs))
         else:
-            dist, pred = dijkstra(self._matrix, directed=False, indices=self.ends, return_predecessors=True)
+            dist, pred = dijkstra(matrix, directed=False, indices=self.ends, return_predecessors=True)
         if not np.isfinite(dist[0, self.ends[1]]):
             raise ProblemError("no graph path from start to goal")
         return dist, pred
 
-    def path(self, pred, via):
-        """Vertices (k, 2) of the best path start -> via -> goal from both predecessor trees."""
+    def chain(self, pred, via):
+        """Graph nodes of the best path start -> via -> goal from both predecessor trees."""
         chains = []
         for k in (0, 1):
             chain = [via]
@@ -140,36 +177,115 @@ class Graph:
         while len(into) > 1 and len(out) > 1 and into[-2] == out[1]:     # a spur out to `via` and back
             into.pop()
             out.pop(0)
-        return self.node_xy(np.array(into + out[1:]))
+        return np.array(into + out[1:])
+
+    def path(self, pred, via):
+        """Vertices (k, 2) of the best path start -> via -> goal from both predecessor trees."""
+        return self.node_xy(self.chain(pred, via))
+
+    def _segment_costs(self, a, b):
+        """(forward, backward) costs of straight segments a[e] -> b[e] ((E, 2) arrays), inf where impassable."""
+        cells = np.hypot(*(b - a).T) / self.lattice.spacing
+        samples = max(2, int(np.ceil(SAMPLES_PER_CELL * 2 * cells.max())))
+        return _segments(*self.table, np.ascontiguousarray(a), np.ascontiguousarray(b), samples,
+                         self.model.kind, self.model.params, self.model.tan_max)
 
     def _add(self, tails, heads, costs, a=None, b=None):
         """Add edges with (forward, backward) costs: one undirected edge, or one each way when directed;
         impassable (inf) ones and, with zones, those crossing a zone are left out."""
         keep = np.ones(tails.size, dtype=bool) if self.zones is None or a is None else ~self.zones.crossing(a, b)
-        pairs = ((tails, heads, costs[0]), (heads, tails, costs[1])) if self.cost.directed else ((tails, heads,
-                                                                                                 costs[0]),)
+        pairs = ((tails, heads, costs[0]), (heads, tails, costs[1])) if self.directed else ((tails, heads,
+                                                                                            costs[0]),)
         for t, h, c in pairs:
             passable = keep & np.isfinite(c)
             self.parts.append((t[passable], h[passable], c[passable]))
         self._matrix = None
 
-    def _endpoint(self, point):
-        """Grid index of the node at `point`, or None and the nodes around it to link it to."""
-        x, y = self.terrain.x, self.terrain.y
-        i = int(np.clip(np.searchsorted(x, point[0]), 0, x.size - 1))
-        j = int(np.clip(np.searchsorted(y, point[1]), 0, y.size - 1))
+    def _endpoint(self, point_xy):
+        """Node of the lattice at `point_xy`, or None and the active nodes around it to link it to."""
+        lat = self.lattice
+        x, y = lat.xs, lat.ys
+        i = int(np.clip(np.searchsorted(x, point_xy[0]), 0, x.size - 1))
+        j = int(np.clip(np.searchsorted(y, point_xy[1]), 0, y.size - 1))
         for ci in (i - 1, i):
             for cj in (j - 1, j):
-                if 0 <= ci < x.size and 0 <= cj < y.size and x[ci] == point[0] and y[cj] == point[1]:
-                    return ci * y.size + cj, None
-        ii, jj = np.meshgrid(np.arange(max(0, i - ENDPOINT_RADIUS), min(x.size, i + ENDPOINT_RADIUS)),
-                             np.arange(max(0, j - ENDPOINT_RADIUS), min(y.size, j + ENDPOINT_RADIUS)), indexing="ij")
-        return None, (ii * y.size + jj).ravel()
+                if (0 <= ci < x.size and 0 <= cj < y.size and x[ci] == point_xy[0] and y[cj] == point_xy[1]
+                        and lat.ids[ci, cj] >= 0):
+                    return int(lat.ids[ci, cj]), None
+        box = lat.ids[max(0, i - ENDPOINT_RADIUS):i + ENDPOINT_RADIUS, max(0, j - ENDPOINT_RADIUS):j + ENDPOINT_RADIUS]
+        around = box[box >= 0]
+        if around.size == 0:
+            raise ProblemError(f"no graph node near the end point {tuple(map(float, point_xy))}")
+        return None, around
 
-    def _link(self, point, nodes):
-        """(costs, a, b) of the edges from an off-node endpoint to the grid nodes around it."""
-        xy = self.node_xy(nodes)
-        a = np.broadcast_to(np.asarray(point, dtype=float), xy.shape)
-        cells = np.hypot(*(xy - a).T) / cell_size(self.terrain)
-        samples = max(2, int(np.ceil(SAMPLES_PER_CELL * 2 * cells.max())))
-        return segment_costs(self.terrain, self.cost, a, xy, samples), a, xy
+
+@numba.njit(cache=True, inline="always")
+def _edge(coef, bx, by, ax, ay, ex, ey, samples, kind, params, tan_max):
+    """(forward, backward) cost of the straight edge (ax, ay) -> (ex, ey) from samples + 1 points; (inf, inf)
+    when the terrain's grade along it exceeds tan_max at a sample (slope-limited). The edge lies on the map."""
+    dx, dy = ex - ax, ey - ay
+    length = np.sqrt(dx * dx + dy * dy)
+    flat = length / samples
+    ux, uy = dx / length, dy / length
+    forward = backward = 0.0
+    h_prev = w_prev = 0.0
+    p, q = guess(bx, ax), guess(by, ay)
+    stride = by.size - 1
+    limited = kind == SLOPE_LIMITED
+    for s in range(samples + 1):
+        f = s / samples
+        p, tx, wx, _ = walk(bx, ax + f * dx, p)
+        q, ty, wy, _ = walk(by, ay + f * dy, q)
+        if limited:
+            h, hx, hy = gradient(coef, 16 * (p * stride + q), tx, ty)
+            if abs(hx * ux / wx + hy * uy / wy) > tan_max:
+                return np.inf, np.inf
+        else:
+            h = height(coef, 16 * (p * stride + q), tx, ty)
+        w = slowness(kind, params, h)
+        if s > 0:
+            a, b = interval(kind, params, flat, h_prev, h, w_prev, w)
+            forward += a
+            backward += b
+        h_prev, w_prev = h, w
+    return forward, backward
+
+
+@numba.njit(cache=True)
+def _segments(coef, bx, by, a, b, samples, kind, params, tan_max):
+    """_edge for each segment a[e] -> b[e] at `samples` samples: (forward, backward) arrays."""
+    forward, backward = np.empty(a.shape[0]), np.empty(a.shape[0])
+    for e in range(a.shape[0]):
+        forward[e], backward[e] = _edge(coef, bx, by, a[e, 0], a[e, 1], b[e, 0], b[e, 1], samples, kind, params,
+                                        tan_max)
+    return forward, backward
+
+
+@numba.njit(cache=True)
+def _lattice_edges(coef, bx, by, xs, ys, ids, offsets, per_cell, kind, params, tan_max):
+    """Every edge (i, j) -> (i + di, j + dj) between active nodes for the offsets: (tails, heads, forward,
+    backward); impassable ones (inf) are kept here and dropped by the caller."""
+    nx, ny = ids.shape
+    count = 0
+    for o in range(offsets.shape[0]):
+        di, dj = offsets[o, 0], offsets[o, 1]
+        for i in range(max(0, -di), min(nx, nx - di)):
+            for j in range(max(0, -dj), min(ny, ny - dj)):
+                if ids[i, j] >= 0 and ids[i + di, j + dj] >= 0:
+                    count += 1
+    tails, heads = np.empty(count, dtype=np.int64), np.empty(count, dtype=np.int64)
+    forward, backward = np.empty(count), np.empty(count)
+    k = 0
+    for o in range(offsets.shape[0]):
+        di, dj = offsets[o, 0], offsets[o, 1]
+        samples = int(np.ceil(per_cell * np.sqrt(di * di + dj * dj) - 1e-9))
+        for i in range(max(0, -di), min(nx, nx - di)):
+            for j in range(max(0, -dj), min(ny, ny - dj)):
+                tail, head = ids[i, j], ids[i + di, j + dj]
+                if tail < 0 or head < 0:
+                    continue
+                tails[k], heads[k] = tail, head
+                forward[k], backward[k] = _edge(coef, bx, by, xs[i], ys[j], xs[i + di], ys[j + dj], samples, kind,
+                                                params, tan_max)
+                k += 1
+    return tails, heads, forward, backward

@@ -1,50 +1,15 @@
-"""Free-vertex polylines in the plane: cruise mission time with its exact gradient, and its local polish.
+"""Free-vertex polylines in the plane: resampling, subdivision, and the local polish of any objective of them.
 
-The polyline start -> vertices -> goal is cut into `per_segment` pieces per segment; the time is the
-trapezoid rule on the slowness w(H) over those samples times their 3D lengths, as in the spec.
-Unlike the Problem's polyline it may turn back in x, so it can follow any graph path.
+The polish moves each interior vertex along a fixed normal of the path (ends fixed, inside the map, outside the
+keep-out zones by half-plane bounds), by damped Newton steps on the objective's exact gradient and its
+tridiagonal Hessian. Unlike the Problem's
+polyline the path may turn back in x, so it can follow any graph path.
 """
 import numpy as np
+from scipy.linalg import solve_banded
 from scipy.optimize import minimize
 
-PER_SEGMENT = 8          # samples per polyline segment
-POLISH_OPTIONS = {"maxiter": 5000, "maxcor": 10, "ftol": 1e-14, "gtol": 1e-10}
-
-
-def path_time(terrain, slowness, vertices, per_segment=PER_SEGMENT, want_grad=False):
-    """Time [s] along the polyline through `vertices` (k, 2); with want_grad also d time / d vertices (k, 2).
-
-    `slowness(h)` returns (w, dw/dh) for heights h.
-    """
-    vertices = np.asarray(vertices, dtype=float)
-    frac = np.arange(per_segment) / per_segment
-    starts, steps = vertices[:-1], np.diff(vertices, axis=0)
-    points = np.vstack(((starts[:, None, :] + frac[:, None] * steps[:, None, :]).reshape(-1, 2), vertices[-1:]))
-    h = terrain.height(points[:, 0], points[:, 1])
-    w, dw = slowness(h)
-    flat, rise = np.diff(points, axis=0), np.diff(h)
-    dl = np.sqrt(np.sum(flat ** 2, axis=1) + rise ** 2)
-    mean_w = 0.5 * (w[1:] + w[:-1])
-    total = float(np.sum(dl * mean_w))
-    if not want_grad:
-        return total
-    unit = np.divide(1.0, dl, out=np.zeros_like(dl), where=dl > 0) * mean_w
-    g_points = np.zeros_like(points)
-    g_points[1:] += flat * unit[:, None]
-    g_points[:-1] -= flat * unit[:, None]
-    g_h = 0.5 * dw * (np.concatenate(([0.0], dl)) + np.concatenate((dl, [0.0])))
-    g_h[1:] += rise * unit
-    g_h[:-1] -= rise * unit
-    hx, hy = terrain.gradient(points[:, 0], points[:, 1])
-    inside = ((points[:, 0] >= terrain.x0) & (points[:, 0] <= terrain.x1)
-              & (points[:, 1] >= terrain.y0) & (points[:, 1] <= terrain.y1))
-    g_points += (g_h * inside)[:, None] * np.column_stack((hx, hy))
-    body = g_points[:-1].reshape(-1, per_segment, 2)
-    grad = np.zeros_like(vertices)
-    grad[:-1] += np.einsum("k,skd->sd", 1.0 - frac, body)
-    grad[1:] += np.einsum("k,skd->sd", frac, body)
-    grad[-1] += g_points[-1]
-    return total, grad
+FINISH = {"maxiter": 500, "maxcor": 20, "ftol": 1e-12, "gtol": 1e-9}   # L-BFGS-B after the Newton steps
 
 
 def arc_lengths(xy):
@@ -58,11 +23,29 @@ def resample(xy, segments, pins=()):
     xy = np.asarray(xy, dtype=float)
     arc = arc_lengths(xy)
     marks = np.unique(np.concatenate(([0.0], np.clip(pins, 0.0, arc[-1]), [arc[-1]])))
-    counts = np.maximum(1, np.round(segments * np.diff(marks) / arc[-1])).astype(int)
-    counts[np.argmax(counts)] += segments - counts.sum()
+    counts = _apportion(np.diff(marks), max(int(segments), marks.size - 1))
     at = np.concatenate([np.linspace(a, b, n, endpoint=False) for a, b, n in zip(marks[:-1], marks[1:], counts)]
                         + [arc[-1:]])
     return np.column_stack((np.interp(at, arc, xy[:, 0]), np.interp(at, arc, xy[:, 1])))
+
+
+def _apportion(lengths, total):
+    """Pieces per interval, at least one each, `total` in all, the longest pieces split first."""
+    counts = np.maximum(1, np.floor(total * lengths / lengths.sum())).astype(int)
+    while counts.sum() > total:
+        spare = np.flatnonzero(counts > 1)
+        counts[spare[np.argmin(lengths[spare] / (counts[spare] - 1))]] -= 1
+    while counts.sum() < total:
+        counts[np.argmax(lengths / counts)] += 1
+    return counts
+
+
+def subdivide(xy, factor):
+    """Each segment of the polyline cut into `factor` equal pieces (the same path, factor times the vertices)."""
+    xy = np.asarray(xy, dtype=float)
+    frac = np.arange(factor) / factor
+    inner = xy[:-1, None, :] + frac[None, :, None] * np.diff(xy, axis=0)[:, None, :]
+    return np.vstack((inner.reshape(-1, 2), xy[-1:]))
 
 
 def _normals(base, window):
@@ -71,8 +54,12 @@ def _normals(base, window):
     padded = np.vstack((np.repeat(base[:1], window, 0), base, np.repeat(base[-1:], window, 0)))
     smooth = np.column_stack([np.convolve(padded[:, d], kernel, mode="valid") for d in range(2)])
     tangent = smooth[2:] - smooth[:-2]
+    local = base[2:] - base[:-2]             # where the average cancels out (a hairpin), the local chord
+    flat = np.hypot(*tangent.T) < 1e-9 * (1.0 + np.hypot(*local.T))
+    tangent[flat] = local[flat]
     normal = np.column_stack((-tangent[:, 1], tangent[:, 0]))
-    return normal / np.linalg.norm(normal, axis=1, keepdims=True)
+    length = np.linalg.norm(normal, axis=1, keepdims=True)
+    return np.where(length > 0, normal / np.where(length > 0, length, 1.0), [0.0, 1.0])
 
 
 def _offset_bounds(terrain, base, normals):
@@ -86,18 +73,67 @@ def _offset_bounds(terrain, base, normals):
     return lo, hi
 
 
-def polish(terrain, slowness, seed_xy, segments, per_segment=PER_SEGMENT, zones=None):
-    """Resample seed_xy into `segments` equal pieces, then L-BFGS-B on each interior vertex's offset
-    along the path normal (ends fixed, inside the map, and with `zones`, a FreeZones, outside them, with a
-    vertex next to each polygon corner it passes): (vertices, time, scipy result)."""
-    pins = () if zones is None else zones.corner_pins(seed_xy, 2 * arc_lengths(seed_xy)[-1] / segments)
-    base = resample(seed_xy, segments, pins)
-    normals = _normals(base, max(1, segments // 32))
+def banded_newton(fg, x0, lo, hi, max_iter=200, rtol=1e-9, step=1e-5):
+    """Minimize fg(x) -> (value, gradient) over lo <= x <= hi when each gradient entry depends on x_{i-1}, x_i,
+    x_{i+1} only (a polyline's vertex offsets): damped Newton steps on a tridiagonal Hessian found from three
+    gradient differences (one per residue mod 3), bounds held by fixing the variables they stop. Returns
+    (x, value, stalled): stalled when no damping found a decrease before the gain fell below rtol."""
+    n = x0.size
+    x = np.clip(x0, lo, hi)
+    value, grad = fg(x)
+    damping = 1e-3
+    for _ in range(max_iter):
+        hess = np.zeros((3, n))                 # solve_banded layout: upper, diagonal, lower
+        for colour in range(3):
+            bump = np.zeros(n)
+            bump[colour::3] = step
+            probe = x + bump
+            change = (fg(probe)[1] - grad) / step
+            cols = np.arange(colour, n, 3)
+            hess[1, cols] = change[cols]
+            below, above = cols + 1, cols - 1
+            hess[2, cols[below < n]] = change[below[below < n]]      # d g_{i+1} / d x_i
+            hess[0, cols[above >= 0]] = change[above[above >= 0]]    # d g_{i-1} / d x_i
+        off = 0.5 * (hess[0, 1:] + hess[2, :-1])                     # symmetric part
+        hess[0, 1:], hess[2, :-1] = off, off
+        free = ~(((x <= lo) & (grad > 0)) | ((x >= hi) & (grad < 0)))
+        scale = max(float(np.mean(np.abs(hess[1]))), 1e-300)
+        while True:
+            system = hess.copy()
+            system[1] += damping * scale + np.where(free, 0.0, 1e300)
+            system[0, 1:] *= free[1:] & free[:-1]
+            system[2, :-1] *= free[:-1] & free[1:]
+            try:
+                delta = solve_banded((1, 1), system, -np.where(free, grad, 0.0))
+            except (np.linalg.LinAlgError, ValueError):
+                delta = np.full(n, np.nan)
+            trial = np.clip(x + delta, lo, hi)
+            if np.all(np.isfinite(trial)):
+                trial_value, trial_grad = fg(trial)
+                if trial_value < value:
+                    break
+            damping *= 10.0
+            if damping > 1e8:
+                return x, value, True
+        gain = value - trial_value
+        x, value, grad = trial, trial_value, trial_grad
+        damping = max(damping / 4.0, 1e-9)
+        if gain <= rtol * abs(value):
+            return x, value, False
+    return x, value, True
+
+
+def polish(terrain, fg, base, zones=None):
+    """Minimize fg(vertices) -> (value, gradient (k, 2)) from the polyline `base` (k, 2) over each interior
+    vertex's offset along the path normal, ends fixed, inside the map, and with `zones` (a FreeZones) outside
+    them (banded_newton: a vertex's gradient depends on its neighbours only): (vertices, value)."""
+    base = np.asarray(base, dtype=float)
+    normals = _normals(base, max(1, (len(base) - 1) // 32))
     vertices = base.copy()
 
-    def fg(offsets):
+    def offsets_fg(offsets):
         vertices[1:-1] = base[1:-1] + offsets[:, None] * normals
-        value, grad = path_time(terrain, slowness, vertices, per_segment, want_grad=True)
+        value, grad = fg(vertices)
         return value, np.sum(grad[1:-1] * normals, axis=1)
 
     lo, hi = _offset_bounds(terrain, base[1:-1], normals)
@@ -105,7 +141,11 @@ def polish(terrain, slowness, seed_xy, segments, per_segment=PER_SEGMENT, zones=
         zone_lo, zone_hi = zones.offset_bounds(base, normals)
         lo = np.maximum(lo, zone_lo)
         hi = np.maximum(lo, np.minimum(hi, zone_hi))     # an empty interval (rare) pins the vertex
-    result = minimize(fg, np.clip(0.0, lo, hi), jac=True, method="L-BFGS-B", bounds=list(zip(lo, hi)),
-                      options=POLISH_OPTIONS)
-    vertices[1:-1] = base[1:-1] + result.x[:, None] * normals
-    return vertices, path_time(terrain, slowness, vertices, per_segment), result
+    offsets, value, stalled = banded_newton(offsets_fg, np.zeros(len(base) - 2), lo, hi)
+    if stalled:     # a kink Newton's model cannot see past (a grade penalty switching on): L-BFGS-B goes on
+        result = minimize(offsets_fg, offsets, jac=True, method="L-BFGS-B", bounds=list(zip(lo, hi)),
+                          options=FINISH)
+        if result.fun < value:
+            offsets, value = result.x, float(result.fun)
+    vertices[1:-1] = base[1:-1] + offsets[:, None] * normals
+    return vertices, value

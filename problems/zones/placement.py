@@ -8,6 +8,16 @@ ON = ("straight", "optimum")
 MARGIN = 0.1        # fraction of the map length kept free at each end (start and goal stay outside)
 
 
+def placement_version(place):
+    """The version of what a placement {count, radius, seed, on} follows: the reference method's for circles on
+    the optimum (they move when it changes), None on the straight line."""
+    if place.get("on", "straight") != "optimum":
+        return None
+    from roverbench.problems.reference import REFERENCE_VERSION
+
+    return f"reference-{REFERENCE_VERSION}"
+
+
 def place_circles(problem, count, radius, seed, on="straight"):
     """`count` circles of `radius` m, centres at seeded x along the chosen path, one per equal slot of the
     free length (jittered inside it, spaced at least a diameter apart when the slots allow), as zone dicts."""

@@ -4,6 +4,7 @@ straight line, budgets, runs that waited, vehicle model differences; and referen
 import numpy as np
 
 from roverbench.bench.results.anchors import FIRST, STRAIGHT
+from roverbench.bench.results.annotate import lower_end
 from roverbench.reports.data.aggregate import converged, feasible, misses, nearest_n
 from roverbench.reports.data.classes import model_order
 from roverbench.reports.data.labels import budget_at
@@ -13,7 +14,7 @@ from roverbench.reports.sections.model_error import model_differences
 from roverbench.reports.sections.timing import WAIT_RATIO, not_the_solvers
 
 MAX_LISTED = 4           # terrains named per solver group before "and k more"
-REFERENCE_RTOL = 1e-6    # a feasible time this far below t_ref (relative) proves t_ref wrong
+REFERENCE_RTOL = 1e-6    # a feasible time this far below t_ref_lower (relative) proves the reference wrong
 
 
 def joined(names):
@@ -23,16 +24,17 @@ def joined(names):
 
 
 def reference_warnings(runs):
-    """One warning naming the terrains whose continuous reference t_ref is above a feasible mission time (flagged by
-    the harness as reference_violated, or found here), or none."""
+    """One warning naming the terrains where a feasible mission time lies below the lower end t_ref_lower of the
+    continuous reference's interval (flagged by the harness as reference_violated, or found here), or none."""
     ok = feasible(runs)
-    below = ok[ok["mission_time"] < ok["t_ref"] * (1 - REFERENCE_RTOL)]
+    below = ok[ok["mission_time"].to_numpy(float) < lower_end(ok) * (1 - REFERENCE_RTOL)]
     terrains = sorted(set(runs.loc[runs["reference_violated"], "instance_label"]) | set(below["instance_label"]))
     if not terrains:
         return []
-    return [f"The continuous reference t_ref is wrong on {len(terrains)} terrain(s): {joined(terrains)}. A "
-            "feasible path found there is faster than t_ref, which should be a lower bound: the gaps to t_ref on "
-            "those terrains are not trustworthy (the gaps to the best-known value f_L are)."]
+    return [f"The continuous reference is wrong on {len(terrains)} terrain(s): {joined(terrains)}. A feasible "
+            "path found there is faster than t_ref_lower, the lower end of the interval the optimum should lie in "
+            "(t_ref is a feasible path's time, an upper bound): the gaps to t_ref on those terrains are not "
+            "trustworthy (the gaps to the best-known value f_L are)."]
 
 
 def best_path_text(runs):

@@ -9,11 +9,11 @@ cost to their rows (reference_time); the report shows such solvers in their own 
 """
 import numpy as np
 
-from roverbench.problems.reference.cache import METHOD_VERSION
+from roverbench.problems.reference import REFERENCE_VERSION
 from roverbench.solvers.plugin import BudgetExhausted, Plugin, SolverError, SolverResult
 from roverbench.solvers.registry import resolve
 
-VERSION = f"2/reference-{METHOD_VERSION}"
+VERSION = f"2/reference-{REFERENCE_VERSION}"
 BUMP_AMPLITUDES = (0.3, 0.6)          # fractions of the half map height of the detour starts
 
 

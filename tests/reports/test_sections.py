@@ -155,7 +155,7 @@ def test_a_wrong_reference_is_a_red_warning_at_the_top(tmp_path, monkeypatch):
     build_report(path, tmp_path / "out")
     page = (tmp_path / "out" / "index.html").read_text()
     assert page.index('class="warning"') < page.index('id="findings"')
-    assert "The continuous reference t_ref is wrong on 2 terrain(s): gaussian seed 0 and gaussian seed 2." in page
+    assert "The continuous reference is wrong on 2 terrain(s): gaussian seed 0 and gaussian seed 2." in page
     assert json.loads((tmp_path / "out" / "report.json").read_text())["warnings"][0].startswith("The continuous")
 
 

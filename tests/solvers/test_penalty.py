@@ -1,7 +1,7 @@
 """The penalty mode: plugins without native constraints reach the derived optimum around a circle, feasible."""
 import pytest
 
-from roverbench import solvers
+from roverbench import problems, solvers
 from roverbench.bench.cell.solve import solve_one
 from roverbench.problems.zones.shapes import FEASIBLE_VIOLATION
 from roverbench.solvers import penalty
@@ -36,3 +36,14 @@ def test_weights_reach_the_tolerance_within_the_rounds():
     multiplier of up to 1 s/m (10x the ~0.1 s/m seen here)."""
     last = penalty.W0 * penalty.GROWTH ** (penalty.ROUNDS - 1)
     assert 1.0 / (2 * last) <= FEASIBLE_VIOLATION
+
+
+@pytest.mark.parametrize("solver", ["L-BFGS-B", pytest.param("multistart", marks=pytest.mark.slow)])
+def test_a_slope_limited_polish_comes_back_within_the_limit(solver):
+    """Steep relief against a 12 degree limit: an unshifted quadratic penalty stops 0.08 degrees over it; the
+    margin and the further rounds end at a feasible point."""
+    problem = problems.make("gaussian", n=6, seed=3, size_x=2000.0, size_y=1000.0, relief=120.0,
+                            vehicle={"model": "slope-limited", "theta_max_deg": 12.0})
+    assert not problem.feasible(problem.straight_line())
+    out = solve_one(problem, solver, seed=0, budget=20000)
+    assert out.evaluation["feasible"] and out.evaluation["max_slope_deg"] <= 12.0

@@ -44,7 +44,8 @@ def test_a_feasible_point_below_t_ref_flags_every_row_of_that_reference(tmp_path
     capsys.readouterr()
     assert main(["reference", "--check", str(tmp_path)]) == 1
     out = capsys.readouterr().out
-    assert "a12 (craters, N = 12): t_ref 500 s, but dual_annealing seed 0 found 498 s (0.4 % below)" in out
+    assert ("a12 (craters, N = 12): t_ref_lower 500 s (t_ref 500 s), but dual_annealing seed 0 found 498 s "
+            "(0.4 % below t_ref_lower)") in out
     assert "a6: shares a violated reference" in out
     assert main(["reference", "--check", str(tmp_path), "--json"]) == 1
     report = json.loads(capsys.readouterr().out)

@@ -4,8 +4,7 @@ import pytest
 
 from roverbench import problems
 from roverbench.problems.reference.basins import SAFETY, corridors, explore, via_nodes
-from roverbench.problems.reference.compute import slowness_model
-from roverbench.problems.reference.edge_costs import SlownessCost
+from roverbench.problems.reference.edge_costs import edge_model
 from roverbench.problems.reference.graph import Graph
 
 
@@ -53,8 +52,7 @@ def test_a_hill_on_the_line_gives_two_mirror_corridors_of_equal_cost():
     X, Y = np.meshgrid(x, y, indexing="ij")
     terrain = problems.Terrain(x, y, 150 + 8 * np.exp(-((X - 1000) ** 2 + (Y - 500) ** 2) / (2 * 250.0 ** 2)))
     problem = problems.Problem(terrain, 6)
-    slowness = slowness_model(problem)
-    graph = Graph(terrain, SlownessCost(lambda h: slowness(h)[0]), problem.start, problem.goal)
+    graph = Graph(terrain, edge_model(problem), problem.start, problem.goal)
     graph.grow(4)
     dist, pred = graph.distances()
     costs, nodes = via_nodes(graph, dist)

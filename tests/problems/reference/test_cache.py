@@ -79,4 +79,4 @@ def test_non_cruise_torque_gives_a_flagged_best_effort_reference(reference_cache
     assert ref.details["exact"] is False and "not a global minimum" in ref.details["note"]
     assert ref.t_ref < problem.straight_time
     assert ref.error_estimate < 5e-4
-    assert reference_key(problem) != reference_key(small_problem(vehicle={"torque": 50.0}, m=500))
+    assert reference_key(problem) == reference_key(small_problem(vehicle={"torque": 50.0}, m=500))   # read continuously

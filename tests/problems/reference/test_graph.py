@@ -3,10 +3,13 @@ import numpy as np
 import pytest
 
 from roverbench import problems
-from roverbench.problems.reference.compute import slowness_model
-from roverbench.problems.reference.edge_costs import SlownessCost
-from roverbench.problems.reference.graph import Graph, connectivity, offset_costs, segment_costs, stencil
-from roverbench.problems.reference.polyline import path_time, polish, resample
+from roverbench.problems.reference import objectives
+from roverbench.problems.reference.bicubic import bicubic
+from roverbench.problems.reference.continuous import read
+from roverbench.problems.reference.edge_costs import SEED, EdgeModel, edge_model
+from roverbench.problems.reference.freepath import CruisePolish
+from roverbench.problems.reference.graph import SAMPLES_PER_CELL, Graph, connectivity, stencil
+from roverbench.problems.reference.polyline import resample
 
 
 def small_problem(seed=4, **kwargs):
@@ -15,8 +18,18 @@ def small_problem(seed=4, **kwargs):
 
 
 def cruise(problem):
-    slowness = slowness_model(problem)
-    return SlownessCost(lambda h: slowness(h)[0])
+    return edge_model(problem)
+
+
+def trapezoid(problem, a, b, samples):
+    """The cruise slowness's trapezoid along a -> b at `samples` pieces, heights from the terrain's spline."""
+    vehicle, terrain = problem.vehicle, problem.terrain
+    t = np.linspace(0.0, 1.0, samples + 1)
+    x, y = a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])
+    h = terrain.height(x, y)
+    w = 1.0 / np.maximum(vehicle.v0 - vehicle.climb * (h - terrain.height(*problem.start)), vehicle.v_min)
+    ds = np.hypot(np.hypot(np.diff(x), np.diff(y)), np.diff(h))
+    return float(np.sum(ds * (w[1:] + w[:-1]) / 2))
 
 
 def graph_of(problem, radius):
@@ -40,7 +53,8 @@ def test_bad_stencil_radius_is_a_problem_error():
 
 def test_flat_edge_costs_are_plane_lengths_over_v0():
     terrain = problems.Terrain(np.linspace(0, 100, 5), np.linspace(0, 100, 5), np.full((5, 5), 7.0))
-    graph = Graph(terrain, SlownessCost(lambda h: 0 * h + 0.1), (0.0, 50.0), (100.0, 50.0))
+    tenth = EdgeModel(SEED, np.array([10.0, 0.0, 0.5, 7.0]), np.inf)        # slowness 0.1 s/m everywhere
+    graph = Graph(terrain, tenth, (0.0, 50.0), (100.0, 50.0))
     graph.grow(3)
     tails, heads, costs = (np.concatenate(p) for p in zip(*graph.parts))
     a, b = graph.node_xy(tails), graph.node_xy(heads)
@@ -50,25 +64,23 @@ def test_flat_edge_costs_are_plane_lengths_over_v0():
     assert graph.n_edges == sum((5 - abs(di)) * (5 - abs(dj)) for di, dj in stencil(4))
 
 
-def test_tensor_grid_edge_costs_equal_the_pointwise_trapezoid():
+def test_lattice_edge_costs_equal_the_pointwise_trapezoid():
     problem = small_problem()
-    w = cruise(problem)
-    terrain = problem.terrain
-    for di, dj in [(1, 0), (2, -1), (3, 2), (7, -5)]:
-        cost, back, i, j = offset_costs(terrain, w, di, dj)
-        assert np.array_equal(cost, back)
-        ii, jj = np.meshgrid(i, j, indexing="ij")
-        a = np.column_stack((terrain.x[ii.ravel()], terrain.y[jj.ravel()]))
-        b = np.column_stack((terrain.x[ii.ravel() + di], terrain.y[jj.ravel() + dj]))
-        assert np.allclose(cost.ravel(), segment_costs(terrain, w, a, b, 3 * (abs(di) + abs(dj)))[0], rtol=1e-12)
+    graph = graph_of(problem, 8)
+    tails, heads, costs = (np.concatenate(p) for p in zip(*graph.parts))
+    picks = np.random.default_rng(3).choice(np.flatnonzero(tails < graph.n_grid), 40, replace=False)
+    for e in picks:
+        a, b = graph.node_xy([tails[e], heads[e]])
+        samples = int(np.ceil(SAMPLES_PER_CELL * np.hypot(*(b - a)) / 25.0 - 1e-9))
+        assert costs[e] == pytest.approx(trapezoid(problem, a, b, samples), rel=1e-9)
 
 
 def test_edge_cost_is_the_same_both_ways():
     problem = small_problem()
     a, b = np.array([[100.0, 200.0], [1000.0, 300.0]]), np.array([[175.0, 250.0], [1100.0, 250.0]])
-    forth = segment_costs(problem.terrain, cruise(problem), a, b, 12)[0]
-    back = segment_costs(problem.terrain, cruise(problem), b, a, 12)[0]
-    assert np.allclose(forth, back, rtol=1e-13)
+    graph = graph_of(problem, 1)
+    forth, back = graph._segment_costs(a, b)
+    assert np.allclose(forth, graph._segment_costs(b, a)[0], rtol=1e-13) and np.allclose(forth, back, rtol=1e-13)
 
 
 def test_denser_stencil_never_costs_more_and_polish_beats_the_graph():
@@ -82,8 +94,8 @@ def test_denser_stencil_never_costs_more_and_polish_beats_the_graph():
         assert dist[1, graph.ends[0]] == pytest.approx(costs[-1], rel=1e-12)       # undirected
     assert costs == sorted(costs, reverse=True) and costs[-1] < problem.straight_time
     xy = graph.path(pred, graph.ends[1])
-    assert path_time(problem.terrain, slowness_model(problem), xy, per_segment=60) == pytest.approx(costs[-1], rel=1e-4)
-    _, polished, _ = polish(problem.terrain, slowness_model(problem), xy, 64)
+    assert read(problem, xy).time == pytest.approx(costs[-1], rel=1e-4)
+    _, polished = CruisePolish(problem).polish(xy, 64)
     assert polished < costs[-1]
 
 
@@ -103,8 +115,7 @@ def test_path_through_a_node_is_the_best_path_via_it():
     via = 20 * problem.terrain.y.size + 5                       # the node at (500, 125)
     xy = graph.path(pred, via)
     assert [500.0, 125.0] in xy.tolist()
-    assert path_time(problem.terrain, slowness_model(problem), xy, per_segment=60) == pytest.approx(
-        dist[0, via] + dist[1, via], rel=1e-4)
+    assert read(problem, xy).time == pytest.approx(dist[0, via] + dist[1, via], rel=1e-4)
 
 
 def test_edges_into_keep_out_zones_are_cut():
@@ -120,28 +131,36 @@ def test_edges_into_keep_out_zones_are_cut():
     assert np.all(np.isinf(dist[:, depth > 1e-9])) and np.all(np.isfinite(dist[:, depth < -30.0]))
 
 
+def cruise_time(problem, vertices, pieces=None, rounding=0.0):
+    """The free-polyline cruise objective (reference.objectives) at `pieces` per segment: (time, gradient)."""
+    vehicle = problem.vehicle
+    pieces = np.full(len(vertices) - 1, 8, dtype=np.int64) if pieces is None else pieces
+    return objectives.cruise(np.asarray(vertices, dtype=float), pieces, *bicubic(problem.terrain).table, vehicle.v0,
+                             vehicle.climb, vehicle.v_min, float(problem.terrain.height(*problem.start)), rounding)
+
+
 def test_free_polyline_time_equals_the_problem_objective_on_its_samples():
     problem = small_problem()
     y = problem.straight_line() + np.array([120.0, -80.0, 200.0, 50.0, -150.0, 30.0])
     samples = problem.path_xy(y)
-    assert path_time(problem.terrain, slowness_model(problem), samples, per_segment=1) == pytest.approx(
-        problem.mission_time(y), rel=1e-12)
+    ones = np.ones(len(samples) - 1, dtype=np.int64)
+    assert cruise_time(problem, samples, ones)[0] == pytest.approx(problem.mission_time(y), rel=1e-12)
+    assert read(problem, samples, spacing=1e6).time == pytest.approx(problem.mission_time(y), rel=1e-12)
 
 
 def test_free_polyline_gradient_matches_central_differences():
     problem = small_problem()
-    slowness = slowness_model(problem)
     rng = np.random.default_rng(0)
     vertices = resample(np.array([problem.start, (700.0, 300.0), (1400.0, 800.0), problem.goal]), 12)
     vertices[1:-1] += rng.normal(0.0, 30.0, (11, 2))
-    _, grad = path_time(problem.terrain, slowness, vertices, want_grad=True)
+    _, grad = cruise_time(problem, vertices)
     step, numeric = 1e-4, np.zeros_like(vertices)
     for i in range(1, len(vertices) - 1):
         for d in range(2):
             shift = np.zeros_like(vertices)
             shift[i, d] = step
-            numeric[i, d] = (path_time(problem.terrain, slowness, vertices + shift)
-                             - path_time(problem.terrain, slowness, vertices - shift)) / (2 * step)
+            ahead, behind = cruise_time(problem, vertices + shift)[0], cruise_time(problem, vertices - shift)[0]
+            numeric[i, d] = (ahead - behind) / (2 * step)
     assert np.max(np.abs(numeric - grad)[1:-1]) < 1e-7 * np.max(np.abs(grad))
 
 

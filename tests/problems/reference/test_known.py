@@ -3,8 +3,9 @@ import numpy as np
 import pytest
 
 from roverbench import problems
-from roverbench.problems.reference.compute import compute_reference, sample_at_x, slowness_model
-from roverbench.problems.reference.polyline import path_time, resample
+from roverbench.problems.reference.compute import compute_reference, sample_at_x
+from roverbench.problems.reference.continuous import read
+from roverbench.problems.reference.polyline import resample
 
 LX, LY, CELL = 2000.0, 1000.0, 25.0
 V0 = problems.SeedVehicle().v0
@@ -63,9 +64,7 @@ def test_symmetric_hill_has_two_equal_detours():
     assert np.all(deviation >= -1e-6) or np.all(deviation <= 1e-6)  # one side
     assert ref.t_ref < problem.straight_time - 2.0
     mirrored = ref.path_xy * [1, -1] + [0, LY]
-    slowness = slowness_model(problem)
-    assert path_time(problem.terrain, slowness, mirrored) == pytest.approx(
-        path_time(problem.terrain, slowness, ref.path_xy), rel=1e-12)
+    assert read(problem, mirrored).time == pytest.approx(read(problem, ref.path_xy).time, rel=1e-12)
 
 
 def test_mirrored_off_centre_hills_give_mirrored_references():
@@ -84,7 +83,7 @@ def test_optimum_follows_a_curved_valley():
     centre = np.column_stack((xs, LY / 2 + 250 * np.sin(np.pi * xs / 1000)))
     problem = problems.Problem(valley(centre, depth=10.0, width=60.0), 6)
     ref = compute_reference(problem)
-    along = path_time(problem.terrain, slowness_model(problem), centre)
+    along = read(problem, centre).time
     assert along == pytest.approx(np.sum(np.hypot(*np.diff(centre, axis=0).T)) / V0, rel=1e-3)
     assert 0.98 * along < ref.t_ref < along                   # cuts the bends a little, never leaves
     assert np.max(np.abs(sample_at_x(centre, ref.path_xy[:, 0]) - ref.path_xy[:, 1])) < 40.0
@@ -99,7 +98,7 @@ def test_a_z_valley_makes_the_reference_turn_back_in_x():
     xy = ref.path_xy
     assert not ref.details["x_monotone"]
     assert np.max(np.maximum.accumulate(xy[:, 0]) - xy[:, 0]) > 500      # goes back > 500 m in x
-    along = path_time(problem.terrain, slowness_model(problem), resample(corners, 4000))
+    along = read(problem, resample(corners, 4000)).time
     assert 0.8 * along < ref.t_ref < along                    # cuts the sharp corners of the Z
     assert ref.error_estimate < 5e-4
     assert ref.t_ref < problem.straight_time / 5

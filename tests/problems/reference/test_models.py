@@ -5,9 +5,11 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
 
 from roverbench import problems
 from roverbench.problems.reference.compute import compute_reference, reference_seeded_optimum
+from roverbench.problems.reference.continuous import read
 from roverbench.solvers import ReferencePath
 from roverbench.solvers.builtin.global_family import reference_starts
 
@@ -46,13 +48,13 @@ def test_slope_limited_reference_on_a_plane_is_the_closed_form_each_way(a):
 
 
 def test_slope_limited_reference_climbs_a_too_steep_slope_by_switchbacks():
-    """On a 30 degree plane (theta_max 25) the straight line is infeasible; the graph's path zigzags with
-    every edge at most 25 degrees steep, and needs at least the climb's power-limited time."""
+    """On a 30 degree plane (theta_max 25) the straight line is infeasible; the reference zigzags with every
+    segment at most 25 degrees steep, read continuously, and needs at least the climb's power-limited time."""
     a = math.tan(math.radians(30))
     problem = problems.Problem(plane(a, nx=51, ny=26), 4, vehicle={"model": "slope-limited"})
     assert not problem.feasible(problem.straight_line())
     ref = compute_reference(problem)
-    assert ref.details["method"] == "graph" and np.ptp(ref.path_xy[:, 1]) > 0
+    assert read(problem, ref.path_xy).feasible and np.ptp(ref.path_xy[:, 1]) > 0
     d = np.diff(ref.path_xy, axis=0)
     grade = a * np.abs(d[:, 0]) / np.hypot(d[:, 0], d[:, 1])
     assert grade.max() <= math.tan(math.radians(25)) * (1 + 1e-12)
@@ -74,15 +76,14 @@ def test_exact_reference_on_flat_ground_is_length_over_v0():
 
 @pytest.mark.parametrize("a", [0.0005, -0.002])
 def test_exact_reference_on_an_incline_is_the_analytic_straight_time(a):
-    """H = a x: u(s) = q + (v0^2 - q) exp(-b s) along x (the ODE's solution); the trapezoid on the m = 1000
-    samples is the Problem polyline's time, and the straight line is its optimum."""
+    """H = a x: u(s) = q + (v0^2 - q) exp(-b s) along x (the ODE's solution); the reference reads its paths
+    continuously, so its time is the integral of 1 / sqrt(u) over the straight line, its optimum."""
     b = RHO * CD * AREA / MASS
     q = (2 / MASS * F_DRAG - 2 * G * a / math.hypot(1, a)) / b
-    ds = 5000 / 999 * math.hypot(1, a)
-    u = q + (V0 ** 2 - q) * np.exp(-b * ds * np.arange(1000))
-    trapezoid = float(np.sum(ds * (1 / np.sqrt(u[:-1]) + 1 / np.sqrt(u[1:])) / 2))
+    integral, _ = quad(lambda s: 1 / math.sqrt(q + (V0 ** 2 - q) * math.exp(-b * s)), 0, 5000 * math.hypot(1, a),
+                       epsabs=0, epsrel=1e-13)
     ref = compute_reference(problems.Problem(plane(a), 4, vehicle={"model": "exact"}))
-    assert ref.t_ref == pytest.approx(trapezoid, rel=1e-8)
+    assert ref.t_ref == pytest.approx(integral, rel=1e-8)
 
 
 def test_slope_limited_seeded_optimum_is_feasible_and_no_worse_than_straight():

@@ -71,7 +71,7 @@ def test_around_a_circle_is_two_tangents_and_an_arc(reference_cache_shared):
     assert ref.details["max_violation"] <= 1e-3 and problem.straight_time < exact
     assert np.max(np.abs(ref.path_xy[:, 1] - LY / 2)) == pytest.approx(r, rel=0.01)     # hugs the circle
     assert len(ref.details["basins"]) == 2                                                # above and below
-    assert ref.details["basin_spread"] < ref.error_estimate                               # equal, to the polish
+    assert ref.details["basin_spread"] < 1e-4                    # mirror images, equal to the coarse polish
 
 
 @pytest.mark.parametrize("spec, length", [
