@@ -10,8 +10,11 @@ and how far below it the optimum can lie (error_estimate, relative; t_ref_lower 
 4. Polish ladder: the finalists and the finest band path polished at about one cell per segment, the best then
    at twice, four times ... the segments (reference.freepath, reference.waypoints); every value is the path's
    continuous time, and a path that breaks the slope limit or a zone when read continuously counts as inf.
-5. The lower end: the ladder's geometric tail (reference.extrapolate), plus the basin shortfall; a tail that
-   the ladder cannot back up (not shrinking) is a wide one, and details["converged"] is False.
+5. The lower end: the ladder's geometric tail (reference.extrapolate), the scatter of the resolution levels (the
+   graph paths of the grid, 1/2, 1/4 ... spacing, each polished at the ladder's first level: the two finest ones'
+   difference, as a finer start may land that much lower again), plus the basin shortfall; a tail the ladder
+   cannot back up (not shrinking) is a wide one, and where either sequence does not shrink geometrically
+   details["converged"] is False.
 
 Where the speed depends on the path's history (the exact model, the seed model off cruise torque) the graph runs
 on the s-free slowness and the polish is the Problem's own x-monotone polyline: the interval then describes
@@ -52,7 +55,8 @@ MAX_FINALISTS = 3                 # ... at most this many
 BANDS = ((2, 2.0), (4, 1.0))      # resolution levels: (grid spacing / lattice spacing, band half-width in cells)
 LADDER_CELLS = 1.0                # the ladder starts at about one grid cell per segment
 LADDER_STEPS = 4                  # doublings at most
-MAX_SEGMENTS = 4096               # ... and segments at most
+MAX_SEGMENTS = 4096               # ... and segments at most (free polylines), ...
+WAYPOINT_SEGMENTS = 1024          # ... or this many for the waypoint polish (its kernel samples grow with K)
 LADDER_TOL = 2e-4                 # the ladder stops once its converged tail is below this (relative)
 MAX_STARTS = 8                    # polished corridors kept in the record (multistart's reference starts)
 VERIFY_PASSES = 4                 # a graph path too steep between its samples: edges banned, Dijkstra again
@@ -151,9 +155,13 @@ def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS, bands=BANDS, la
     basin_seconds = time.perf_counter() - clock - graph_seconds
     best = basins[0].time
     finalists = [b for b in basins if b.time <= best * (1 + FINALIST_MARGIN)][:MAX_FINALISTS] or basins[:1]
-    resolution, band_path = _resolution(problem, model, graph.radius, shortest[-1][1], finalists, bands)
-    starts = [b.xy for b in finalists] + [band_path]
-    ladder, ladder_time, ladder_xy = _ladder(problem, polisher, starts, MAX_SEGMENTS, ladder_steps)
+    resolution = _resolution(problem, model, graph.radius, shortest[-1][1], finalists, bands)
+    levels_paths = [shortest[-1][1]] + [path for _, path in resolution]
+    if not free:                # a waypoint polish per level costs seconds: the finest level's path only
+        levels_paths = levels_paths[-1:]
+    starts = [b.xy for b in finalists] + levels_paths
+    cap = MAX_SEGMENTS if free else WAYPOINT_SEGMENTS
+    ladder, ladder_time, ladder_xy, first = _ladder(problem, polisher, starts, cap, ladder_steps)
     candidates = [(ladder_time, ladder_xy)] + [(b.time, b.xy) for b in basins]
     candidates += [(level["continuous"], path) for level, path in resolution]
     candidates += [(read_time(problem, path), path) for _, path in shortest[-1:]]
@@ -163,8 +171,9 @@ def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS, bands=BANDS, la
                            "limit or a zone when read continuously")
     estimate = ladder_tail(ladder)
     below = max(0.0, estimate.below - (ladder_time - t_ref)) if np.isfinite(ladder_time) else estimate.below
-    error_estimate = below / t_ref + basin_error
-    converged = estimate.converged and basin_error == 0.0
+    by_resolution = resolution_scatter(first[len(finalists):])
+    error_estimate = (below + by_resolution.below) / t_ref + basin_error
+    converged = estimate.converged and by_resolution.converged and basin_error == 0.0
     reading = read(problem, xy)
     details = {
         "exact": is_exact(problem.vehicle), "method": "free-polyline" if free else "waypoint-polyline",
@@ -176,7 +185,8 @@ def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS, bands=BANDS, la
         "corridors": [b.xy.tolist() for b in basins[:MAX_STARTS] if np.isfinite(b.time)],
         "finalists": len(finalists), "resolution": [level for level, _ in resolution],
         "refinement": ladder, "segments": ladder[-1][0], "refinement_ratio": estimate.ratio,
-        "refinement_error": below / t_ref,
+        "refinement_error": below / t_ref, "resolution_polished": first[len(finalists):],
+        "resolution_error": by_resolution.below / t_ref, "resolution_ratio": by_resolution.ratio,
         "check_spacing": CHECK_SPACING, "max_slope_deg": reading.max_slope_deg,
         "x_monotone": bool(np.all(np.diff(xy[:, 0]) >= 0)),
         "zones": problem.zone_specs, "max_violation": reading.max_violation,
@@ -209,6 +219,17 @@ def ladder_tail(ladder):
     return Tail(max(estimate.below, values[0] - min(values)), estimate.ratio, False)
 
 
+def resolution_scatter(values):
+    """The Tail the resolution levels leave (their graph paths polished alike, grid spacing first): how far apart
+    the two finest levels' polishes end (a finer start may land that much lower again; a coarse level caught in a
+    worse basin says nothing of the finer ones), converged when their running best shrinks geometrically."""
+    finite = [t for t in values if np.isfinite(t)]
+    if len(finite) < 2:
+        return Tail(0.0, None, len(finite) == len(values))
+    shape = tail(list(np.minimum.accumulate(finite)))
+    return Tail(abs(finite[-1] - finite[-2]), shape.ratio, shape.converged and len(finite) == len(values))
+
+
 def verified_path(graph, problem):
     """Dijkstra, and with a slope limit the shortest path read continuously: edges steeper than the limit
     between their samples are banned and Dijkstra runs again (VERIFY_PASSES at most): (dist, pred, vertices)."""
@@ -227,11 +248,10 @@ def verified_path(graph, problem):
 
 
 def _resolution(problem, model, radius, graph_path, finalists, bands):
-    """The graph on finer lattices in bands around the finalists and the last path: ([(level record, path)],
-    the finest path)."""
+    """The graph on finer lattices in bands around the finalists and the last path: [(level record, path)]."""
     cell = cell_size(problem.terrain)
     seeds = [b.xy for b in finalists] + [graph_path]
-    out, path = [], graph_path
+    out = []
     for factor, width in bands:
         lattice = Lattice.band(problem.terrain, cell / factor, seeds, width * cell)
         band = Graph(problem.terrain, model, problem.start, problem.goal, problem.zones, lattice=lattice)
@@ -240,14 +260,16 @@ def _resolution(problem, model, radius, graph_path, finalists, bands):
         out.append(({"spacing": cell / factor, "radius": radius, "nodes": lattice.size, "edges": band.n_edges,
                      "time": float(dist[0, band.ends[1]]), "continuous": read_time(problem, path)}, path))
         seeds = [path] + [b.xy for b in finalists]
-    return out, path
+    return out
 
 
 def _ladder(problem, polisher, starts, cap, steps):
     """Polish every start at about LADDER_CELLS cells per segment, then the best at doubling segments until the
-    tail is converged and below LADDER_TOL, `steps` doublings or the cap: ([(K, time)], best time, its path)."""
+    tail is converged and below LADDER_TOL, `steps` doublings or the cap: ([(K, time)], best time, its path, every
+    start's first polished time)."""
     first = [polisher.polish(xy, min(cap, segments_for(problem, xy, LADDER_CELLS))) for xy in starts]
     xy, t = min(first, key=lambda r: r[1])
+    first_times = [float(r[1]) for r in first]
     ladder, best = [(len(xy) - 1, float(t))], (float(t), xy)
     for _ in range(steps):
         if 2 * (len(xy) - 1) > cap:
@@ -259,7 +281,7 @@ def _ladder(problem, polisher, starts, cap, steps):
         estimate = ladder_tail(ladder)
         if len(ladder) > 2 and estimate.converged and estimate.below <= LADDER_TOL * best[0]:
             break
-    return ladder, best[0], best[1]
+    return ladder, best[0], best[1], first_times
 
 
 def reference_seeded_optimum(problem, ref=None, cache=True):
