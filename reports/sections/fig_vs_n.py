@@ -95,7 +95,8 @@ def fig4(store, options, colors, out):
                          label=f"continuous limit straight − t_ref, median ({limit:.1f} s)"),
                   Line2D([], [], color="0.45", ls=":", label="continuous limit of each terrain")]
     legend(left, extra)
-    footnote(fig, F_L_TEXT + ". t_ref: the continuous optimum over all paths (no waypoint limit).")
+    footnote(fig, F_L_TEXT + ". t_ref: a feasible path's time over all paths (no waypoint limit), an upper bound on "
+             "the continuous optimum.")
     return Artifact("fig4_improvement_vs_n", "figure", "Improvement vs N (paper Fig. 4)",
                     "Left: straight-line time minus mission time, median over terrains of each terrain's median over "
                     "seeds; each solver has its own marker and a small horizontal offset, so coinciding solvers stay "

@@ -143,7 +143,8 @@ def table2(store, options, out):
                     "continuous reference for a solver given it; time to target: the same clock when the run "
                     "first reached the Moré–Wild target ('never' where it did not). Charged evaluations: the "
                     "budget spent (the CSV has the values, gradients, constraint values and Jacobians counted). "
-                    "t_ref: the continuous optimum over all paths. A status says how a run ended, "
+                    "t_ref: the time of a feasible path over all paths, an upper bound on the continuous optimum "
+                    "(which lies above t_ref_lower, by the reference's estimate). A status says how a run ended, "
                     "not whether it succeeded. sa (ours) is this project's simulated annealing, not the paper's "
                     "MATLAB simulannealbnd." + (f" {caveat}" if caveat else ""),
                     write_table(raw, out, "table2", shown), "; ".join(notes), to_html(shown))

@@ -62,7 +62,7 @@ def test_a_finer_computation_lands_within_the_interval(name, model):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [
     pytest.param("craters 0", marks=pytest.mark.xfail(reason="the 1/4-grid band still gains: resolution not converged, "
-                                                           "the interval is ~1 % wide", strict=False)),
+                                                           "the interval is 0.18 % wide", strict=False)),
     "craters 1", "ridge"])
 def test_the_slope_limited_interval_is_at_most_a_tenth_of_a_percent(name):
     _, ref, _ = case(name, "slope-limited")
