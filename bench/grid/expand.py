@@ -13,7 +13,7 @@ from roverbench.bench.execution.fingerprint import module_hash
 from roverbench.bench.grid import problem_keys
 from roverbench.bench.grid.config import POSE_KEYS, ConfigError
 from roverbench.bench.grid.problem_keys import ProblemsByKey
-from roverbench.problems.zones.placement import place_circles
+from roverbench.problems.zones.placement import place_circles, placement_version
 
 
 @dataclass(frozen=True)
@@ -71,7 +71,7 @@ def expand(config):
         seeds = range(config.repetitions) if plugin.stochastic else [0]
         for gradient, budget, seed in itertools.product(config.gradients, config.budgets, seeds):
             budget = budget.evals(plugin, problem.n)
-            key = content_key(problem_key, plugin, options, seed, budget, gradient)
+            key = content_key(problem_key, plugin, options, seed, budget, gradient, problem.placement)
             if key in seen:
                 raise ConfigError(f"config key '{where}': problem {problem_key} (n={problem.n}) with solver "
                                   f"'{label}' duplicates a cell of {seen[key]}")
@@ -90,12 +90,14 @@ def expand(config):
     return Grid(cells=tuple(cells), problems=ProblemsByKey([p for _, p in planned], built))
 
 
-def content_key(problem_key, plugin, options, seed, budget, gradient):
+def content_key(problem_key, plugin, options, seed, budget, gradient, placement=None):
     """Hash of everything that determines a cell's result (the plugin version stands for its code, the charges
-    version for the unit its budget is counted in)."""
-    blob = json.dumps({"problem": problem_key, "solver": plugin.name, "options": options,
-                       "version": str(plugin.version), "seed": seed, "budget": budget,
-                       "gradient": gradient, "charges": CHARGES_VERSION}, sort_keys=True, default=str)
+    version for the unit its budget is counted in, `placement` for the method that placed its zones, if any)."""
+    fields = {"problem": problem_key, "solver": plugin.name, "options": options, "version": str(plugin.version),
+              "seed": seed, "budget": budget, "gradient": gradient, "charges": CHARGES_VERSION}
+    if placement is not None:       # only then: other cells keep their keys
+        fields["placement"] = placement
+    blob = json.dumps(fields, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
@@ -116,6 +118,8 @@ def _problems(config):
         names = list(axis.params)
         for combo in itertools.product(*(axis.params[k] for k in names)):
             params = dict(zip(names, combo))
+            zones = params.get("zones")
+            placed = placement_version(zones["place"]) if isinstance(zones, dict) and "place" in zones else None
             entry_key = problem_keys.entry_key(axis.source, params, config.m)
             entry = cache.lookup(entry_key, axis.n)
             if entry is None:
@@ -131,7 +135,8 @@ def _problems(config):
             recipe = (axis.source, json.dumps(recipe, sort_keys=True, default=str), config.m)
             for n in axis.n:
                 planned.append((axis.where, problem_keys.Planned(entry["keys"][str(n)], n, axis.source,
-                                                                 entry["source_params"], entry["kernels"], recipe)))
+                                                                 entry["source_params"], entry["kernels"], recipe,
+                                                                 placed)))
     cache.save()
     return planned, built
 

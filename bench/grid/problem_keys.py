@@ -33,6 +33,7 @@ class Planned:
     source_params: dict     # the source's full parameters (defaults filled)
     kernels: str            # vehicle model, "+constraints" when it has some
     recipe: tuple           # (source, make() keywords as JSON, M): how a worker rebuilds it
+    placement: str | None = None    # the version of the method that placed its zones (on the optimum), if any
 
 
 
