@@ -9,7 +9,7 @@ from roverbench.reports import ReportError, build_report
 from roverbench.reports.data.sources import store_source
 from roverbench.reports.data.store import load_stores
 from support.cli import run_cli
-from support.multi_store import cells, meta_of, write
+from support.multi_store import cells, meta_of, without_figures, write
 from support.report_store import install_fake_problems
 
 
@@ -82,6 +82,7 @@ def test_problems_under_another_key_are_left_out_not_pooled(tmp_path, monkeypatc
     assert set(on_one["store"]) == {"mine"}
     assert on_one["f_L"].iloc[0] == pytest.approx(mine_raw["mission_time"].min())
     install_fake_problems(monkeypatch)
+    without_figures(monkeypatch)
     build_report(store, tmp_path / "r")
     table = pd.read_csv(tmp_path / "r" / "not_comparable.csv")
     assert set(table["terrain"]) == {"gaussian seed 1"} and set(table["n"]) == {3, 6}
@@ -96,6 +97,7 @@ def test_a_store_from_another_machine_is_marked_cross_machine(tmp_path, monkeypa
     assert [s["cross_machine"] for s in store.stores] == [False, True]
     assert set(store.runs.loc[store.runs["cross_machine"], "store"]) == {"suite"}
     install_fake_problems(monkeypatch)
+    without_figures(monkeypatch)
     build_report(store, tmp_path / "r")
     shown = (tmp_path / "r" / "stores.md").read_text()
     assert "another cpu, 2 cores, x86_64 (another machine)" in shown
@@ -132,6 +134,7 @@ def test_a_half_written_store_is_refused(tmp_path, capsys):
 
 def test_the_command_writes_one_report_of_both_stores(tmp_path, capsys, monkeypatch):
     install_fake_problems(monkeypatch)
+    without_figures(monkeypatch)
     mine, suite = two(tmp_path)
     code, out, err = run_cli(capsys, "report", mine, suite, "--out", tmp_path / "r")
     assert code == 0, err

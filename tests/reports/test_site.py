@@ -8,7 +8,7 @@ import pytest
 from roverbench.bench.cli.main import main
 from roverbench.bench.results import archive
 from support.browser import CHROMIUM, SKIP, chromium
-from support.multi_store import cells, meta_of, write
+from support.multi_store import cells, meta_of, without_figures, write
 from support.report_store import install_fake_problems
 
 TAU = 1e-3      # the report's default τ
@@ -26,6 +26,7 @@ def site(tmp_path_factory):
         archive.add(tmp_path / "a", store)
     with pytest.MonkeyPatch.context() as patch:
         install_fake_problems(patch)
+        without_figures(patch)
         assert main(["archive", "site", "--archive", str(tmp_path / "a")]) == 0
     raw = pd.concat([pd.read_parquet(mine / "runs"), pd.read_parquet(suite / "runs")], ignore_index=True)
     return tmp_path / "a" / "site", raw

@@ -2,6 +2,7 @@
 written through the store's schema, with their own meta.json."""
 import numpy as np
 
+import roverbench.reports.build as report_build
 from support.report_store import REFERENCE_COLUMNS, cell_rows, gaussian, trace_rows
 from support.stores import write_store
 
@@ -30,3 +31,8 @@ def cells(solvers, prefix="", change=None):
 def write(path, runs, meta):
     """The store at `path` holding `runs`, their traces and `meta`; returns path."""
     return write_store(path, runs, trace_rows(runs), (), 1, meta)
+
+
+def without_figures(monkeypatch):
+    """Reports built without their figures (the tests of several stores read tables, findings and pages only)."""
+    monkeypatch.setattr(report_build, "FIGURES", ())

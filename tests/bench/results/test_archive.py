@@ -7,7 +7,7 @@ import pytest
 
 from roverbench.bench.results import archive
 from support.cli import run_cli
-from support.multi_store import cells, meta_of, write
+from support.multi_store import cells, meta_of, without_figures, write
 from support.report_store import install_fake_problems
 
 
@@ -68,6 +68,7 @@ def test_unfinished_half_written_and_other_schema_stores_are_refused(tmp_path):
 
 def test_the_archive_commands_add_list_and_report(tmp_path, capsys, monkeypatch):
     install_fake_problems(monkeypatch)
+    without_figures(monkeypatch)
     where = tmp_path / "a"
     suite = write(tmp_path / "suite", cells(["quasi-newton", "sqp"], "s:"), meta_of("suite"))
     mine = write(tmp_path / "mine", cells(["quasi-newton", "sa"], "m:"), meta_of("mine"))
