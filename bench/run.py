@@ -303,8 +303,9 @@ def _start_meta(store, config, config_path, executor, scheduler, workers, cells,
     kept = {"grad_cost": previous["grad_cost"]} if "grad_cost" in previous else {}   # until this run measures it
     return {**kept, "schema": SCHEMA_VERSION, "config_name": config.name, "config_path": str(config_path),
             "config_hash": config.hash, "config_text": config.text, "started_at": _now(), "finished_at": None,
-            "git": meta_lib.git_commit(), "packages": meta_lib.packages(), "cpu": meta_lib.cpu(), "workers": workers,
-            "executor": executor, "scheduler": scheduler, "cells": cells, "cells_run": todo, "history": history}
+            "git": meta_lib.git_commit(store.root), "packages": meta_lib.packages(), "cpu": meta_lib.cpu(),
+            "workers": workers, "executor": executor, "scheduler": scheduler, "cells": cells, "cells_run": todo,
+            "history": history}
 
 
 def _now():

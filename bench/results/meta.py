@@ -20,14 +20,18 @@ def packages():
     return versions
 
 
-def git_commit():
-    """{commit, dirty} of the checkout the harness runs from (None outside a git checkout)."""
-    root = Path(__file__).resolve().parent.parent
+def git_commit(store=None, checkout=None):
+    """{commit, dirty} of the checkout the harness runs from (or `checkout`; None outside a git checkout). Changes
+    inside the store being written do not count: a committed store (the gate's baseline) is rewritten by its run."""
+    root = Path(checkout or Path(__file__).resolve().parent.parent)
+    exclude = [f":(exclude){Path(store).resolve()}"] if store is not None else []
     try:
         commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
                                 timeout=10, check=True).stdout.strip()
-        status = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-                                capture_output=True, text=True, timeout=10, check=True).stdout
+        top = subprocess.run(["git", "-C", str(root), "rev-parse", "--show-toplevel"], capture_output=True,
+                             text=True, timeout=10, check=True).stdout.strip()
+        status = subprocess.run(["git", "-C", top, "status", "--porcelain", "--untracked-files=no", "--", ".",
+                                 *exclude], capture_output=True, text=True, timeout=10, check=True).stdout
     except (OSError, subprocess.SubprocessError):
         return {"commit": None, "dirty": None}
     return {"commit": commit, "dirty": bool(status.strip())}
