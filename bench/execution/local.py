@@ -27,7 +27,7 @@ from roverbench.bench.execution.jobs import Retries, lost, take
 from roverbench.bench.execution.worker import THREAD_VARS, worker_state
 
 STARTUP_LIMIT = 120.0       # s for a worker to import, warm up and calibrate
-WARMUP_LIMIT = 10.0         # s at most per warm-up solve
+WARMUP_LIMIT = 30.0         # s at most per warm-up solve: a cold numba cache compiles there, slowly on a loaded machine
 MAX_START_FAILURES = 3      # per worker slot, before the run gives up
 STOP_GRACE = 2.0            # s for the idle workers to exit on request, together, before they are killed
 PRELOAD = "roverbench.bench.execution.preload"

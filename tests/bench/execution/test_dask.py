@@ -14,7 +14,7 @@ DETERMINISTIC = ["key", "status", "mission_time", "improvement", "nfev", "ngev",
 
 def test_local_and_dask_agree(tmp_path):
     config = write_config(tmp_path / "grid.toml", ["sqp", "quasi-newton", "active-set", "sa"], n=[3, 5],
-                          repetitions=2)
+                          repetitions=2, timeout=120.0)     # agreement, not timeouts: room for a loaded machine
     run(config, out=tmp_path / "local", stream=io.StringIO(), out_stream=io.StringIO())
     report = run(config, out=tmp_path / "dask", executor="dask", workers=2, stream=io.StringIO(),
                  out_stream=io.StringIO())
