@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml constraints.txt
 
 # Every core (pytest-xdist): each test builds its own tiny fixtures, so they run in any order and process.
 test: $(STAMP)
-	$(PY) -m pytest -q -m "not slow" -n auto
+	$(PY) -m pytest -q -m "not slow" -n auto --durations=10
 
 # The slow tests (rugged-terrain reference against 4x-budget solvers, the soak test, a Dask drill): ~15 min.
 test-slow: $(STAMP)

@@ -7,7 +7,7 @@ from roverbench.reports.artifact import Options
 from roverbench.reports.data import scope
 from roverbench.reports.data.sources import store_source
 from roverbench.reports.data.store import load_stores
-from support.multi_store import cells, meta_of, write
+from support.multi_store import cells, meta_of, without_figures, write
 from support.report_store import install_fake_problems
 
 
@@ -23,6 +23,7 @@ def last_config(monkeypatch, solvers):
 
 def test_cells_outside_the_last_config_are_left_out_and_listed(tmp_path, monkeypatch):
     install_fake_problems(monkeypatch)
+    without_figures(monkeypatch)
     last_config(monkeypatch, ["quasi-newton", "sqp"])
     store = load_stores([store_source(store_of(tmp_path))])
     assert set(store.runs["solver"]) == {"quasi-newton", "sqp"} and set(store.others["solver"]) == {"sa"}
@@ -46,6 +47,7 @@ def test_keys_none_of_which_are_stored_cover_every_cell_with_a_note(tmp_path, mo
 
 def test_a_markdown_table_carries_its_title_scope_and_caption(tmp_path, monkeypatch):
     install_fake_problems(monkeypatch)
+    without_figures(monkeypatch)
     root = store_of(tmp_path)
     artifacts = {a.name: a for a in build_report(root, tmp_path / "r", Options(paths_n=6))}
     text = (tmp_path / "r" / "table2.md").read_text()
