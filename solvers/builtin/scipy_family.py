@@ -103,7 +103,7 @@ STEP = {"step": 0.1}
 # Chosen on held-out terrains by the same protocol as sa's (bench/tuning.py, solvers/README.md "Tuning parity");
 # for dual_annealing the protocol kept scipy's defaults (21 of 36 settings tie at every terrain's best).
 DUAL_ANNEALING_TUNED = {}
-DIFFERENTIAL_EVOLUTION_TUNED = {}
+DIFFERENTIAL_EVOLUTION_TUNED = {"mutation": "0.8", "popsize": 5}
 PLUGINS = [
     _local("L-BFGS-B", "L-BFGS-B", _budget("maxfun", "maxiter"), gradient=True, version=BUDGET_CAPPED,
            doc="bound-constrained limited-memory BFGS"),
