@@ -68,7 +68,8 @@ def test_error_estimate_covers_a_much_finer_computation(source, seed):
 @pytest.mark.parametrize("n", [6, 12, 30])
 @pytest.mark.parametrize("source, seed", MAPS)
 def test_no_global_solver_beats_the_reference(source, seed, n, reference_cache_in_tmp):
-    """dual_annealing, sa and multistart at 4x their default budgets never go below t_ref."""
+    """dual_annealing, sa and multistart at 4x their default budgets never go below t_ref_lower (t_ref is a
+    feasible path's time, an upper bound: a solver may beat it, never the interval's lower end)."""
     problem, ref = rugged(source, seed)
     reference_cache.store(reference_key(problem), ref.to_record())      # multistart starts from it
     problem = problem.with_n(n)
@@ -76,4 +77,4 @@ def test_no_global_solver_beats_the_reference(source, seed, n, reference_cache_i
         plugin, _ = solvers.resolve(name)
         outcome = solve_one(problem, name, seed=seed or 0, budget=plugin.default_budget(n) * 4)
         assert outcome.evaluation["feasible"]
-        assert outcome.evaluation["mission_time"] >= ref.t_ref, (name, outcome.evaluation["mission_time"])
+        assert outcome.evaluation["mission_time"] >= ref.t_ref_lower, (name, outcome.evaluation["mission_time"])
