@@ -157,11 +157,13 @@ def test_the_eta_is_the_pending_estimates_at_each_solvers_measured_rate():
     assert "cells/s" in progress.line()
 
 
-@pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 176), ("full", 774), ("suite", 429),
-                                         ("physics", 792)])
+@pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 176), ("full", 774), ("suite", 561),
+                                         ("physics", 792), ("zoned", 64)])
 def test_shipped_configs_validate(name, cells):
     # seed: 10 terrains x 13 N x 5 schemes; quick: 4 terrains x 2 N x (10 deterministic + 12 sa seeds);
-    # full: 6 problems x 3 N x (24 deterministic + 3 seeds x 7 stochastic [sa, dual_annealing, DE, 4 NLopt])
+    # full: 6 problems x 3 N x (24 deterministic + 3 seeds x 7 stochastic [sa, dual_annealing, DE, 4 NLopt]);
+    # suite: 11 problems x 3 N x (9 deterministic + 2 seeds x 4 stochastic [sa, dual_annealing, DE, DE tuned]);
+    # zoned: 4 terrains x 2 N x (4 deterministic + 4 sa seeds)
     grid = grid_lib.expand(config_lib.load(CONFIGS / f"{name}.toml"))
     assert len(grid.cells) == cells
 
