@@ -24,7 +24,7 @@ from roverbench.problems.reference.polyline import arc_lengths, resample
 SEPARATION = 1          # grid cells from the crossed cells of the corridors taken to a new via node
 SAME_BASIN = 1          # grid cells (Hausdorff) within which two polished corridors are one basin
 SAFETY = 3.0            # an unpolished corridor may gain up to this times the first one's relative gain
-MAX_CORRIDORS = 16      # polished corridors at most
+MAX_CORRIDORS = 32      # polished corridors at most
 
 
 @dataclass(frozen=True)

@@ -5,16 +5,19 @@ and how far below it the optimum can lie (error_estimate, relative; t_ref_lower 
    until its cost changes by less than GRAPH_TOL (reference.graph).
 2. Basins: its distinct corridors (reference.basins), each polished at coarse resolution (about CELLS_PER_SEGMENT
    grid cells per segment), until none left could beat the best; the ones within FINALIST_MARGIN go on.
-3. Resolution: the graph again on lattices of half and a quarter of the grid's spacing, in bands around the
-   finalists (refinement where the path runs, not over the whole map).
+3. Resolution: the graph again on lattices of half and a quarter of the grid's spacing (and an eighth under the
+   slope limit, whose polish keeps a vertex at each of its start's corners, so a finer start polishes lower), in
+   bands around the finalists (refinement where the path runs, not over the whole map).
 4. Polish ladder: the finalists and the finest band path polished at about one cell per segment, the best then
    at twice, four times ... the segments (reference.freepath, reference.waypoints); every value is the path's
    continuous time, and a path that breaks the slope limit or a zone when read continuously counts as inf.
-5. The lower end: the ladder's geometric tail (reference.extrapolate), the scatter of the resolution levels (the
-   graph paths of the grid, 1/2, 1/4 ... spacing, each polished at the ladder's first level: the two finest ones'
-   difference, as a finer start may land that much lower again), plus the basin shortfall; a tail the ladder
-   cannot back up (not shrinking) is a wide one, and where either sequence does not shrink geometrically
-   details["converged"] is False.
+5. The lower end: the ladder's geometric tail (reference.extrapolate), the scatter of the resolution levels, plus
+   the basin shortfall. The scatter: the two finest levels' graph paths each polished up the whole ladder (the
+   same segment counts) end this far apart, as a finer start may land that much lower again; compared at the
+   ladder's first level instead, a coarse polish's sensitivity to its start would be counted as well. A tail
+   the ladder cannot back up (not shrinking) is a wide one; details["converged"] is False unless the ladder
+   shrinks geometrically and the resolution levels either shrink geometrically at the first level or end
+   within the ladder's own tolerance of each other.
 
 Where the speed depends on the path's history (the exact model, the seed model off cruise torque) the graph runs
 on the s-free slowness and the polish is the Problem's own x-monotone polyline: the interval then describes
@@ -53,9 +56,11 @@ MIN_SEGMENTS = 64                 # ... and at least this many segments
 FINALIST_MARGIN = 2e-3            # basins within this of the best (relative) go on to the resolution levels ...
 MAX_FINALISTS = 3                 # ... at most this many
 BANDS = ((2, 2.0), (4, 1.0))      # resolution levels: (grid spacing / lattice spacing, band half-width in cells)
+SLOPE_BANDS = BANDS + ((8, 0.5),)  # ... under the slope limit
 LADDER_CELLS = 1.0                # the ladder starts at about one grid cell per segment
 LADDER_STEPS = 4                  # doublings at most
 MAX_SEGMENTS = 4096               # ... and segments at most (free polylines), ...
+SLOPE_SEGMENTS = 8192             # ... under the slope limit (its polish starts with a vertex per corner), ...
 WAYPOINT_SEGMENTS = 1024          # ... or this many for the waypoint polish (its kernel samples grow with K)
 LADDER_TOL = 2e-4                 # the ladder stops once its converged tail is below this (relative)
 MAX_STARTS = 8                    # polished corridors kept in the record (multistart's reference starts)
@@ -122,8 +127,15 @@ def segments_for(problem, path_xy, cells=CELLS_PER_SEGMENT):
     return max(MIN_SEGMENTS, int(np.ceil(arc_lengths(path_xy)[-1] / (cells * cell_size(problem.terrain)))))
 
 
-def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS, bands=BANDS, ladder_steps=LADDER_STEPS):
-    """The reference computed (no cache): see the module doc; the arguments set how far each stage refines."""
+def bands_for(problem):
+    """The resolution levels of the problem's reference (see the module doc)."""
+    return SLOPE_BANDS if problem.vehicle.MODEL == "slope-limited" else BANDS
+
+
+def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS, bands=None, ladder_steps=LADDER_STEPS):
+    """The reference computed (no cache): see the module doc; the arguments set how far each stage refines
+    (bands None: bands_for(problem))."""
+    bands = bands_for(problem) if bands is None else bands
     clock, cpu = time.perf_counter(), time.process_time()
     model = edge_model(problem)
     graph = Graph(problem.terrain, model, problem.start, problem.goal, problem.zones)
@@ -160,18 +172,20 @@ def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS, bands=BANDS, la
     if not free:                # a waypoint polish per level costs seconds: the finest level's path only
         levels_paths = levels_paths[-1:]
     starts = [b.xy for b in finalists] + levels_paths
-    cap = MAX_SEGMENTS if free else WAYPOINT_SEGMENTS
+    cap = (SLOPE_SEGMENTS if problem.vehicle.MODEL == "slope-limited" else MAX_SEGMENTS) if free else WAYPOINT_SEGMENTS
     ladder, ladder_time, ladder_xy, first = _ladder(problem, polisher, starts, cap, ladder_steps)
+    ends = _level_ends(problem, polisher, starts, first, len(finalists), ladder, cap)
     candidates = [(ladder_time, ladder_xy)] + [(b.time, b.xy) for b in basins]
     candidates += [(level["continuous"], path) for level, path in resolution]
     candidates += [(read_time(problem, path), path) for _, path in shortest[-1:]]
+    candidates += [(t, path) for t, path in ends if path is not None]
     t_ref, xy = min(candidates, key=lambda c: c[0])
     if not np.isfinite(t_ref):
         raise ProblemError("no feasible path from start to goal: every graph path and polish breaks the slope "
                            "limit or a zone when read continuously")
     estimate = ladder_tail(ladder)
     below = max(0.0, estimate.below - (ladder_time - t_ref)) if np.isfinite(ladder_time) else estimate.below
-    by_resolution = resolution_scatter(first[len(finalists):])
+    by_resolution = resolution_scatter(first[len(finalists):], [t for t, _ in ends], LADDER_TOL * t_ref)
     error_estimate = (below + by_resolution.below) / t_ref + basin_error
     converged = estimate.converged and by_resolution.converged and basin_error == 0.0
     reading = read(problem, xy)
@@ -186,6 +200,7 @@ def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS, bands=BANDS, la
         "finalists": len(finalists), "resolution": [level for level, _ in resolution],
         "refinement": ladder, "segments": ladder[-1][0], "refinement_ratio": estimate.ratio,
         "refinement_error": below / t_ref, "resolution_polished": first[len(finalists):],
+        "resolution_laddered": [t for t, _ in ends],
         "resolution_error": by_resolution.below / t_ref, "resolution_ratio": by_resolution.ratio,
         "check_spacing": CHECK_SPACING, "max_slope_deg": reading.max_slope_deg,
         "x_monotone": bool(np.all(np.diff(xy[:, 0]) >= 0)),
@@ -219,15 +234,20 @@ def ladder_tail(ladder):
     return Tail(max(estimate.below, values[0] - min(values)), estimate.ratio, False)
 
 
-def resolution_scatter(values):
-    """The Tail the resolution levels leave (their graph paths polished alike, grid spacing first): how far apart
-    the two finest levels' polishes end (a finer start may land that much lower again; a coarse level caught in a
-    worse basin says nothing of the finer ones), converged when their running best shrinks geometrically."""
+def resolution_scatter(values, ends, tolerance):
+    """The Tail the resolution levels leave: `values` their graph paths polished alike at the ladder's first level
+    (grid spacing first), `ends` the two finest ones polished up the whole ladder. Below: how far apart the ends
+    are (a finer start may land that much lower again); converged when the running best of `values` shrinks
+    geometrically or the ends agree within `tolerance` [s] (the ladder, not the start, then sets the time)."""
     finite = [t for t in values if np.isfinite(t)]
     if len(finite) < 2:
         return Tail(0.0, None, len(finite) == len(values))
     shape = tail(list(np.minimum.accumulate(finite)))
-    return Tail(abs(finite[-1] - finite[-2]), shape.ratio, shape.converged and len(finite) == len(values))
+    if len(ends) < 2 or not all(np.isfinite(ends)):
+        return Tail(abs(finite[-1] - finite[-2]), shape.ratio, False)
+    spread = abs(ends[-1] - ends[-2])
+    agree = spread <= tolerance
+    return Tail(spread, shape.ratio, (shape.converged or agree) and len(finite) == len(values))
 
 
 def verified_path(graph, problem):
@@ -282,6 +302,25 @@ def _ladder(problem, polisher, starts, cap, steps):
         if len(ladder) > 2 and estimate.converged and estimate.below <= LADDER_TOL * best[0]:
             break
     return ladder, best[0], best[1], first_times
+
+
+def _level_ends(problem, polisher, starts, first, skip, ladder, cap):
+    """The two finest resolution levels' paths (starts[skip:]) polished up the ladder's segment counts: [(last
+    time, its path)], the ladder's own where a level was its start (path None); [] with fewer than two levels."""
+    levels = list(range(skip, len(starts)))[-2:]
+    if len(levels) < 2:
+        return []
+    best = int(np.argmin(first))
+    ends = []
+    for index in levels:
+        if index == best:
+            ends.append((float(ladder[-1][1]), None))
+            continue
+        xy, t = polisher.polish(starts[index], min(cap, segments_for(problem, starts[index], LADDER_CELLS)))
+        while np.isfinite(t) and len(xy) - 1 < ladder[-1][0] and 2 * (len(xy) - 1) <= cap:
+            xy, t = polisher.refine(xy)
+        ends.append((float(t), xy))
+    return ends
 
 
 def reference_seeded_optimum(problem, ref=None, cache=True):

@@ -61,8 +61,9 @@ class Lattice:
 
     @classmethod
     def band(cls, terrain, spacing, paths, width):
-        """A uniform lattice of `spacing` [m] over the map, its nodes within `width` [m] of any of the polylines."""
-        xs, ys = (np.unique(np.append(np.arange(lo, hi, spacing), hi)) for lo, hi in
+        """A uniform lattice of at most `spacing` [m] over the map (equal steps from edge to edge: a sliver of a
+        last step would set the edges' sample count), its nodes within `width` [m] of any of the polylines."""
+        xs, ys = (np.linspace(lo, hi, int(np.ceil((hi - lo) / spacing - 1e-9)) + 1) for lo, hi in
                   ((terrain.x0, terrain.x1), (terrain.y0, terrain.y1)))
         seen = np.ones((xs.size, ys.size), dtype=bool)          # False on the cells the paths cross
         for xy in paths:

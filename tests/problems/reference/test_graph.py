@@ -8,7 +8,7 @@ from roverbench.problems.reference.bicubic import bicubic
 from roverbench.problems.reference.continuous import read
 from roverbench.problems.reference.edge_costs import SEED, EdgeModel, edge_model
 from roverbench.problems.reference.freepath import CruisePolish
-from roverbench.problems.reference.graph import SAMPLES_PER_CELL, Graph, connectivity, stencil
+from roverbench.problems.reference.graph import SAMPLES_PER_CELL, Graph, Lattice, connectivity, stencil
 from roverbench.problems.reference.polyline import resample
 
 
@@ -169,3 +169,17 @@ def test_resample_with_pins_puts_a_vertex_on_each_pin():
     xy = resample(line, 10, pins=[33.3, 71.0])
     assert len(xy) == 11 and {33.3, 71.0} <= set(np.round(xy[:, 0], 9))
     assert np.allclose(resample(line, 4), [[0, 0], [25, 0], [50, 0], [75, 0], [100, 0]])
+
+
+def test_a_band_lattice_has_equal_steps_when_the_map_is_not_a_multiple_of_its_spacing():
+    """A 1001.3 x 500 m map at 9.3 m: a last sliver of a step would set every edge's sample count (and the graph
+    would take minutes); equal steps of at most 9.3 m from edge to edge instead."""
+    x, y = np.linspace(0.0, 1001.3, 12), np.linspace(0.0, 500.0, 6)
+    terrain = problems.Terrain(x, y, np.zeros((x.size, y.size)))
+    lattice = Lattice.band(terrain, 9.3, [np.array([[0.0, 250.0], [1001.3, 250.0]])], 20.0)
+    for axis, extent in ((lattice.xs, 1001.3), (lattice.ys, 500.0)):
+        steps = np.diff(axis)
+        assert axis[0] == 0.0 and axis[-1] == pytest.approx(extent)
+        assert steps.max() <= 9.3 and steps.min() == pytest.approx(steps.max())
+        assert steps.size == int(np.ceil(extent / 9.3))
+    assert lattice.spacing == pytest.approx(min(1001.3 / 108, 500.0 / 54))

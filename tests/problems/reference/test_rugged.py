@@ -7,14 +7,13 @@ import pytest
 from roverbench import problems, solvers
 from roverbench.bench.cell.solve import solve_one
 from roverbench.problems.reference import cache as reference_cache
+from roverbench.problems.reference.basins import MAX_CORRIDORS
 from roverbench.problems.reference.compute import compute_reference, reference_key, reference_seeded_optimum
 from roverbench.problems.reference.edge_costs import edge_model
 from roverbench.problems.reference.freepath import CruisePolish
 from roverbench.problems.reference.graph import Graph
 
-# Jacksboro (10 x 5 km at 74 m cells) is left out: its reference alone took over 2 min of CPU with the
-# band-refined method, more than these checks can spend in CI.
-MAPS = [("craters", seed) for seed in range(10)]
+MAPS = [("craters", seed) for seed in range(10)] + [("jacksboro", None)]
 
 
 @functools.lru_cache(maxsize=None)
@@ -27,7 +26,7 @@ def rugged(source, seed):
 def finer(problem):
     """A much finer computation: the 368-connected graph, twice the corridors, the best one polished at 1024
     segments, and the N = 120 waypoint optimum from it; the least of them [s]."""
-    fine = compute_reference(problem, radii=(10, 12), limit=32)
+    fine = compute_reference(problem, radii=(10, 12), limit=2 * MAX_CORRIDORS)
     _, polished = CruisePolish(problem).polish(fine.path_xy, 1024)
     _, waypoints = reference_seeded_optimum(problem.with_n(120), fine, cache=False)
     return min(fine.t_ref, polished, waypoints)

@@ -1,13 +1,13 @@
-"""The reference's interval on rugged maps under the slope limit and the exact model: crater fields at full relief
-and a steep ridge crossed at narrow passes; t_ref is a feasible path read continuously, and a finer computation
-lands within its interval."""
+"""The reference's interval on rugged maps under the slope limit and the exact model: crater fields at full relief,
+a steep ridge crossed at narrow passes and Jacksboro's real relief; t_ref is a feasible path read continuously,
+and a finer computation lands within its interval."""
 import functools
 
 import numpy as np
 import pytest
 
 from roverbench import problems
-from roverbench.problems.reference.compute import BANDS, LADDER_STEPS, RADII, compute_reference
+from roverbench.problems.reference.compute import LADDER_STEPS, RADII, bands_for, compute_reference
 from roverbench.problems.reference.continuous import read
 
 
@@ -22,19 +22,24 @@ def ridge():
 
 @functools.lru_cache(maxsize=None)
 def case(name, model):
-    """(problem, its reference, a finer computation: a further stencil radius, a band at 1/8 of the grid's
+    """(problem, its reference, a finer computation: a further stencil radius, a band at half the finest band's
     spacing, one more polish doubling)."""
     vehicle = {"model": model}
     if name == "ridge":
         problem = problems.Problem(ridge(), 6, vehicle=vehicle)
+    elif name == "jacksboro":
+        problem = problems.make("jacksboro", n=6, vscale=1.0, vehicle=vehicle)
     else:
         problem = problems.make("craters", n=6, seed=int(name[-1]), vscale=1.0, vehicle=vehicle)
-    finer = compute_reference(problem, radii=RADII + (12,), bands=BANDS + ((8, 0.5),), ladder_steps=LADDER_STEPS + 1)
+    bands = bands_for(problem)
+    finer = compute_reference(problem, radii=RADII + (12,), bands=bands + ((2 * bands[-1][0], 0.5),),
+                              ladder_steps=LADDER_STEPS + 1)
     return problem, compute_reference(problem), finer
 
 
-CASES = [("craters 0", "slope-limited"), ("craters 1", "slope-limited"), ("ridge", "slope-limited"),
-         ("ridge", "exact")]
+SLOPE_LIMITED = ["craters 0", "craters 1", "craters 3", "ridge", "jacksboro"]
+CASES = [(name, "slope-limited") for name in SLOPE_LIMITED] + [(name, "exact") for name in ("craters 0", "ridge",
+                                                                                               "jacksboro")]
 
 
 @pytest.mark.slow
@@ -53,17 +58,14 @@ def test_t_ref_is_a_feasible_path_read_continuously(name, model):
 def test_a_finer_computation_lands_within_the_interval(name, model):
     """Both are feasible paths: the finer one is no lower than t_ref_lower (the optimum is below it), and t_ref no
     lower than the finer one's lower end."""
-    _, ref, finer = case(name, model)
+    problem, ref, finer = case(name, model)
     assert ref.t_ref_lower <= finer.t_ref and finer.t_ref_lower <= ref.t_ref
-    levels = 1 + len(BANDS) if model == "slope-limited" else 1        # the waypoint polish: the finest level only
+    levels = 1 + len(bands_for(problem)) if model == "slope-limited" else 1    # the waypoint polish: the finest only
     assert ref.details["refinement"] and len(ref.details["resolution_polished"]) == levels
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [
-    pytest.param("craters 0", marks=pytest.mark.xfail(reason="the 1/4-grid band still gains: resolution not converged, "
-                                                           "the interval is 0.18 % wide", strict=False)),
-    "craters 1", "ridge"])
+@pytest.mark.parametrize("name", SLOPE_LIMITED)
 def test_the_slope_limited_interval_is_at_most_a_tenth_of_a_percent(name):
     _, ref, _ = case(name, "slope-limited")
     assert ref.error_estimate <= 1e-3
