@@ -14,6 +14,7 @@ from roverbench.reports.sections import (
     model_error,
     overhead,
     profiles,
+    success_by_terrain,
     timing,
 )
 from roverbench.reports.sections.best_known import best_known_check
@@ -26,7 +27,7 @@ from roverbench.reports.sections.targets_table import targets_table
 from roverbench.reports.style import solver_colors
 from roverbench.reports.table_io import caption_markdown
 
-TABLES = (table2, best_known_check, targets_table, status_table)
+TABLES = (table2, success_by_terrain.table, best_known_check, targets_table, status_table)
 FIGURES = (fig2, fig3, fig4, fig5, fig_gap, convergence.figure, profiles.figure, profiles.data_figure,
            ecdf.figure)
 # written only when the store has what they show

@@ -18,7 +18,7 @@ from support.report_store import MULTISTART, install_fake_problems, make_store
 
 FIGURES = ["fig2_paths", "fig3_iterations", "fig4_improvement_vs_n", "fig5_time_vs_n", "fig_gap_vs_n",
            "convergence", "profiles", "data_profiles", "runtime_ecdf"]
-TABLES = ["table2", "best_known_check", "targets", "status_counts", "class_smooth"]
+TABLES = ["table2", "success_by_terrain", "best_known_check", "targets", "status_counts", "class_smooth"]
 
 
 def by_name(artifacts):

@@ -5,6 +5,7 @@ import pytest
 
 from roverbench.reports import Options, load_store
 from roverbench.reports.data.numbers import sig, spread
+from roverbench.reports.sections import success_by_terrain
 from roverbench.reports.sections.best_known import best_known_check
 from roverbench.reports.sections.tables import status_table, table2
 from roverbench.reports.table_io import to_markdown
@@ -162,3 +163,19 @@ def test_numbers_are_rounded_to_meaning():
 def test_markdown_escapes_pipes_and_blanks_nan():
     md = to_markdown(pd.DataFrame({"a": ["x|y"], "b": [np.nan]}))
     assert md == "| a | b |\n|---|---|\n| x\\|y |  |\n"
+
+
+def test_success_by_terrain_counts_every_n_and_seed_per_terrain(tmp_path):
+    """By the synthetic store's misses at every N: terrain 1 traps the paper schemes (sa included) 2 % above f_L,
+    sa's seed 1 ends 0.4 % above it on terrain 2 (allowed: 1e-3 of the 23.5 s gap), multistart reaches it on all."""
+    store = load_store(make_store(tmp_path / "s", traces=False, iterates=False))
+    art = success_by_terrain.table(store, Options(), tmp_path)
+    raw = pd.read_csv(tmp_path / "success_by_terrain.csv").set_index(["terrain", "solver"])
+    assert raw.loc[("gaussian seed 0", "sa"), ["success", "judged"]].tolist() == [6, 6]
+    assert raw.loc[("gaussian seed 1", "sa"), ["success", "judged"]].tolist() == [0, 6]
+    assert raw.loc[("gaussian seed 2", "sa"), ["success", "judged"]].tolist() == [3, 6]
+    assert raw.loc[("gaussian seed 1", "sqp"), "success_rate"] == 0.0
+    assert raw.loc[("gaussian seed 1", MULTISTART), "success_rate"] == 1.0
+    md = (tmp_path / "success_by_terrain.md").read_text()
+    assert "| gaussian seed 2 | 3/3 (100 %) | 3/3 (100 %) | 3/3 (100 %) | 3/3 (100 %) | 3/6 (50 %) | 3/3 (100 %) |" in md
+    assert art.files == ["success_by_terrain.csv", "success_by_terrain.md"]
