@@ -177,5 +177,5 @@ def test_success_by_terrain_counts_every_n_and_seed_per_terrain(tmp_path):
     assert raw.loc[("gaussian seed 1", "sqp"), "success_rate"] == 0.0
     assert raw.loc[("gaussian seed 1", MULTISTART), "success_rate"] == 1.0
     md = (tmp_path / "success_by_terrain.md").read_text()
-    assert "| gaussian seed 2 | 3/3 (100 %) | 3/3 (100 %) | 3/3 (100 %) | 3/3 (100 %) | 3/6 (50 %) | 3/3 (100 %) |" in md
+    assert "| gaussian seed 2 | " + "3/3 (100 %) | " * 4 + "3/6 (50 %) | 3/3 (100 %) |" in md
     assert art.files == ["success_by_terrain.csv", "success_by_terrain.md"]
