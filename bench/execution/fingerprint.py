@@ -28,15 +28,15 @@ def compute():
     hashes = {}
     plugins = {name: [str(plugin.version), module_hash(plugin.solve, hashes)]
                for name, plugin in sorted(solvers.available().items())}
-    return {"roverbench": __version__, "roverbench source": source_hash(), **_versions(), "plugins": plugins}
+    return {"roverbench": __version__, "roverbench source": source_hash(), **versions(), "plugins": plugins}
 
 
 @functools.cache
-def _versions():
-    """The installed versions of LIBRARIES (from their package metadata: the client need not import them)."""
+def versions(libraries=LIBRARIES):
+    """The installed versions of `libraries` (from their package metadata: the client need not import them)."""
     from importlib import metadata
 
-    return {lib: metadata.version(lib) for lib in LIBRARIES}
+    return {lib: metadata.version(lib) for lib in libraries}
 
 
 def _digest(data):

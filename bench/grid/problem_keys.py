@@ -92,12 +92,10 @@ def _built_in(source):
 @functools.cache
 def _code():
     """Hash of the code a problem key depends on (taken once per process, like the worker fingerprint)."""
-    from importlib import metadata
-
     from roverbench.bench.execution import fingerprint
 
     parts = [fingerprint.package_hash("roverbench.problems")]
-    parts += [f"{lib}={metadata.version(lib)}" for lib in LIBRARIES]
+    parts += [f"{lib}={version}" for lib, version in fingerprint.versions(LIBRARIES).items()]
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()[:16]
 
 
