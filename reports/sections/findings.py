@@ -13,6 +13,7 @@ from roverbench.reports.data.numbers import sig
 from roverbench.reports.data.targets import circular_caveat, independent, judged, provenance
 from roverbench.reports.sections import left_out
 from roverbench.reports.sections.model_error import model_differences
+from roverbench.reports.sections.success_by_terrain import success_frames
 from roverbench.reports.sections.timing import WAIT_RATIO, not_the_solvers
 
 MAX_LISTED = 4           # terrains named per solver group before "and k more"
@@ -37,6 +38,14 @@ def reference_warnings(runs):
             "path found there is faster than t_ref_lower, the lower end of the interval the optimum should lie in "
             "(t_ref is a feasible path's time, an upper bound): the gaps to t_ref on those terrains are not "
             "trustworthy (the gaps to the best-known value f_L are)."]
+
+
+def first_few(names):
+    """The first MAX_LISTED names joined, and 'and k more' for the rest."""
+    names = list(names)
+    if len(names) > MAX_LISTED:
+        return ", ".join(names[:MAX_LISTED]) + f" and {len(names) - MAX_LISTED} more"
+    return joined(names)
 
 
 def best_path_text(runs):
@@ -220,11 +229,29 @@ def model_finding(runs):
             for model, values in diffs.items() if len(values)]
 
 
+def terrain_spread_finding(store, tau):
+    """For each stochastic solver whose success rate differs between terrains: its lowest and highest rate and
+    where (the success-by-terrain table has every solver)."""
+    raw, _ = success_frames(store, tau)
+    stochastic = set(store.runs.loc[store.runs["stochastic"].astype(bool), "label"])
+    lines = []
+    for label, rows in raw[raw["solver"].isin(stochastic) & (raw["judged"] > 0)].groupby("solver", sort=False):
+        low, high = rows["success_rate"].min(), rows["success_rate"].max()
+        if low == high:
+            continue
+        where = {rate: first_few(rows.loc[rows["success_rate"] == rate, "terrain"]) for rate in (low, high)}
+        lines.append(f"{label}'s success rate depends on the terrain (each over its N and seeds): {low * 100:.0f} % "
+                     f"on {where[low]}, {high * 100:.0f} % on {where[high]} (the success-by-terrain table has "
+                     f"every solver and terrain).")
+    return lines
+
+
 def findings(store, options):
     """(warnings, findings): the red warnings and the plain findings of the store, as text lines."""
     runs, n, given = store.runs, nearest_n(store.runs["n"], options.paths_n), store.reference_labels
     lines = (left_out.findings(store) + miss_findings(runs, n, options.reach_rtol)
              + success_finding(runs, store.labels, options.tau, given, store.leave_one_out)
+             + terrain_spread_finding(store, options.tau)
              + speed_finding(runs, n, given) + feasibility_finding(runs, store.labels, given) + anchor_finding(runs)
              + budget_finding(runs, store.labels, n) + timing_finding(runs) + model_finding(runs))
     return reference_warnings(runs), lines

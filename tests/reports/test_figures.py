@@ -58,7 +58,7 @@ def test_full_store_writes_every_fixed_name(full_report):
     # the one note: the synthetic config_text is no grid config, so every stored cell is covered
     assert len(manifest["notes"]) == 1 and manifest["notes"][0].startswith("the config of the last run (meta.json "
                                                                           "config_text) cannot be expanded here")
-    assert manifest["warnings"] == [] and len(manifest["findings"]) == 5
+    assert manifest["warnings"] == [] and len(manifest["findings"]) == 6   # test_sections has their text
 
 
 def test_the_svg_has_the_png_s_bounding_box(full_report):

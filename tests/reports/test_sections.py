@@ -136,6 +136,9 @@ def test_findings_name_the_misses_success_and_speed(tmp_path):
         "Success rate over every terrain and N (a run succeeds when it ends at a feasible path that closes all but "
         "0.1 % of the gap between its start and the best path known; an infeasible, failed or timed-out run fails): "
         f"{MULTISTART} 100 %, interior-point 67 %, sqp 67 %, active-set 67 %, quasi-newton 67 %, sa 50 %.",
+        # sa per terrain over N 3, 6, 10 and seeds 0, 1: 6/6, 0/6 (the trap), 3/6 (seed 1 0.4 % above f_L)
+        "sa's success rate depends on the terrain (each over its N and seeds): 0 % on gaussian seed 1, 100 % on "
+        "gaussian seed 0 (the success-by-terrain table has every solver and terrain).",
         "Speed at N = 6 waypoints (median computation time per solve, in processor time where a worker shared its "
         "core): quasi-newton is the fastest at 0.10 s; the others take active-set 2.0×, sqp 3.0×, interior-point "
         f"4.0×, {MULTISTART} 8.0×, sa 20× as long."]
