@@ -75,6 +75,7 @@ class CellResult(JobResult):
             "bound_violation": _float(ev.get("bound_violation")), "max_violation": _float(ev.get("max_violation")),
             "max_slope_deg": _float(ev.get("max_slope_deg")), "feasible": ev.get("feasible"), "y": self.y,
             "t_ref": math.nan, "t_ref_lower": math.nan, "gap": math.nan, "best_known_n": math.nan, "gap_best": math.nan,
+            "reference_seeded": math.nan,
             "reference_violated": False, "uses_reference": self.uses_reference,
             "reference_time": _float(self.reference_time), "calibration": _float(self.calibration),
             "started_at": datetime.fromtimestamp(self.started_at or 0.0, tz=timezone.utc),

@@ -83,7 +83,8 @@ def best_values_without_own(runs, by, own, points=None):
     """f_L per row without the points of its own solver (`own`: the column naming each row's solver as it is
     ranked): the least counting final times and `points` of the group's other solvers, and best_known_n unless
     best_known_by names the row's `solver` (without best_known_by: only where best_known_n is below every point
-    the frame holds, so that it came from the reference). NaN where nothing but its own points is known."""
+    the frame holds, so that it came from the reference), and the reference-seeded optimum (reference_seeded)
+    always. NaN where nothing but its own points is known."""
     group = _groups(runs, by).to_numpy()
     owner = runs[own].astype(str).to_numpy()
     found = _candidates(runs, points)
@@ -101,7 +102,8 @@ def best_values_without_own(runs, by, own, points=None):
     below_all = ~(everything <= stored * (1 + 1e-12))
     independent = np.where(named.isna(), below_all,
                            finder_solver(named.fillna("").astype(str)).to_numpy() != runs["solver"].astype(str))
-    return pd.Series(np.fmin(result, np.where(independent, stored, np.nan)), index=runs.index)
+    seeded = _numbers(runs, "reference_seeded").groupby(group).transform("min").to_numpy(float)
+    return pd.Series(np.fmin(np.fmin(result, np.where(independent, stored, np.nan)), seeded), index=runs.index)
 
 
 def targets(f0, f_l, tau):

@@ -1,11 +1,13 @@
 """After a grid: the reference columns of every runs row (t_ref, t_ref_lower, gap, best_known_n, best_known_by,
-gap_best, reference_violated).
+gap_best, reference_seeded, reference_violated).
 
 best_known_n (f_L) is the least mission time of every feasible point the store evaluated for the same
 problem key (the key includes N): final points of rows of any status, and every best-so-far value of the
 traces (a run cut by its budget or ended by an error still found what it found), and the
 reference-seeded optimum of that problem when known; solvers such as reference-polish count like any other.
-best_known_by says who found it: "SOLVER seed S", or "reference" for the reference-seeded optimum.
+best_known_by says who found it: "SOLVER seed S", or "reference" for the reference-seeded optimum;
+reference_seeded is that optimum's time whether or not it is the least (a leave-one-out verdict judges the solver
+that found f_L against it and the other solvers).
 
 t_ref is the time of a feasible path (an upper bound on the optimum over all paths) and t_ref_lower the lower end
 of the interval the reference claims the optimum lies in. A feasible point below t_ref_lower proves the claim
@@ -20,7 +22,7 @@ import pyarrow.compute as pc
 
 from roverbench.bench.results.contract import BOUND_TOL
 
-COLUMNS = ("t_ref", "t_ref_lower", "gap", "best_known_n", "gap_best")
+COLUMNS = ("t_ref", "t_ref_lower", "gap", "best_known_n", "gap_best", "reference_seeded")
 FLAG = "reference_violated"
 BY = "best_known_by"
 SEEDED = "reference"        # best_known_by of the reference-seeded optimum
@@ -82,7 +84,9 @@ def annotate(store, t_refs, seeded=None, lowers=None):
     for key, value in (seeded or {}).items():
         if value < best.get(key, (np.inf, ""))[0]:
             best[key] = (value, SEEDED)
-    stored = store.read("runs", columns=["problem_key", "t_ref", "t_ref_lower"]).to_pandas()
+    stored = store.read("runs", columns=["problem_key", "t_ref", "t_ref_lower", "reference_seeded"]).to_pandas()
+    seeds = {**stored.dropna(subset=["reference_seeded"]).groupby("problem_key").reference_seeded.first().to_dict(),
+             **(seeded or {})}
     stored = stored.dropna(subset=["t_ref"]).assign(t_ref_lower=lambda frame: lower_end(frame))
     refs = {**stored.groupby("problem_key").t_ref.first().to_dict(), **t_refs}
     lows = {k: v for k, v in stored.groupby("problem_key").t_ref_lower.first().items() if k not in t_refs}
@@ -98,7 +102,8 @@ def annotate(store, t_refs, seeded=None, lowers=None):
         best_n = np.array([best.get(k, (np.nan, ""))[0] for k in keys], dtype=float)
         by = [best.get(k, (np.nan, None))[1] for k in keys]
         new = {"t_ref": t_ref, "t_ref_lower": t_low, "gap": (mission - t_ref) / t_ref,
-               "best_known_n": best_n, "gap_best": (mission - best_n) / best_n}
+               "best_known_n": best_n, "gap_best": (mission - best_n) / best_n,
+               "reference_seeded": np.array([seeds.get(k, np.nan) for k in keys], dtype=float)}
         flag = np.isin(t_ref, violated)
         old_flag = pc.fill_null(table.column(FLAG), False).to_numpy(zero_copy_only=False)
         if (all(np.array_equal(new[c], _floats(table, c), equal_nan=True) for c in COLUMNS)

@@ -28,7 +28,7 @@ SCHEMAS = {
         ("charge_jacobian", _F), ("constraint_mode", _STR), ("min_speed", _F), ("stalled", _B),
         ("bound_violation", _F), ("max_violation", _F), ("max_slope_deg", _F), ("feasible", _B), ("y", pa.list_(_F)),
         ("t_ref", _F), ("t_ref_lower", _F), ("gap", _F), ("best_known_n", _F), ("best_known_by", _STR),
-        ("gap_best", _F),
+        ("gap_best", _F), ("reference_seeded", _F),
         ("uses_reference", _B),
         ("reference_time", _F), ("calibration", _F), ("reference_violated", _B),
         ("started_at", pa.timestamp("us", tz="UTC"))]),

@@ -25,8 +25,8 @@ REQUIRED = ("solver", "n", "status", "mission_time")
 NUMERIC = ("terrain_seed", "m", "seed", "budget", "straight_time", "improvement", "improvement_pct",
            "wall_time", "cpu_time", "objective_time", "nfev", "ngev", "nit", "ncev", "ncgev", "min_speed",
            "bound_violation", "max_violation", "max_slope_deg", "t_ref", "gap", "best_known_n", "gap_best",
-           "calibration", "reference_time", "charged", "charge_gradient", "charge_constraint", "charge_jacobian",
-           "first_feasible")
+           "reference_seeded", "calibration", "reference_time", "charged", "charge_gradient", "charge_constraint",
+           "charge_jacobian", "first_feasible")
 FLAGS = ("stochastic", "plugin_success", "uses_reference", "reference_violated")   # False when the store lacks them
 TEXT_DEFAULTS = {"problem": "problem", "problem_key": "", "problem_params": "{}", "solver_family": "",
                  "gradient": "exact", "message": "", "solver_params": "{}", "constraint_mode": ""}

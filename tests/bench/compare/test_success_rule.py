@@ -68,3 +68,13 @@ def test_leave_one_out_drops_the_row_s_own_solver():
     assert anchors.best_values_without_own(unnamed, ["problem", "n"], "solver").tolist() == [490.0] * 4
     alone = frame.assign(solver="x", best_known_by="x seed 0")
     assert anchors.best_values_without_own(alone, ["problem", "n"], "solver").isna().all()
+
+
+def test_leave_one_out_keeps_the_reference_seeded_optimum_when_a_solver_beat_it():
+    """x found f_L = 500 s; the reference-seeded optimum, 503 s, is worse than x's but better than y's 510 s: x is
+    judged against 503 s (the reference's value, independent of x), not against y's 510 s."""
+    frame = pd.DataFrame({"key": list("abcd"), "problem": "p", "n": 4, "solver": ["x", "x", "y", "z"],
+                          "status": "converged", "mission_time": [500.0, 505.0, 510.0, 520.0],
+                          "best_known_n": 500.0, "best_known_by": "x seed 0", "reference_seeded": 503.0})
+    assert anchors.best_values_without_own(frame, ["problem", "n"], "solver").tolist() == [503.0, 503.0, 500.0,
+                                                                                           500.0]

@@ -161,6 +161,10 @@ def test_best_known_is_the_least_feasible_time_of_any_status_per_problem_key(tmp
     assert runs.best_known_n.to_dict() == {"a": 490.0, "b": 490.0, "c": 490.0, "d": 595.0, "e": 595.0}
     assert runs.gap["a"] == pytest.approx(110.0 / 400.0)     # t_ref kept when not given again
     assert runs.best_known_by.to_dict() == {"a": "sqp", "b": "sqp", "c": "sqp", "d": "reference", "e": "reference"}
+    # the seeded optimum is kept whether or not it is the least (p's 495 s lost to a cell), and on a later annotate
+    assert runs.reference_seeded.to_dict() == {"a": 495.0, "b": 495.0, "c": 495.0, "d": 595.0, "e": 595.0}
+    annotate(store, {"p": 400.0})
+    assert pd.read_parquet(tmp_path / "runs").reference_seeded.tolist() == runs.reference_seeded.tolist()
 
 
 def test_best_known_counts_every_point_the_traces_saw(tmp_path):
