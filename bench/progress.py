@@ -11,15 +11,17 @@ from roverbench.bench.results.contract import FAILED
 class Progress:
     """Redrawn in place on a terminal, one line every `every` seconds otherwise. The ETA is the pending jobs'
     cost estimates (grid.expand's, which include the budget) times each solver's measured seconds per unit of
-    estimate so far (every solver's together until its own first cell ends), over the worker slots."""
+    estimate so far (every solver's together until its own first cell ends), over the worker slots. On a cluster
+    the line ends with its workers by state (`workers`: a callable returning that text)."""
 
-    def __init__(self, cells, skipped=0, references=(), stream=None, every=None, slots=1):
+    def __init__(self, cells, skipped=0, references=(), stream=None, every=None, slots=1, workers=None):
         self.stream = stream or sys.stderr
         self.tty = self.stream.isatty()
         self.every = every if every is not None else (0.25 if self.tty else 10.0)
         self.total, self.skipped, self.references = len(cells), skipped, len(references)
         self.pending = {job.key: job for job in [*cells, *references]}
         self.slots = max(1, slots)
+        self.workers = workers          # a callable saying which workers are alive (a cluster's), or None
         self.rates = {}                 # solver (or "reference") -> [seconds, cost estimate] of its finished jobs
         self.done = self.failures = self.references_done = 0
         self.start = self._last = time.monotonic()
@@ -65,8 +67,9 @@ class Progress:
         skipped = f", {self.skipped} stored" if self.skipped else ""
         refs = f", references {self.references_done}/{self.references}" if self.references else ""
         speed = f"{self.done / elapsed:.1f} cells/s  " if self.done and elapsed > 0 else "starting workers  "
+        alive = f"  {self.workers()}" if self.workers else ""
         return (f"[{self.done}/{self.total} cells {pct:3.0f}%{skipped}{refs}] failures {self.failures}  "
-                f"{speed}elapsed {_clock(elapsed)}  ETA {_clock(self.eta())}")
+                f"{speed}elapsed {_clock(elapsed)}  ETA {_clock(self.eta())}{alive}")
 
     def finish(self):
         self.draw(force=True)

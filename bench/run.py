@@ -188,7 +188,7 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
     jobs = sorted([*ref_jobs, *todo], key=lambda j: -j.cost)
     jobs += [calibration.GradCostJob.of(grid.cells[0])] if jobs else []
     progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream,
-                        slots=executor.slots)
+                        slots=executor.slots, workers=getattr(executor, "workers_state", None))
     collected = _Collected(grid, config, known, progress, stream)
     writer, last_flush = BackgroundWriter(store), time.monotonic()
     try:

@@ -8,6 +8,7 @@ cell; the cell's deadline is `timeout` after the client receives that event. At 
 recorded as "timeout" at once, and its worker is restarted by its nanny (which starts a fresh one) in a
 background thread, so the loop never waits; a worker past its memory limit is replaced the same way.
 """
+import collections
 import contextlib
 import logging
 import os
@@ -26,6 +27,7 @@ from roverbench.bench.execution.worker import START_TOPIC, dask_cell, dask_check
 
 WARMUP_SLACK = 1.0          # s beyond the warm-up limit before a cell that never started is sent again, cold
 MEMBERSHIP_EVERY = 0.2      # s between polls of the scheduler's worker list
+STATES = ("ready", "checking", "replacing", "refused")     # a worker's states, in the progress line's order
 KEEP_NANNIES = {"distributed.deploy.lost-worker-timeout": "3650 days"}  # a LocalCluster otherwise closes a nanny
                                             # whose worker is restarting 15 s after an earlier restart
 
@@ -35,7 +37,7 @@ class _Worker:
     """The client's view of one Dask worker."""
     address: str
     threads: int
-    state: str = "checking"         # checking | ready | refused | replacing
+    state: str = "checking"         # one of STATES
     check: object = None            # the check task's future
     since: float = field(default_factory=time.monotonic)
     nanny: str | None = None
@@ -91,6 +93,12 @@ class DaskExecutor:
             self._cluster.close()
         self._client = self._cluster = None
         self._config.close()
+
+    def workers_state(self):
+        """The cluster's workers by state, for the progress line: 'workers 3 ready, 1 replacing'."""
+        counts = collections.Counter(worker.state for worker in self._workers.values())
+        states = [f"{counts[state]} {state}" for state in STATES if counts[state]]
+        return "workers " + (", ".join(states) if states else "none yet")
 
     def _started(self, event):
         """Event handler (the client's loop thread): a cell task finished its warm-up."""

@@ -157,6 +157,20 @@ def test_the_eta_is_the_pending_estimates_at_each_solvers_measured_rate():
     assert "cells/s" in progress.line()
 
 
+def test_the_progress_line_ends_with_the_clusters_workers_by_state():
+    from roverbench.bench.execution.cluster import DaskExecutor, _Worker
+    from roverbench.bench.progress import Progress
+
+    executor = DaskExecutor(workers=4, timeout=10.0)
+    assert executor.workers_state() == "workers none yet"
+    executor._workers = {f"w{i}": _Worker(f"w{i}", 1, state) for i, state in
+                         enumerate(["ready", "refused", "ready", "replacing", "ready"])}
+    progress = Progress(grid_lib.expand(config_lib.parse(GOOD)).cells, stream=io.StringIO(),
+                        workers=executor.workers_state)
+    assert progress.line().endswith("ETA --:--  workers 3 ready, 1 replacing, 1 refused")
+    assert not Progress([], stream=io.StringIO()).line().endswith("refused")     # the local executor: no such part
+
+
 @pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 176), ("full", 774), ("suite", 561),
                                          ("physics", 792), ("zoned", 64)])
 def test_shipped_configs_validate(name, cells):
