@@ -14,6 +14,7 @@ from scipy.ndimage import distance_transform_edt
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from roverbench.problems import memory
 from roverbench.problems.errors import ProblemError
 from roverbench.problems.reference.bicubic import bicubic, gradient, guess, height, walk
 from roverbench.problems.reference.edge_costs import SLOPE_LIMITED, interval, slowness
@@ -127,6 +128,10 @@ class Graph:
         """Add every stencil edge of radius up to `radius`."""
         offsets = stencil(radius, self.radius)
         lat = self.lattice
+        edges = self.n_edges + len(offsets) * lat.size * (2 if self.directed else 1)
+        memory.require(edges * memory.GRAPH_BYTES_PER_EDGE, f"the reference graph at stencil radius {radius} on "
+                       f"{lat.size:,} nodes ({edges:,} edges)", "set reference = false for this map, or use a "
+                       "coarser terrain cell")
         tails, heads, forward, backward = _lattice_edges(*self.table, lat.xs, lat.ys, lat.ids, offsets,
                                                          SAMPLES_PER_CELL, self.model.kind, self.model.params,
                                                          self.model.tan_max)

@@ -9,6 +9,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.ndimage import gaussian_filter
 
+from roverbench.problems import memory
 from roverbench.problems.errors import ProblemError
 from roverbench.problems.terrain.craters import crater_field, sample_diameters
 from roverbench.problems.terrain.geotiff import METRES_PER_DEGREE, load_geotiff, parse_crop
@@ -123,6 +124,8 @@ def _grid(size_x, size_y, cell):
     if min(nx, ny) < 4:
         raise ProblemError(f"terrain cell {cell} m is too coarse for a {size_x} x {size_y} m map "
                            "(need 4 nodes per axis)")
+    memory.require(nx * ny * memory.TERRAIN_BYTES_PER_NODE, f"a {size_x:g} x {size_y:g} m map at {cell:g} m cells "
+                   f"({nx:,} x {ny:,} nodes)", "use a coarser cell or a smaller map")
     return np.linspace(0.0, size_x, nx), np.linspace(0.0, size_y, ny)
 
 
