@@ -174,7 +174,8 @@ def compute_reference(problem, radii=RADII, limit=MAX_CORRIDORS, bands=None, lad
     starts = [b.xy for b in finalists] + levels_paths
     cap = (SLOPE_SEGMENTS if problem.vehicle.MODEL == "slope-limited" else MAX_SEGMENTS) if free else WAYPOINT_SEGMENTS
     ladder, ladder_time, ladder_xy, first = _ladder(problem, polisher, starts, cap, ladder_steps)
-    ends = _level_ends(problem, polisher, starts, first, len(finalists), ladder, cap)
+    ends = _level_ends(polisher, first, len(finalists), ladder, cap)
+    first = [float(t) for _, t in first]
     candidates = [(ladder_time, ladder_xy)] + [(b.time, b.xy) for b in basins]
     candidates += [(level["continuous"], path) for level, path in resolution]
     candidates += [(read_time(problem, path), path) for _, path in shortest[-1:]]
@@ -286,10 +287,9 @@ def _resolution(problem, model, radius, graph_path, finalists, bands):
 def _ladder(problem, polisher, starts, cap, steps):
     """Polish every start at about LADDER_CELLS cells per segment, then the best at doubling segments until the
     tail is converged and below LADDER_TOL, `steps` doublings or the cap: ([(K, time)], best time, its path, every
-    start's first polished time)."""
+    start's first polish (vertices, time))."""
     first = [polisher.polish(xy, min(cap, segments_for(problem, xy, LADDER_CELLS))) for xy in starts]
     xy, t = min(first, key=lambda r: r[1])
-    first_times = [float(r[1]) for r in first]
     ladder, best = [(len(xy) - 1, float(t))], (float(t), xy)
     for _ in range(steps):
         if 2 * (len(xy) - 1) > cap:
@@ -301,22 +301,23 @@ def _ladder(problem, polisher, starts, cap, steps):
         estimate = ladder_tail(ladder)
         if len(ladder) > 2 and estimate.converged and estimate.below <= LADDER_TOL * best[0]:
             break
-    return ladder, best[0], best[1], first_times
+    return ladder, best[0], best[1], first
 
 
-def _level_ends(problem, polisher, starts, first, skip, ladder, cap):
-    """The two finest resolution levels' paths (starts[skip:]) polished up the ladder's segment counts: [(last
-    time, its path)], the ladder's own where a level was its start (path None); [] with fewer than two levels."""
-    levels = list(range(skip, len(starts)))[-2:]
+def _level_ends(polisher, first, skip, ladder, cap):
+    """The two finest resolution levels (first[skip:], their first polishes) refined up the ladder's segment
+    counts: [(last time, its path)], the ladder's own where a level was its start (path None); [] with fewer than
+    two levels."""
+    levels = list(range(skip, len(first)))[-2:]
     if len(levels) < 2:
         return []
-    best = int(np.argmin(first))
+    best = int(np.argmin([t for _, t in first]))
     ends = []
     for index in levels:
         if index == best:
             ends.append((float(ladder[-1][1]), None))
             continue
-        xy, t = polisher.polish(starts[index], min(cap, segments_for(problem, starts[index], LADDER_CELLS)))
+        xy, t = first[index]
         while np.isfinite(t) and len(xy) - 1 < ladder[-1][0] and 2 * (len(xy) - 1) <= cap:
             xy, t = polisher.refine(xy)
         ends.append((float(t), xy))
