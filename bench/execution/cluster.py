@@ -3,7 +3,8 @@ listening on 127.0.0.1 only).
 
 A worker that joins (restarted ones included) first runs a check task: its environment fingerprint, which the
 client compares with its own; a worker that differs is refused (one line on stderr) and gets no cell. A checked
-worker gets at most one cell per thread. A cell task warms up its solver, logs a start event and runs the
+worker gets one cell at a time whatever its threads (pinned to one, said once on stderr): concurrent cells in one
+interpreter would share its lock and time each other. A cell task warms up its solver, logs a start event and runs the
 cell; the cell's deadline is `timeout` after the client receives that event. At its deadline a cell is
 recorded as "timeout" at once, and its worker is restarted by its nanny (which starts a fresh one) in a
 background thread, so the loop never waits; a worker past its memory limit is replaced the same way.
@@ -197,7 +198,11 @@ class DaskExecutor:
         present = self._client.nthreads()
         for address, threads in present.items():
             if address not in self._workers:
-                worker = self._workers[address] = _Worker(address, threads)
+                if threads > 1:
+                    print(f"roverbench: Dask worker {address} has {threads} threads: it runs one cell at a time (a "
+                          "cell is timed single-threaded, and threads of one process share its interpreter); for "
+                          "more cells at once start more worker processes with --nthreads 1", file=sys.stderr)
+                worker = self._workers[address] = _Worker(address, 1)
                 worker.check = self._client.submit(dask_check, environment.fingerprint, list(warmup), self.memory,
                                                    pure=False, workers=[address], allow_other_workers=False,
                                                    key=f"check-{address}-{time.time_ns()}")

@@ -1,4 +1,5 @@
 """A Dask scheduler that cannot be reached, and a real cluster whose workers do not all run the client's code."""
+import contextlib
 import json
 import os
 import socket
@@ -12,7 +13,7 @@ import pytest
 from roverbench import solvers
 from roverbench.bench.cli import main as cli
 from support.harness import runs
-from support.hostile import grid_config, install_hostile_plugins
+from support.hostile import grid_config
 
 
 def _free_port():
@@ -41,39 +42,65 @@ def _start(args, env, log):
                             stderr=subprocess.STDOUT, start_new_session=True)
 
 
-@pytest.mark.slow
-def test_a_worker_started_before_a_plugin_existed_is_refused_and_the_grid_runs_on_the_other(tmp_path, monkeypatch,
-                                                                                         capsys):
-    """A real `dask scheduler` and two `dask worker`s on loopback; the plugin is installed after one started."""
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+@contextlib.contextmanager
+def cluster(tmp_path):
+    """A real `dask scheduler` on loopback; yields (add_worker(env, nthreads), the scheduler's address)."""
     scheduler_file = tmp_path / "scheduler.json"
     logs = open(tmp_path / "cluster.log", "w")
     common = ["--host", "127.0.0.1", "--dashboard-address", "127.0.0.1:0"]
-    processes = [_start(["scheduler", "--scheduler-file", str(scheduler_file), "--port", "0", *common], env, logs)]
+    processes = [_start(["scheduler", "--scheduler-file", str(scheduler_file), "--port", "0", *common], os.environ,
+                        logs)]
+
+    def add_worker(env, nthreads=1):
+        processes.append(_start(["worker", "--scheduler-file", str(scheduler_file), "--nworkers", "1", "--nthreads",
+                                 str(nthreads), *common], env, logs))
     try:
         while not scheduler_file.exists():
             time.sleep(0.1)
-        worker = ["worker", "--scheduler-file", str(scheduler_file), "--nworkers", "1", "--nthreads", "1", *common]
-        processes.append(_start(worker, env, logs))                            # without the plugin
-        install_hostile_plugins(tmp_path / "hostile", monkeypatch)
-        processes.append(_start(worker, os.environ.copy(), logs))              # with it
-        address = json.loads(scheduler_file.read_text())["address"]
-        config = grid_config(tmp_path / "grid.toml", ["t-slowstart[seconds=0.0]", "sqp"], n=[3, 4])
-        code = cli.main(["run", str(config), "--out", str(tmp_path / "store"), "--executor", "dask",
-                         "--scheduler", address])
-        err = capsys.readouterr().err
-        assert code == 0, err
-        refused = [line for line in err.splitlines() if line.startswith("roverbench: refused Dask worker")]
-        missing = "; ".join(f"plugin {name} missing on the worker" for name in ("t-slowstart", "t-chaos", "t-hog",
-                                                                                  "t-import"))
-        hostile = [name for name in solvers.available() if name.startswith("t-")]    # what the second one has
-        others = len(hostile) - 4                   # the grid's plugin first, then three more, then a count
-        assert len(refused) == 1 and refused[0].endswith(f": {missing}; and {others} more")
-        rows = runs(tmp_path / "store")
-        assert len(rows) == 4 and (rows.status == "converged").all()
-        assert rows[rows.solver != "sqp"].message.nunique() == 1                 # one worker (pid) ran them all
+        yield add_worker, json.loads(scheduler_file.read_text())["address"]
     finally:
         for process in reversed(processes):
             process.terminate()
             process.wait(20)
         logs.close()
+
+
+@pytest.mark.slow
+def test_a_worker_without_a_plugin_is_refused_and_the_grid_runs_on_the_other(tmp_path, hostile, capsys):
+    """Two `dask worker`s on loopback; one cannot import the test plugins (no PYTHONPATH)."""
+    with cluster(tmp_path) as (add_worker, address):
+        add_worker({k: v for k, v in os.environ.items() if k != "PYTHONPATH"})        # without the plugin
+        add_worker(os.environ.copy())                                                  # with it
+        config = grid_config(tmp_path / "grid.toml", ["t-slowstart[seconds=0.0]", "sqp"], n=[3, 4])
+        code = cli.main(["run", str(config), "--out", str(tmp_path / "store"), "--executor", "dask",
+                         "--scheduler", address])
+        err = capsys.readouterr().err
+    assert code == 0, err
+    refused = [line for line in err.splitlines() if line.startswith("roverbench: refused Dask worker")]
+    missing = "; ".join(f"plugin {name} missing on the worker" for name in ("t-slowstart", "t-chaos", "t-hog",
+                                                                              "t-import"))
+    hostile = [name for name in solvers.available() if name.startswith("t-")]    # what the second one has
+    others = len(hostile) - 4                   # the grid's plugin first, then three more, then a count
+    assert len(refused) == 1 and refused[0].endswith(f": {missing}; and {others} more")
+    rows = runs(tmp_path / "store")
+    assert len(rows) == 4 and (rows.status == "converged").all()
+    assert rows[rows.solver != "sqp"].message.nunique() == 1                 # one worker (pid) ran them all
+
+
+@pytest.mark.slow
+def test_a_worker_with_several_threads_runs_one_cell_at_a_time(tmp_path, capsys):
+    """One `dask worker --nthreads 3`: told once on stderr, and no two of its cells overlap in time."""
+    with cluster(tmp_path) as (add_worker, address):
+        add_worker(os.environ.copy(), nthreads=3)
+        config = grid_config(tmp_path / "grid.toml", ["sqp", "active-set", "quasi-newton"], n=[3, 4])
+        code = cli.main(["run", str(config), "--out", str(tmp_path / "store"), "--executor", "dask",
+                         "--scheduler", address])
+        err = capsys.readouterr().err
+    assert code == 0, err
+    told = [line for line in err.splitlines() if "has 3 threads: it runs one cell at a time" in line]
+    assert len(told) == 1
+    rows = runs(tmp_path / "store").sort_values("started_at")
+    assert len(rows) == 6 and (rows.status == "converged").all()
+    starts = rows.started_at.astype("int64").to_numpy() / 1e6          # started_at is in microseconds
+    ends = starts + rows.wall_time.to_numpy()
+    assert (starts[1:] >= ends[:-1] - 1e-3).all(), list(zip(starts, ends))
