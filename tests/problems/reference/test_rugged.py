@@ -64,6 +64,13 @@ def test_error_estimate_covers_a_much_finer_computation(source, seed):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("source, seed", MAPS)
+def test_the_seed_model_interval_is_at_most_a_tenth_of_a_percent(source, seed):
+    _, ref = rugged(source, seed)
+    assert ref.converged and ref.error_estimate <= 1e-3
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("n", [6, 12, 30])
 @pytest.mark.parametrize("source, seed", MAPS)
 def test_no_global_solver_beats_the_reference(source, seed, n, reference_cache_in_tmp):
