@@ -143,9 +143,12 @@ def _solve(objective, options, seed):
     except Exception as exc:  # after force_stop NLopt raises ForcedStop, or RuntimeError from inside MLSL
         if calls.raised:
             raise calls.raised[0] from None
-        if not isinstance(exc, nlopt.RoundoffLimited) or calls.best[0] is None:
+        kept = calls.best if calls.best[0] is not None else calls.last   # the harness judges its feasibility
+        if not isinstance(exc, nlopt.RoundoffLimited) or kept[0] is None:
             raise
-        x, value, code, message = *calls.best, -4, "roundoff limited: best point returned"
+        x, value, code = *kept, -4
+        message = "roundoff limited: " + ("best point returned" if kept is calls.best else
+                                          "no point met the constraints, the last one returned")
     if calls.raised:
         raise calls.raised[0]
     converged = code > 0 and code not in LIMITS          # a limit reached is a stop, not a success

@@ -185,3 +185,16 @@ def test_solve_with_zones_returns_a_feasible_near_best_path(four_circles_best, t
     out = json.loads(capsys.readouterr().out)
     assert out["feasible"] and dense_violation(problem, out["y"], FOUR) <= FEASIBLE_VIOLATION
     assert best <= out["mission_time"] <= best * (1 + within)
+
+
+def test_slsqp_cut_by_roundoff_before_any_feasible_point_returns_its_last_one_judged_infeasible():
+    """suite.toml's gaussian seed 4 with four 150 m circles on the straight line, N = 8: LD_SLSQP stops on
+    RoundoffLimited without ever meeting the constraints. Its last point comes back, and the harness judges it (an
+    infeasible row with a point, not an error row without one)."""
+    circles = [[1119.8885154376605, 1250.0, 150.0], [2319.0398102037097, 1250.0, 150.0],
+               [2740.099757949771, 1250.0, 150.0], [4167.9059044607775, 1250.0, 150.0]]
+    problem = problems.make("gaussian", n=8, seed=4, zones=[{"circle": c} for c in circles])
+    outcome = solve_one(problem, "nlopt:LD_SLSQP", seed=0, budget=24000)
+    assert outcome.status == "infeasible"
+    assert "no point met the constraints, the last one returned" in outcome.message
+    assert outcome.evaluation["max_violation"] > FEASIBLE_VIOLATION
