@@ -36,7 +36,7 @@ def test_every_image_loads_offline_and_a_screenshot_is_taken(full_report, tmp_pa
     fetched = re.findall(r"^RES (\S+)$", probe.group(1), flags=re.M)
     assert all(url.startswith("file://") for url in fetched), fetched
     findings = re.findall(r"^FINDING (.+)$", probe.group(1), flags=re.M)
-    assert len(findings) == 5 and findings[0].startswith("At N = 6 waypoints, interior-point, sqp, active-set and "
+    assert len(findings) == 6 and findings[0].startswith("At N = 6 waypoints, interior-point, sqp, active-set and "
                                                          "quasi-newton end more than 0.1 % slower"), findings
     assert "FIRST findings" in probe.group(1)                  # the first thing under the title
     assert "ISSUE false" in probe.group(1)                     # no page text mentions issues
