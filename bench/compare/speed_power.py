@@ -3,6 +3,7 @@ then a resampling of their recorded timings.
 
     python -m roverbench.bench.compare.speed_power --store DIR [--solver sqp] [--factors 1.0 1.3 1.5]
                                                    [--rounds 5] [--repetitions 5] [--trials 1000]
+                                                   [--save FILE | --load FILE]
 
 Both sides are trees of this checkout (ab.arrange); the candidate's `solve.py` makes every solve of
 `--solver` spin until it has taken FACTOR times its own time (inside the timed region, on the CPU), so the
@@ -70,11 +71,14 @@ def verdict(runs, timings, thresholds=DEFAULTS):
 
 
 def resampled(timings, rng):
-    """One bootstrap replicate of an A/B table: per (cell, side) its repetitions drawn with replacement."""
+    """One bootstrap replicate of an A/B table: per cell its repetitions drawn with replacement, each drawn
+    repetition with both of its sides (the A/B times a pair moments apart, so the replicate keeps the pairs)."""
     parts = []
-    for _, rows in timings.groupby(["key", "side"]):
-        picked = rows.iloc[rng.integers(0, len(rows), len(rows))]
-        parts.append(picked.assign(repetition=np.arange(len(rows))))
+    for _, rows in timings.groupby("key"):
+        repetitions = np.sort(rows["repetition"].unique())
+        drawn = repetitions[rng.integers(0, len(repetitions), len(repetitions))]
+        for new, repetition in enumerate(drawn):
+            parts.append(rows[rows["repetition"] == repetition].assign(repetition=new))
     return pd.concat(parts, ignore_index=True)
 
 
@@ -101,9 +105,14 @@ def main(argv=None):
     parser.add_argument("--repetitions", type=int, default=ab.REPETITIONS)
     parser.add_argument("--trials", type=int, default=1000)
     parser.add_argument("--save", help="write the recorded timings here (parquet)")
+    parser.add_argument("--load", help="resample timings saved by --save instead of recording new ones")
     args = parser.parse_args(argv)
     runs = load_runs(args.store)
-    recorded = record(runs, args.solver, args.factors, args.rounds, args.repetitions)
+    if args.load:
+        recorded = pd.read_parquet(args.load)
+        args.rounds, args.repetitions = recorded["round"].nunique(), recorded["repetition"].nunique()
+    else:
+        recorded = record(runs, args.solver, args.factors, args.rounds, args.repetitions)
     if args.save:
         recorded.to_parquet(args.save)
     rows = rates(runs, recorded, args.solver, args.trials)

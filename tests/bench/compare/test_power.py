@@ -1,8 +1,11 @@
 """The gate's power simulation (`bench/compare/power.py`) on a synthetic pool: resampling, planting, rates."""
 import numpy as np
+import pandas as pd
 import pytest
 
 from roverbench.bench.compare import power as gate_power
+from roverbench.bench.compare.checks import ab_ratios
+from roverbench.bench.compare.speed_power import resampled
 from support.compare_runs import STOCHASTIC, make_runs
 
 
@@ -64,3 +67,17 @@ def test_the_wilson_interval_of_a_proportion():
     # p = 0.5 of 100: 0.5 +- 1.96 / 1.0384 * sqrt(0.0025 + 0.000096) = [0.4038, 0.5962]; clipped at 0 and 1.
     assert gate_power.wilson(0.5, 100) == pytest.approx((0.4038, 0.5962), abs=1e-4)
     assert gate_power.wilson(0.0, 100)[0] == 0.0 and gate_power.wilson(1.0, 100)[1] == pytest.approx(1.0)
+
+
+def test_the_speed_resampling_keeps_each_repetitions_pair():
+    """Candidate = 2 x baseline in every repetition while the repetitions themselves vary 10-fold (load that comes
+    and goes): every replicate's per-cell ratio is exactly 2, as the A/B's pairing makes the real one."""
+    rows = [{"key": key, "repetition": r, "side": side, "seconds": (1.0 + 9.0 * (r % 2)) * (2.0 if side ==
+                                                                                           "candidate" else 1.0)}
+            for key in ("a", "b") for r in range(5) for side in ("baseline", "candidate")]
+    timings = pd.DataFrame(rows)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        replicate = resampled(timings, rng)
+        assert len(replicate) == len(timings)
+        assert np.allclose(ab_ratios(replicate).to_numpy(), 2.0)
