@@ -65,10 +65,7 @@ def test_a_finer_computation_lands_within_the_interval(name, model):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [pytest.param("craters 1", marks=pytest.mark.xfail(
-    reason="with single-threaded BLAS (the harness's setting) the ladder's last ratio is 0.71, just above the 0.7 of "
-           "a geometric tail, so it is not converged and its interval is 0.145 % wide", strict=False))
-    if name == "craters 1" else name for name in SLOPE_LIMITED])
+@pytest.mark.parametrize("name", SLOPE_LIMITED)
 def test_the_slope_limited_interval_is_at_most_a_tenth_of_a_percent(name):
     _, ref, _ = case(name, "slope-limited")
     assert ref.error_estimate <= 1e-3
