@@ -32,11 +32,10 @@ def parse(value):
 
 
 def describe(nbytes):
-    """A size for messages: "2 GiB", "9.4 GiB", "300 MiB"."""
-    for unit, size in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
-        if nbytes >= size:
-            return f"{nbytes / size:.3g} {unit}"
-    return f"{nbytes} B"
+    """A size for messages: "2 GiB", "9.4 GiB", "300 MiB" (the problem library's format)."""
+    from roverbench.problems.memory import size
+
+    return size(nbytes)
 
 
 def default():
