@@ -5,6 +5,7 @@ Nothing touches the store before the config, every problem and every solver have
 import math
 import statistics
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -183,9 +184,10 @@ def _executor(name, workers, config, scheduler, connect_timeout):
 
 
 def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, stream, start):
-    """Run reference jobs and cells (longest first), then the gradient-cost job, committing rows every
-    FLUSH_SECONDS / FLUSH_ROWS on a background thread (every batch committed before this returns)."""
-    jobs = sorted([*ref_jobs, *todo], key=lambda j: -j.cost)
+    """Run the reference jobs, then the cells (each longest first; no cell runs beside a reference, whose
+    memory traffic slowed sa cells 1.4-1.6x), then the gradient-cost job, committing rows every FLUSH_SECONDS /
+    FLUSH_ROWS on a background thread (every batch committed before this returns)."""
+    jobs = sorted([*ref_jobs, *todo], key=lambda j: (j.kind != "reference", -j.cost))
     jobs += [calibration.GradCostJob.of(grid.cells[0])] if jobs else []
     progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream,
                         slots=executor.slots, workers=getattr(executor, "workers_state", None))
@@ -202,7 +204,7 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
             collected.progress.draw()
     finally:
         try:
-            writer.submit(*collected.take_batch())
+            writer.submit(*collected.take_batch(wait=True))
         finally:
             writer.close()
     wall = time.monotonic() - start
@@ -227,19 +229,26 @@ class _Collected:
         self.job_time = self.reference_time = 0.0
         self.grad_cost = None
         self.straight = {}              # problem key -> (straight-line time, feasible), as the workers report them
+        self.held = []                  # (cell, result) waiting for their problem's straight line
+        self.computing = {}             # problem key -> the thread computing its straight line on the client
 
     @property
     def rows(self):
         return len(self.batch[0])
 
-    def take_batch(self):
+    def take_batch(self, wait=False):
+        """The rows to commit; `wait`: the held rows too, once the client has their straight lines."""
+        for thread in self.computing.values() if wait else ():
+            thread.join()
+        self._release()
         batch, self.batch = self.batch, ([], [], [])
         return batch
 
     def on_cell(self, cell, result):
         """A cell's rows; none when the environment failed it. A row whose worker never built its problem (a
-        timeout, a dead worker) takes the straight line's time and feasibility from the client's problem (its
-        kernels loaded then: the client's only use)."""
+        timeout, a dead worker) takes the straight line's time and feasibility from a sibling cell or from the
+        client's problem, computed on a thread (its first use loads the kernels: the executor's loop, which
+        enforces the other cells' deadlines, must not wait for that); the row is held until then."""
         self.job_time += _seconds(result.wall_time)
         if result.environment:
             self.not_stored.append((cell, " ".join(str(result.message).split())))
@@ -247,16 +256,41 @@ class _Collected:
             return
         if result.straight_time is not None:
             self.straight[cell.problem_key] = (result.straight_time, result.straight_feasible)
-        else:
-            if cell.problem_key not in self.straight:
-                problem = self.grid.problems[cell.problem_key]
-                self.straight[cell.problem_key] = (problem.straight_time, straight_feasible(problem))
-            result.straight_time, result.straight_feasible = self.straight[cell.problem_key]
-        self.batch[0].append(result.to_row(cell, self.config.hash))
-        self.batch[1].extend(result.trace_rows(cell))
-        self.batch[2].extend(result.iterate_rows(cell))
+        self.held.append((cell, result))
         self.calibrations.append(result.calibration)
         self.progress.update(cell, result.status, result.wall_time)
+        self._release()
+
+    def _release(self):
+        """Move the held rows whose straight line is known into the batch; start computing the others'."""
+        held, self.held = self.held, []
+        for cell, result in held:
+            if cell.problem_key not in self.straight:
+                self.held.append((cell, result))
+                self._compute_straight(cell.problem_key)
+                continue
+            if result.straight_time is None:
+                known = self.straight[cell.problem_key]
+                if isinstance(known, Exception):
+                    raise known
+                result.straight_time, result.straight_feasible = known
+            self.batch[0].append(result.to_row(cell, self.config.hash))
+            self.batch[1].extend(result.trace_rows(cell))
+            self.batch[2].extend(result.iterate_rows(cell))
+
+    def _compute_straight(self, problem_key):
+        if problem_key in self.computing:
+            return
+
+        def compute():
+            problem = self.grid.problems[problem_key]
+            try:
+                self.straight[problem_key] = (problem.straight_time, straight_feasible(problem))
+            except Exception as exc:        # raised in the run's own thread, by _release
+                self.straight[problem_key] = exc
+        thread = self.computing[problem_key] = threading.Thread(target=compute, daemon=True,
+                                                                name="roverbench-straight-line")
+        thread.start()
 
     def on_reference(self, job, result):
         self.job_time += _seconds(result.wall_time)

@@ -123,7 +123,7 @@ class DaskExecutor:
             self._submit()
             self._wait(self._running, last_tick)
             yield from self._collect()
-            yield from self._expire(time.monotonic())
+            yield from self._expire()
             if time.monotonic() - last_tick >= self.tick:
                 last_tick = time.monotonic()
                 yield None
@@ -134,7 +134,7 @@ class DaskExecutor:
         for worker in self._workers.values():
             used = len(_tasks_of(worker, self._running))
             while (worker.state == "ready" and used < worker.threads
-                   and (job := take(self._pending, bool(self._running))) is not None):
+                   and (job := take(self._pending, [t.job for t in self._running.values()])) is not None):
                 start = None if job.warm_up_as in self._cold else self._warm.get(job.warm_up_as)
                 future = self._client.submit(dask_cell, job, start, pure=False, workers=[worker.address],
                                              allow_other_workers=False, key=f"cell-{job.key}-{time.time_ns()}")
@@ -153,12 +153,14 @@ class DaskExecutor:
                 self._replace(task.worker)
             yield task.job, result
 
-    def _expire(self, now):
+    def _expire(self):
         """Tasks past their deadline: a started cell is a timeout row, one that never started (its warm-up
-        overran) is sent again; their workers are replaced."""
+        overran) is sent again; their workers are replaced. The clock is read per task: the client's handling
+        of a yielded row takes time (its first lost row loads the kernels), and a deadline passes meanwhile."""
         for future, task in list(self._running.items()):
             if future not in self._running:
                 continue
+            now = time.monotonic()
             started = self._starts.get(future.key)      # None: still warming up
             deadline = (task.sent + min(self.timeout, WARMUP_LIMIT) + WARMUP_SLACK if started is None
                         else started + self.timeout)

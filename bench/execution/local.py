@@ -93,9 +93,9 @@ class LocalExecutor:
         self._workers = [self._spawn() for _ in range(self.workers)]
         self._pending, self._retries, self._start_failures = deque(jobs), Retries(), 0
         slots, last_tick = self._workers, time.monotonic()
-        while self._pending or _busy(slots):
+        while self._pending or _in_flight(slots):
             for slot in slots:
-                if slot.ready and slot.job is None and (job := take(self._pending, _busy(slots))) is not None:
+                if slot.ready and slot.job is None and (job := take(self._pending, _in_flight(slots))) is not None:
                     slot.dispatch(job, self.timeout)
             timeout = min([last_tick + self.tick, *(s.deadline for s in slots)]) - time.monotonic()
             wait([s.conn for s in slots], timeout=max(0.0, timeout))
@@ -108,11 +108,10 @@ class LocalExecutor:
                                         f"{environment.mismatch(message[1])}")
                 elif message is not None and message[0] == "result":
                     yield self._finished(i, message[1])
-            now = time.monotonic()
-            for i, slot in enumerate(slots):
-                if now >= slot.deadline:
+            for i, slot in enumerate(slots):      # the clock read per slot: handling a yielded row takes time
+                if (now := time.monotonic()) >= slot.deadline:
                     yield from self._overran(i, now)
-            if now - last_tick >= self.tick:
+            if (now := time.monotonic()) - last_tick >= self.tick:
                 last_tick = now
                 yield None
 
@@ -143,7 +142,7 @@ class LocalExecutor:
         if result.replace_worker:
             slot.kill()
             self._workers[i] = self._spawn()
-        elif (after := take(self._pending, _busy(self._workers))) is not None:
+        elif (after := take(self._pending, _in_flight(self._workers))) is not None:
             slot.dispatch(after, self.timeout)
         return job, result
 
@@ -239,8 +238,9 @@ class _Slot:
         return False
 
 
-def _busy(slots):
-    return any(slot.job is not None for slot in slots)
+def _in_flight(slots):
+    """The jobs the workers are running."""
+    return [slot.job for slot in slots if slot.job is not None]
 
 
 def _worker_main(conn, warmup_limit):
