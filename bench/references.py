@@ -17,6 +17,7 @@ class ReferenceJob:
     """Compute one reference, then the seeded optimum of every grid problem that shares it."""
     kind: ClassVar[str] = "reference"
     alone: ClassVar[bool] = False
+    apart: ClassVar[bool] = True
     result_type: ClassVar[type] = ReferenceResult
     warm_up_as: ClassVar[None] = None
     key: str

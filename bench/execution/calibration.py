@@ -20,6 +20,7 @@ class GradCostJob:
     when the client measured it at the start)."""
     kind: ClassVar[str] = "grad-cost"
     alone: ClassVar[bool] = True
+    apart: ClassVar[bool] = True
     result_type: ClassVar[type] = GradCostResult
     warm_up_as: ClassVar[None] = None
     key: str

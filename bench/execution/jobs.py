@@ -7,6 +7,7 @@ class Job(Protocol):
     """A unit of work an executor runs on a worker: a grid cell, a reference, the gradient-cost measurement."""
     kind: ClassVar[str]             # the worker's and the client's handler of it: "cell", "reference", "grad-cost"
     alone: ClassVar[bool]           # runs only while no other job runs (a measurement)
+    apart: ClassVar[bool]           # never runs beside a job of another kind (one that would slow a timed cell)
     result_type: ClassVar[type]     # the JobResult subclass it returns
     key: str
     recipe: tuple                   # rebuilds its problem's terrain in a worker
@@ -24,12 +25,19 @@ def lost(job, status, message, **fields):
     return job.result_type(status=status, message=message, **fields)
 
 
-def take(pending, busy):
-    """The next job for an idle worker, or None: a job marked `alone` waits until no job runs (`busy` False),
-    so that nothing else runs on the machine while it times."""
-    if pending and not (busy and pending[0].alone):
-        return pending.popleft()
-    return None
+def take(pending, running):
+    """The next job for an idle worker, or None. A job marked `alone` waits until no job runs, so that nothing
+    else runs on the machine while it times; one marked `apart` waits until only jobs of its kind run, and no
+    job starts beside a running `apart` job of another kind (a cell is timed beside what it is timed beside on
+    a rerun: other cells). `running` holds the jobs in flight."""
+    if not pending:
+        return None
+    job = pending[0]
+    if job.alone and running:
+        return None
+    if any(other.kind != job.kind and (other.apart or job.apart) for other in running):
+        return None
+    return pending.popleft()
 
 
 class Retries:

@@ -21,6 +21,7 @@ class Cell:
     """One unit of work; everything a worker needs, and everything a row records about its inputs."""
     kind: ClassVar[str] = "cell"
     alone: ClassVar[bool] = False
+    apart: ClassVar[bool] = False
     result_type: ClassVar[type] = CellResult
     key: str
     recipe: tuple           # (source, params JSON, m): rebuilds the problem's terrain in a worker

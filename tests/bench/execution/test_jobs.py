@@ -19,9 +19,9 @@ def test_each_job_kind_declares_its_kind_result_type_and_warm_up():
     cell = a_cell()
     reference = ReferenceJob(key="r", recipe=cell.recipe, n=3, problem_key=cell.problem_key, variants=())
     grad_cost = GradCostJob.of(cell)
-    assert [(j.kind, j.alone, j.result_type, j.warm_up_as) for j in (cell, reference, grad_cost)] == [
-        ("cell", False, CellResult, ("sqp", "exact", "seed")), ("reference", False, ReferenceResult, None),
-        ("grad-cost", True, GradCostResult, None)]
+    assert [(j.kind, j.alone, j.apart, j.result_type, j.warm_up_as) for j in (cell, reference, grad_cost)] == [
+        ("cell", False, False, CellResult, ("sqp", "exact", "seed")), ("reference", False, True, ReferenceResult, None),
+        ("grad-cost", True, True, GradCostResult, None)]
 
 
 def test_a_lost_job_gets_a_result_of_its_own_type():
@@ -36,10 +36,22 @@ def test_a_job_marked_alone_waits_until_no_other_job_runs():
     cell = a_cell()
     alone = GradCostJob.of(cell)
     pending = deque([alone])
-    assert take(pending, busy=True) is None and list(pending) == [alone]
-    assert take(pending, busy=False) is alone and not pending
+    assert take(pending, [cell]) is None and list(pending) == [alone]
+    assert take(pending, []) is alone and not pending
     pending = deque([cell, alone])
-    assert take(pending, busy=True) is cell and list(pending) == [alone]
+    assert take(pending, [cell]) is cell and list(pending) == [alone]
+
+
+def test_no_cell_starts_beside_a_reference_nor_a_reference_beside_a_cell():
+    cell = a_cell()
+    reference = ReferenceJob(key="r", recipe=cell.recipe, n=3, problem_key=cell.problem_key, variants=())
+    pending = deque([cell])
+    assert take(pending, [reference]) is None and list(pending) == [cell]
+    assert take(pending, [cell]) is cell
+    pending = deque([reference, cell])
+    assert take(pending, [cell]) is None
+    assert take(pending, [reference]) is reference and take(pending, [reference]) is None
+    assert take(pending, []) is cell
 
 
 def test_a_lost_job_runs_once_more_then_fails():
