@@ -171,7 +171,7 @@ def test_the_progress_line_ends_with_the_clusters_workers_by_state():
     assert not Progress([], stream=io.StringIO()).line().endswith("refused")     # the local executor: no such part
 
 
-@pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 176), ("full", 774), ("suite", 561),
+@pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 272), ("full", 774), ("suite", 561),
                                          ("physics", 792), ("zoned", 64)])
 def test_shipped_configs_validate(name, cells):
     # seed: 10 terrains x 13 N x 5 schemes; quick: 4 terrains x 2 N x (10 deterministic + 12 sa seeds);
