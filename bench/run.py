@@ -53,8 +53,10 @@ class RunReport:
 
 
 def run(config_path, out=None, workers=None, executor="local", scheduler=None, force=False, keep_errors=False,
-        retry_timeouts=False, connect_timeout=10.0, stream=None, out_stream=None, started=None, keep_stale=False):
+        retry_timeouts=False, connect_timeout=10.0, stream=None, out_stream=None, started=None, keep_stale=False,
+        cluster=None):
     """Run the config's grid into the store at `out` (default results/<name>); returns a RunReport.
+    `cluster`: a cluster recipe's path (bench/execution/recipes.py), whose workers run the grid on Dask.
 
     A rerun runs the missing cells and retries the `error` rows (not with keep_errors) and the `timeout` rows
     (with retry_timeouts), and the cells a plugin's changed source made stale (not with keep_stale); force
@@ -65,9 +67,10 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
     start = time.monotonic() if started is None else started
     stream, out_stream = stream or sys.stderr, out_stream or sys.stdout
     config = config_lib.load(config_path)
-    workers = config.workers if workers is None else workers
+    recipe = _recipe(cluster, workers, executor, scheduler)
+    workers = recipe.workers if recipe else config.workers if workers is None else workers
     _check_options(workers, executor, scheduler, connect_timeout)
-    pool = _executor(executor, workers, config, scheduler, connect_timeout)
+    pool = _executor(executor, workers, config, scheduler, connect_timeout, recipe)
     pool.start()
     try:
         grid = grid_lib.expand(config)
@@ -76,7 +79,8 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
         try:
             todo = _cells_to_run(store, grid, force, keep_errors, retry_timeouts, keep_stale, stream)
             known, ref_jobs = references.plan(grid) if config.reference else (references.Known(), [])
-            meta = _start_meta(store, config, config_path, executor, scheduler, workers, len(grid.cells), len(todo))
+            meta = _start_meta(store, config, config_path, executor, scheduler or cluster, workers, len(grid.cells),
+                               len(todo))
             store.write_meta(meta)
             report, calibrations = _execute(store, grid, config, todo, ref_jobs, known, pool, environment, stream,
                                             start)
@@ -102,6 +106,17 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
             store.close()
     finally:
         pool.close()
+
+
+def _recipe(cluster, workers, executor, scheduler):
+    """The cluster recipe at `cluster` (its worker count replaced by `workers` when given), or None."""
+    if cluster is None:
+        return None
+    if executor != "dask" or scheduler is not None:
+        raise RunError("--cluster needs --executor dask and no --scheduler (the recipe starts the scheduler)")
+    from roverbench.bench.execution import recipes
+
+    return recipes.load(cluster, workers)
 
 
 def _check_options(workers, executor, scheduler, connect_timeout):
@@ -174,11 +189,11 @@ def _warmup(cells):
     return list(chosen.values())
 
 
-def _executor(name, workers, config, scheduler, connect_timeout):
+def _executor(name, workers, config, scheduler, connect_timeout, recipe):
     if name == "dask":
         from roverbench.bench.execution.cluster import DaskExecutor
         return DaskExecutor(workers, config.timeout, scheduler=scheduler, connect_timeout=connect_timeout,
-                            memory=config.memory)
+                            memory=config.memory, recipe=recipe)
     from roverbench.bench.execution.local import LocalExecutor
     return LocalExecutor(workers, config.timeout, memory=config.memory)
 

@@ -19,6 +19,7 @@ COMMANDS = {        # subcommand -> its one-line help; bench/cli/<name>.py adds 
     "reference": "continuous global reference (grid shortest path + polish)",
     "check-plugin": "run the plugin conformance checks on one solver",
     "show": "show stored cells: a cell's problem, solver, result and traceback",
+    "cluster-spec": "print what a cluster recipe (SLURM, Kubernetes) would submit, without submitting",
 }
 
 

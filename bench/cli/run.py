@@ -10,6 +10,9 @@ def add_arguments(parser):
                         help="local worker processes (default) or a Dask cluster")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="Dask scheduler, e.g. tcp://host:8786 (default: start a LocalCluster)")
+    parser.add_argument("--cluster", metavar="RECIPE",
+                        help="start Dask workers from a cluster recipe (SLURM or Kubernetes), e.g. "
+                             "bench/configs/clusters/slurm.toml; implies --executor dask")
     parser.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
                         help="seconds to reach --scheduler before the run gives up")
     parser.add_argument("--force", action="store_true", help="rerun cells that are already in the store")
@@ -24,6 +27,8 @@ def add_arguments(parser):
 
 def handler(args):
     """Exit code 0, or 1 when the environment failed some cells (not stored; a rerun retries them)."""
+    if args.cluster is not None:
+        args.executor = "dask"
     if args.executor == "local":
         from roverbench.bench.execution.local import start_forkserver
 
@@ -33,5 +38,5 @@ def handler(args):
     report = run(args.config, out=args.out, workers=args.workers, executor=args.executor,
                  scheduler=args.scheduler, force=args.force, keep_errors=args.keep_errors,
                  retry_timeouts=args.retry_timeouts, connect_timeout=args.connect_timeout, keep_stale=args.keep_stale,
-                 started=getattr(args, "started", None))
+                 started=getattr(args, "started", None), cluster=args.cluster)
     return 1 if report.not_stored else 0

@@ -56,12 +56,14 @@ class _Task:
 
 
 class DaskExecutor:
-    """start() connects (or starts a LocalCluster); run(jobs, warmup, environment) yields (job, result) as
-    tasks finish, and None about every `tick` seconds; close() disconnects."""
+    """start() connects to `scheduler`, or starts the cluster of a `recipe` (bench/execution/recipes.py), or a
+    LocalCluster; run(jobs, warmup, environment) yields (job, result) as tasks finish, and None about every
+    `tick` seconds; close() disconnects (and ends a cluster it started)."""
 
-    def __init__(self, workers, timeout, scheduler=None, connect_timeout=10.0, memory=None, tick=0.5):
+    def __init__(self, workers, timeout, scheduler=None, connect_timeout=10.0, memory=None, tick=0.5, recipe=None):
         self.workers, self.timeout, self.scheduler, self.tick = workers, timeout, scheduler, tick
-        self.connect_timeout, self.memory = connect_timeout, memory
+        self.connect_timeout, self.memory, self.recipe = connect_timeout, memory, recipe
+        self.startup_limit = recipe.startup_limit if recipe is not None else STARTUP_LIMIT
         self.slots = workers
         self._cluster = self._client = None
         self._workers, self._starts, self._killers = {}, {}, []
@@ -71,7 +73,11 @@ class DaskExecutor:
 
     def start(self):
         limit_threads()
-        if self.scheduler is None:
+        if self.recipe is not None:
+            from roverbench.bench.execution import recipes
+
+            self._cluster = recipes.start(self.recipe)
+        elif self.scheduler is None:
             self._config.enter_context(dask.config.set(KEEP_NANNIES))
             self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
                                          host="127.0.0.1", dashboard_address=None, memory_limit=0,
@@ -244,14 +250,14 @@ class DaskExecutor:
 
     def _give_up_when_none(self, none_since):
         """Raise when every worker is refused before any was accepted, or when no usable worker has existed for
-        STARTUP_LIMIT s (replaced workers take a few seconds to come back)."""
+        the startup limit (replaced workers take a few seconds to come back; a recipe's jobs may queue)."""
         refused = [w for w in self._workers.values() if w.state == "refused"]
         if len(refused) < len(self._workers):
             return time.monotonic()
         if refused and not self._ever_ready:
             raise ExecutorError(f"every Dask worker was refused; {refused[0].address}: {refused[0].why}")
-        if time.monotonic() - none_since > STARTUP_LIMIT:
-            raise ExecutorError(f"no usable Dask worker for {STARTUP_LIMIT:g} s ({len(refused)} refused)")
+        if time.monotonic() - none_since > self.startup_limit:
+            raise ExecutorError(f"no usable Dask worker for {self.startup_limit:g} s ({len(refused)} refused)")
         return none_since
 
     def _replace(self, worker):
