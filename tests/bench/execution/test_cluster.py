@@ -1,10 +1,13 @@
-"""A Dask scheduler that cannot be reached, and a real cluster whose workers do not all run the client's code."""
+"""A Dask scheduler that cannot be reached, and a real cluster whose workers do not all run the client's code or
+die mid-cell."""
 import contextlib
 import json
 import os
+import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -104,3 +107,39 @@ def test_a_worker_with_several_threads_runs_one_cell_at_a_time(tmp_path, capsys)
     starts = rows.started_at.astype("int64").to_numpy() / 1e6          # started_at is in microseconds
     ends = starts + rows.wall_time.to_numpy()
     assert (starts[1:] >= ends[:-1] - 1e-3).all(), list(zip(starts, ends))
+
+
+@pytest.mark.slow
+def test_a_worker_killed_mid_cell_loses_no_cell(tmp_path, capsys):
+    """Two `dask worker`s; once a cell runs, its worker process is SIGKILLed (its nanny starts a fresh one): the
+    cell is sent again, and the store holds every cell with the values of a local run of the same grid."""
+    from distributed import Client
+
+    config = grid_config(tmp_path / "grid.toml", ["sa", "sqp"], n=[5, 6], repetitions=4)
+    with cluster(tmp_path) as (add_worker, address):
+        add_worker(os.environ.copy())
+        add_worker(os.environ.copy())
+        killed = []
+
+        def kill_one_mid_cell():
+            with Client(address, timeout=20) as client:
+                deadline = time.monotonic() + 60
+                while not killed and time.monotonic() < deadline:
+                    busy = [w for w, keys in client.processing().items() if any(str(k).startswith("cell-")
+                                                                                 for k in keys)]
+                    if busy:
+                        pids = client.run(os.getpid, workers=busy[:1])
+                        os.kill(pids[busy[0]], signal.SIGKILL)
+                        killed.append(busy[0])
+                    time.sleep(0.02)
+        killer = threading.Thread(target=kill_one_mid_cell)
+        killer.start()
+        code = cli.main(["run", str(config), "--out", str(tmp_path / "dask"), "--executor", "dask",
+                         "--scheduler", address])
+        killer.join()
+        err = capsys.readouterr().err
+    assert code == 0 and len(killed) == 1, err
+    assert cli.main(["run", str(config), "--out", str(tmp_path / "local")]) == 0
+    dask, local = (runs(tmp_path / name).sort_values("key").reset_index(drop=True) for name in ("dask", "local"))
+    assert len(dask) == 2 * (4 + 1) and dask.status.isin(["converged", "budget"]).all()
+    assert dask[["key", "status", "mission_time", "nfev"]].equals(local[["key", "status", "mission_time", "nfev"]])
