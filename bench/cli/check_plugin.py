@@ -33,7 +33,7 @@ def run(args):
 
 
 def _timing(args):
-    """The timing solve's size and budget: --n, else the config's largest N; the config's M, budget rule and
+    """The timing solve's size and budget: --n, else the config's largest N; the config's largest M, budget rule and
     timeout when one is given."""
     from roverbench import solvers
     from roverbench.testing import time_plugin
@@ -48,4 +48,4 @@ def _timing(args):
     n = args.n or max(max(axis.n) for axis in config.problems)
     plugin, _ = solvers.resolve(args.solver)
     budget = max(rule.evals(plugin, n) for rule in config.budgets)
-    return time_plugin(args.solver, n, config.m, budget, config.timeout)
+    return time_plugin(args.solver, n, max(config.m), budget, config.timeout)

@@ -36,7 +36,7 @@ class Config:
     hash: str
     problems: tuple
     solvers: tuple
-    m: int
+    m: tuple                # path samples M, one grid axis
     repetitions: int
     gradients: tuple
     budgets: tuple          # Budget rules, one grid axis
@@ -83,7 +83,7 @@ def parse(text, default_name="config", base=None):
         hash=hashlib.sha256(text.encode()).hexdigest()[:16],
         problems=_problems(raw.get("problems"), ns, Path(base) if base is not None else Path.cwd()),
         solvers=_solvers(raw.get("solvers")),
-        m=_int(raw.get("m", 1000), "m", minimum=2),
+        m=_int_axis(raw.get("m", 1000), "m", minimum=2),
         repetitions=_int(raw.get("repetitions", 1), "repetitions", minimum=1),
         gradients=_gradients(raw.get("gradient", "exact")),
         budgets=_budgets(raw.get("budget", DEFAULT_BUDGET)),

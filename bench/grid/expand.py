@@ -80,7 +80,7 @@ def expand(config):
             cells.append(Cell(
                 key=key, recipe=problem.recipe, n=problem.n,
                 problem_key=problem_key, source=problem.source, problem_params=params,
-                terrain_seed=terrain_seed, m=config.m,
+                terrain_seed=terrain_seed, m=problem.recipe[2],
                 solver=label, solver_name=solvers_lib.canonical_name(plugin, options), solver_family=plugin.family,
                 solver_params=json.dumps(options, sort_keys=True, default=str),
                 solver_version=str(plugin.version), stochastic=bool(plugin.stochastic), seed=seed,
@@ -112,28 +112,28 @@ def _make(source, n, m, params):
 
 
 def _problems(config):
-    """(Every (where, Planned) of the grid, {key: Problem} of those built here): one terrain per param set,
-    built only when the problem-key cache does not know its combination."""
+    """(Every (where, Planned) of the grid, {key: Problem} of those built here): one terrain per param set and
+    M, built only when the problem-key cache does not know its combination."""
     planned, built, cache = [], {}, problem_keys.KeyCache()
-    for axis in config.problems:
+    for axis, m in itertools.product(config.problems, config.m):
         names = list(axis.params)
         for combo in itertools.product(*(axis.params[k] for k in names)):
             params = dict(zip(names, combo))
             zones = params.get("zones")
             placed = placement_version(zones["place"]) if isinstance(zones, dict) and "place" in zones else None
-            entry_key = problem_keys.entry_key(axis.source, params, config.m)
+            entry_key = problem_keys.entry_key(axis.source, params, m)
             entry = cache.lookup(entry_key, axis.n)
             if entry is None:
                 label = f"{axis.where}" + (f" ({', '.join(f'{k}={v}' for k, v in params.items())})" if params else "")
                 try:
-                    entry = _key_by_building(axis, params, config.m, built)
+                    entry = _key_by_building(axis, params, m, built)
                 except (ValueError, TypeError) as exc:
                     raise ConfigError(f"config key '{label}': {exc}") from None
                 cache.put(entry_key, **entry)
             if entry["zones"]:
                 params = {**params, "zones": entry["zones"]}        # placed zones, as concrete shapes
             recipe = {**entry["source_params"], **{k: params[k] for k in POSE_KEYS if k in params}}
-            recipe = (axis.source, json.dumps(recipe, sort_keys=True, default=str), config.m)
+            recipe = (axis.source, json.dumps(recipe, sort_keys=True, default=str), m)
             for n in axis.n:
                 planned.append((axis.where, problem_keys.Planned(entry["keys"][str(n)], n, axis.source,
                                                                  entry["source_params"], entry["kernels"], recipe,

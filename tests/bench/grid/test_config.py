@@ -38,6 +38,8 @@ BAD = [
     ("empty param axis", GOOD.replace("seed = [0, 1]", "seed = []"), "problems[0].seed"),
     ("empty solver list", GOOD.replace('solvers = ["sqp", "sa"]', "solvers = []"), "solvers"),
     ("N below 1", GOOD.replace("n = [3, 4]", "n = [0, 4]"), "n[0]"),
+    ("M below 2", "m = [1000, 1]\n" + GOOD, "m[1]"),
+    ("repeated M", "m = [500, 500]\n" + GOOD, "'m'"),
     ("bad param value", GOOD.replace("seed = [0, 1]", "seed = [0, -1]"), "problems[0] (seed=-1)"),
     ("bad gradient", 'gradient = "central"\n' + GOOD, "gradient"),
     ("bad timeout", "timeout = -1\n" + GOOD, "timeout"),
@@ -98,6 +100,15 @@ def test_good_config_expands_to_the_declared_cells():
     assert {c.seed for c in grid.cells if c.solver == "sqp"} == {0}
     assert {c.budget for c in grid.cells if c.solver == "sa" and c.n == 4} == {3000 * 4}
     assert not any(c.record_iterates for c in grid.cells)
+
+
+def test_m_is_a_grid_axis_whose_default_keeps_the_keys():
+    """M = [1000, 3000]: every cell once per M, keyed apart; the M = 1000 cells are the default grid's."""
+    default = grid_lib.expand(config_lib.parse(GOOD))
+    both = grid_lib.expand(config_lib.parse("m = [1000, 3000]\n" + GOOD))
+    assert len(both.cells) == 2 * len(default.cells) and len({c.key for c in both.cells}) == len(both.cells)
+    assert {c.key for c in both.cells if c.m == 1000} == {c.key for c in default.cells}
+    assert {both.problems[c.problem_key].m for c in both.cells if c.m == 3000} == {3000}
 
 
 @pytest.mark.parametrize("budget, sqp_n4, sa_n4", [('"3000*N"', 12000, 12000), ('"700 * n"', 2800, 2800),
