@@ -14,6 +14,7 @@ from roverbench.reports.sections import (
     model_error,
     overhead,
     profiles,
+    scale,
     success_by_terrain,
     timing,
 )
@@ -31,7 +32,7 @@ TABLES = (table2, success_by_terrain.table, best_known_check, targets_table, sta
 FIGURES = (fig2, fig3, fig4, fig5, fig_gap, convergence.figure, profiles.figure, profiles.data_figure,
            ecdf.figure)
 # written only when the store has what they show
-OPTIONAL = (*class_sections.NAMES, model_error.NAME, overhead.NAME, timing.NAME, *left_out.NAMES)
+OPTIONAL = (*class_sections.NAMES, model_error.NAME, overhead.NAME, timing.NAME, scale.NAME, *left_out.NAMES)
 EXTENSIONS = ("png", "svg", "csv", "md")
 
 
@@ -54,6 +55,7 @@ def build_report(store_dir, out_dir=None, options=None):
     artifacts += class_sections.artifacts(store, options, colors, out) + model_error.artifacts(store, options, out)
     artifacts += [make(store, options, colors, out) for make in FIGURES]
     artifacts += overhead.artifacts(store, options, colors, out) + timing.artifacts(store, options, out)
+    artifacts += scale.artifacts(store, options, colors, out)
     written = {a.name for a in artifacts if not a.skipped}
     for name in [a.name for a in artifacts] + list(OPTIONAL):
         if name not in written:
