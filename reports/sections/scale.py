@@ -15,7 +15,7 @@ from roverbench.reports.table_io import to_html, write_table
 
 NAME = "scale"
 AXES = (("n", "N (waypoints)"), ("m", "M (path samples)"), ("nodes", "map nodes"))
-MEASURES = (("per_eval_us", "µs per charged evaluation"), ("wall", "s per solve"))
+MEASURES = (("per_eval_us", "µs per charged evaluation", "Per evaluation"), ("wall", "s per solve", "Per solve"))
 
 
 def map_nodes(params_json):
@@ -61,7 +61,7 @@ def exponents(frame, labels):
     for label in [label for label in labels if label in set(frame["label"])]:
         mine = frame[frame["label"] == label]
         row = {"solver": label, "runs": len(mine)}
-        for measure, _ in MEASURES:
+        for measure, _, _ in MEASURES:
             row.update({f"{measure}_vs_{axis}": value for axis, value in fit(mine, axes, measure).items()})
         rows.append(row)
     return pd.DataFrame(rows), axes
@@ -70,10 +70,10 @@ def exponents(frame, labels):
 def shown(table, axes):
     """The exponents as the page shows them."""
     out = {"Solver": table["solver"], "Runs": table["runs"]}
-    for measure, unit in MEASURES:
+    for measure, _, title in MEASURES:
         for axis, text in AXES:
             if axis in axes:
-                out[f"{'Per evaluation' if measure == 'per_eval_us' else 'Per solve'} vs {text.split(' (')[0]}"] = \
+                out[f"{title} vs {text.split(' (')[0]}"] = \
                     table[f"{measure}_vs_{axis}"].map(lambda v: f"{v:+.2f}" if np.isfinite(v) else "—")
     return pd.DataFrame(out)
 
@@ -83,7 +83,7 @@ def figure(frame, table, axes, colors, out):
     legend gives the fitted exponent."""
     fig, grid = plt.subplots(len(MEASURES), len(axes), figsize=(4.2 * len(axes), 7.2), squeeze=False)
     exponent = table.set_index("solver")
-    for row, (measure, unit) in enumerate(MEASURES):
+    for row, (measure, unit, _) in enumerate(MEASURES):
         for col, axis in enumerate(axes):
             ax = grid[row][col]
             for label in table["solver"]:
