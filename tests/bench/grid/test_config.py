@@ -183,12 +183,14 @@ def test_the_progress_line_ends_with_the_clusters_workers_by_state():
 
 
 @pytest.mark.parametrize("name, cells", [("seed", 650), ("quick", 272), ("full", 774), ("suite", 561),
-                                         ("physics", 792), ("zoned", 64)])
+                                         ("physics", 792), ("zoned", 64),
+                                         pytest.param("scale", 135, marks=pytest.mark.slow)])
 def test_shipped_configs_validate(name, cells):
-    # seed: 10 terrains x 13 N x 5 schemes; quick: 4 terrains x 2 N x (10 deterministic + 12 sa seeds);
+    # seed: 10 terrains x 13 N x 5 schemes; quick: 4 terrains x 2 N x (10 deterministic + 24 sa seeds);
     # full: 6 problems x 3 N x (24 deterministic + 3 seeds x 7 stochastic [sa, dual_annealing, DE, 4 NLopt]);
     # suite: 11 problems x 3 N x (9 deterministic + 2 seeds x 4 stochastic [sa, dual_annealing, DE, DE tuned]);
-    # zoned: 4 terrains x 2 N x (4 deterministic + 4 sa seeds)
+    # zoned: 4 terrains x 2 N x (4 deterministic + 4 sa seeds); scale: 3 maps x 5 N x 3 M x 3 solvers (slow: its
+    # largest map, 8 M nodes, takes seconds to build when the problem-key cache is cold)
     grid = grid_lib.expand(config_lib.load(CONFIGS / f"{name}.toml"))
     assert len(grid.cells) == cells
 
