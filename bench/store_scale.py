@@ -1,9 +1,9 @@
 """How the harness's client side scales with the store: a grid of cheap real cells (about 10^5 by default), then
 the time and peak memory of a rerun with nothing to do, `roverbench report` and `roverbench compare` on it.
 
-    .venv/bin/python -m roverbench.bench.store_scale [--out results/store_scale] [--terrains 962]
+    .venv/bin/python -m roverbench.bench.store_scale [--out results/store_scale] [--terrains 1283]
 
-The grid: gaussian terrains 0..T-1 x N 3..15 x 8 deterministic solvers at a budget of 20 N (a few ms per cell);
+The grid: gaussian terrains 0..T-1 x N 3..15 x 6 deterministic solvers at a budget of 20 N (a few ms per cell);
 a store that exists is resumed, so a killed build goes on. Each measured command runs as its own process, as a
 user runs it; its peak memory is the process's maximum resident set. Prints a Markdown table.
 """
@@ -14,7 +14,7 @@ import tempfile
 import time
 from pathlib import Path
 
-SOLVERS = ["sqp", "quasi-newton", "active-set", "interior-point", "L-BFGS-B", "Nelder-Mead", "COBYLA", "nlopt:LD_MMA"]
+SOLVERS = ["sqp", "quasi-newton", "active-set", "L-BFGS-B", "Nelder-Mead", "nlopt:LD_MMA"]   # the cheapest per cell
 NS = list(range(3, 16))
 TARGETS = {"rerun with nothing to do": 2.0, "report": 60.0, "compare": 10.0}     # s on 2 cores
 MEMORY_TARGET = 2 * 1024 ** 3                                                    # bytes, the client's peak
@@ -45,7 +45,7 @@ def timed(command):
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m roverbench.bench.store_scale", description=__doc__.split("\n")[0])
     parser.add_argument("--out", default="results/store_scale", help="the store (resumed when it exists)")
-    parser.add_argument("--terrains", type=int, default=962, help="gaussian maps (x 13 N x 8 solvers cells)")
+    parser.add_argument("--terrains", type=int, default=1283, help="gaussian maps (x 13 N x 6 solvers cells)")
     args = parser.parse_args(argv)
     roverbench = str(Path(sys.executable).parent / "roverbench")
     with tempfile.TemporaryDirectory() as tmp:

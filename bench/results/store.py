@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from roverbench.bench.results.contract import (
@@ -122,7 +123,7 @@ class Store:
         """Drop every row of the given cell keys."""
         keys = set(keys)
         if keys:
-            self._drop(lambda part, key: key not in keys)
+            self._drop(lambda name: keys)
 
     def rewrite_runs(self, update):
         """Replace each runs part by update(pyarrow Table), unless it returns None (atomic per part)."""
@@ -152,7 +153,7 @@ class Store:
             keys = pq.read_table(part, columns=["key"]).column("key").to_pylist()
             stale = newer.intersection(keys)
             if stale:
-                self._filter_part(part, lambda key, stale=stale: key not in stale)
+                self._filter_part(part, stale, keep=False)
             newer.update(keys)
         for table in ("traces", "iterates"):
             for part in self.parts(table):
@@ -160,31 +161,33 @@ class Store:
                 if not runs_part.exists():
                     part.unlink()
                     continue
-                committed = set(pq.read_table(runs_part, columns=["key"]).column("key").to_pylist())
-                self._filter_part(part, committed.__contains__)
+                self._filter_part(part, pq.read_table(runs_part, columns=["key"]).column("key"), keep=True)
 
     def _settle(self):
         """Drop the old rows of the rerun cells committed since the last pass: one pass over the store."""
         if self._replaced:
             replaced = self._replaced
-            self._drop(lambda part, key: replaced.get(key, part) == part)
+            self._drop(lambda name: [key for key, part in replaced.items() if part != name])
             self._replaced = {}
 
-    def _drop(self, keep):
-        """Keep the rows for which keep(part name, key) holds, runs first (a kill in between leaves only traces
+    def _drop(self, dropped):
+        """Drop the rows whose key is in dropped(part name), runs first (a kill in between leaves only traces
         and iterates rows that open() drops)."""
         for table in TABLES:
             for part in self.parts(table):
-                self._filter_part(part, lambda key, name=part.name: keep(name, key))
+                self._filter_part(part, dropped(part.name), keep=False)
 
-    def _filter_part(self, part, keep):
-        """Rewrite (or delete) a part to the rows whose key keep(key) accepts; reads only the keys unless some
-        row goes and some stays."""
-        mask = [keep(key) for key in pq.read_table(part, columns=["key"]).column("key").to_pylist()]
-        if all(mask):
+    def _filter_part(self, part, keys, keep):
+        """Rewrite (or delete) a part to the rows whose key is among `keys` (keep) or not (not keep); reads only
+        the keys unless some row goes and some stays (vectorized: a traces part holds millions of rows)."""
+        column = pq.read_table(part, columns=["key"]).column("key")
+        values = keys if isinstance(keys, (pa.Array, pa.ChunkedArray)) else pa.array(list(keys), type=column.type)
+        mask = pc.is_in(column, value_set=values)
+        mask = mask if keep else pc.invert(mask)
+        if pc.all(mask).as_py() is not False:
             return
-        if any(mask):
-            _write_atomic(part, pq.read_table(part).filter(pa.array(mask)))
+        if pc.any(mask).as_py():
+            _write_atomic(part, pq.read_table(part).filter(mask))
         else:
             part.unlink()
 

@@ -118,7 +118,7 @@ def test_a_forced_rerun_killed_at_any_moment_keeps_one_row_per_cell(tmp_path, mo
         store.write([_row(key, mission_time=400.0)], traces=[_trace(key, nfev=9)])
         snapshot()
     filter_part = store._filter_part
-    monkeypatch.setattr(store, "_filter_part", lambda part, keep: (filter_part(part, keep), snapshot()))
+    monkeypatch.setattr(store, "_filter_part", lambda part, keys, keep: (filter_part(part, keys, keep), snapshot()))
     store.close()
     assert len(snapshots) > 4
     for i, (runs, traces) in enumerate(snapshots):
