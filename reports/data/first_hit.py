@@ -38,12 +38,22 @@ def records(store, g):
 
 
 def first_hits(recs, targets):
-    """Per (key, target) row of `targets`: the least evals and wall of the records at or below its f_target
-    (the first hit, since both grow along a run); inf when the run never reached it."""
-    hit = recs.merge(targets, on="key")
-    least = hit[hit["best_mission_time"] <= hit["f_target"]].groupby(["key", "target"])[["evals", "wall"]].min()
-    joined = targets.join(least, on=["key", "target"])
-    return joined.fillna({"evals": np.inf, "wall": np.inf})
+    """Per (key, target) row of `targets`: the least evals and the least wall of the records at or below its
+    f_target; inf when the run never reached it. Per measure, a run's records in its order with the best time
+    so far: the first hit of f_target is the record whose best so far is the largest one still at or below it
+    (an as-of join, so memory stays records + targets, not their product)."""
+    joined = targets.reset_index(drop=True)
+    order = joined.assign(row=np.arange(len(joined))).sort_values("f_target", kind="stable")
+    for measure in ("evals", "wall"):
+        mine = recs[["key", measure, "best_mission_time"]].sort_values(["key", measure], kind="stable")
+        mine = mine.assign(so_far=mine.groupby("key", sort=False)["best_mission_time"].cummin())
+        mine = mine.sort_values(["so_far", measure], ascending=[True, False], kind="stable")
+        hit = pd.merge_asof(order[["row", "key", "f_target"]].dropna(subset=["f_target"]),
+                            mine[["key", "so_far", measure]], left_on="f_target", right_on="so_far", by="key",
+                            direction="backward")
+        joined[measure] = pd.Series(hit[measure].to_numpy(float), index=hit["row"].to_numpy()).reindex(
+            joined.index).fillna(np.inf)
+    return joined
 
 
 def more_wild_targets(runs, tau):

@@ -1,6 +1,7 @@
 """First-hit costs from the traces: a hand-made store whose every first hit is computed by hand below."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from roverbench.reports import Options, load_store
@@ -81,3 +82,16 @@ def test_a_failed_run_reaches_no_target_whatever_its_trace_passed(tmp_path):
     assert hits.loc["da0", "evals"] == np.inf and hits.loc["da1", "evals"] == 12000 + 1.5 * 300
     # its trace still draws its anytime curve
     assert hits_of(store, more_wild_targets(store.runs, 1e-3), 1.5).loc[("da0", 1e-3), "evals"] == 330.0
+
+
+def test_a_first_hit_is_the_earliest_record_at_or_below_the_target_even_after_a_worse_final_point():
+    """A run whose returned point (evals 30) is worse than its best record (evals 20): a target between the two is
+    first hit at 20, not 30; wall time is taken as its own least; a target never reached is inf."""
+    recs = pd.DataFrame({"key": ["a", "a", "a", "b"], "evals": [10.0, 20.0, 30.0, 5.0], "wall": [1.0, 2.0, 3.0, 0.5],
+                         "best_mission_time": [100.0, 90.0, 95.0, 50.0]})
+    targets = pd.DataFrame({"key": ["a", "a", "a", "a", "b", "b"], "target": [1, 2, 3, 4, 1, 2],
+                            "f_target": [100.0, 96.0, 90.0, 89.0, 50.0, np.nan]})
+    hits = first_hits(recs, targets)
+    assert hits["evals"].tolist() == [10.0, 20.0, 20.0, np.inf, 5.0, np.inf]
+    assert hits["wall"].tolist() == [1.0, 2.0, 2.0, np.inf, 0.5, np.inf]
+    assert hits[["key", "target", "f_target"]].equals(targets)
