@@ -64,6 +64,8 @@ def load(path, workers=None):
     if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not limit > 0:
         raise RecipeError(f"{path}: startup_limit must be a positive number of seconds, got {limit!r}")
     options = data.get("options", {})
+    if not isinstance(options, dict):
+        raise RecipeError(f"{path}: options must be a table of the library's keywords, got {options!r}")
     fixed = sorted(set(options) & set(FIXED[kind]))
     if fixed:
         raise RecipeError(f"{path}: options {', '.join(fixed)} are set by roverbench (one thread per worker "

@@ -58,6 +58,7 @@ def test_the_kubernetes_recipe_renders_a_dask_cluster_of_single_threaded_pods(ca
     ('kind = "kubernetes"', "options.image must name the container image"),
     ('kind = "slurm"\nqueue = "x"', "unknown keys queue"),
     ('kind = "slurm"\nstartup_limit = -1\n[options]\ncores = 1', "startup_limit must be a positive number"),
+    ('kind = "slurm"\noptions = 3', "options must be a table of the library's keywords, got 3"),
     ("kind = ", "not valid TOML"),
 ])
 def test_a_bad_recipe_is_one_line_naming_the_problem_and_exit_2(tmp_path, capsys, text, message):
