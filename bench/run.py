@@ -202,7 +202,7 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
     """Run the reference jobs, then the cells (each longest first; no cell runs beside a reference, whose
     memory traffic slowed sa cells 1.4-1.6x), then the gradient-cost job, committing rows every FLUSH_SECONDS /
     FLUSH_ROWS on a background thread (every batch committed before this returns)."""
-    jobs = sorted([*ref_jobs, *todo], key=lambda j: (j.kind != "reference", -j.cost))
+    jobs = sorted([*ref_jobs, *todo], key=lambda j: (not j.apart, -j.cost))
     jobs += [calibration.GradCostJob.of(grid.cells[0])] if jobs else []
     progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream,
                         slots=executor.slots, workers=getattr(executor, "workers_state", None))

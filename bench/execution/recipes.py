@@ -77,9 +77,10 @@ def load(path, workers=None):
     return Recipe(kind, count, float(limit), options, str(path))
 
 
-def _library(recipe):
+def _require_library(recipe):
+    """The recipe's library is installed, or a RecipeError naming the extra."""
     try:
-        return __import__(LIBRARIES[recipe.kind])
+        __import__(LIBRARIES[recipe.kind])
     except ImportError:
         raise RecipeError(f"a {recipe.kind} cluster needs {LIBRARIES[recipe.kind].replace('_', '-')}: "
                           f"{EXTRA}") from None
@@ -119,7 +120,7 @@ def _kubernetes_spec(recipe):
 def spec(recipe, scheduler=None):
     """What the recipe would submit, as text: SLURM's job script (for a scheduler at `scheduler`), or the
     Kubernetes DaskCluster resource as JSON (kubectl reads it); nothing is submitted."""
-    _library(recipe)
+    _require_library(recipe)
     if recipe.kind == "slurm":
         from dask_jobqueue.slurm import SLURMJob
 
@@ -132,7 +133,7 @@ def spec(recipe, scheduler=None):
 def start(recipe):
     """Start the recipe's cluster (jobs submitted, pods created): a dask cluster object whose workers join
     over the next seconds or minutes."""
-    _library(recipe)
+    _require_library(recipe)
     if recipe.kind == "slurm":
         from dask_jobqueue import SLURMCluster
 

@@ -19,8 +19,9 @@ MEASURES = (("per_eval_us", "µs per charged evaluation", "Per evaluation"), ("w
 
 
 def map_nodes(params_json):
-    """The grid nodes of a generated map (its size_x, size_y and cell); NaN for a DEM whose size the row does not
-    say."""
+    """The grid nodes of a generated map (its size_x, size_y and cell: round(size / cell) + 1 per axis, the terrain
+    sources' rule, restated because the report works without the problem library); NaN for a DEM whose size the
+    row does not say."""
     params = params_of(params_json)
     try:
         return (round(float(params["size_x"]) / float(params["cell"])) + 1) * \
