@@ -5,6 +5,7 @@ or of map size (N alone is Fig. 5's)."""
 import numpy as np
 import pandas as pd
 
+from roverbench.bench.results.contract import FAILED
 from roverbench.reports.artifact import Artifact
 from roverbench.reports.data.classes import params_of
 from roverbench.reports.data.coverage import covered
@@ -31,13 +32,15 @@ def map_nodes(params_json):
 
 
 def scale_runs(runs, g):
-    """Per timed run with charged evaluations: solver label, N, M, map nodes, wall time [s], µs per evaluation."""
+    """Per timed run with charged evaluations: solver label, N, M, map nodes, wall time [s], µs per evaluation,
+    and whether the run failed (infeasible, error, timeout: timed, but its answer is a miss)."""
     evals = charged(runs["nfev"], runs["ngev"], runs["gradient"], g, runs["charged"])
     timed = np.isfinite(runs["wall_time"]) & (runs["wall_time"] > 0) & (evals > 0)
     rows = runs.loc[timed]
     return pd.DataFrame({"label": rows["label"].astype(str), "n": rows["n"].astype(float),
                          "m": rows["m"].astype(float), "nodes": [map_nodes(p) for p in rows["problem_params"]],
-                         "wall": rows["wall_time"], "per_eval_us": 1e6 * rows["wall_time"] / evals[timed]})
+                         "wall": rows["wall_time"], "per_eval_us": 1e6 * rows["wall_time"] / evals[timed],
+                         "failed": rows["status"].isin(FAILED)})
 
 
 def varied(frame):
@@ -56,12 +59,13 @@ def fit(frame, axes, measure):
 
 
 def exponents(frame, labels):
-    """Per solver (report order): runs, then the fitted exponent of each measure against each varied axis."""
+    """Per solver (report order): runs, failed runs, the slowest solve [s], then the fitted exponent of each
+    measure against each varied axis."""
     axes = varied(frame)
     rows = []
     for label in [label for label in labels if label in set(frame["label"])]:
         mine = frame[frame["label"] == label]
-        row = {"solver": label, "runs": len(mine)}
+        row = {"solver": label, "runs": len(mine), "failed": int(mine["failed"].sum()), "slowest": mine["wall"].max()}
         for measure, _, _ in MEASURES:
             row.update({f"{measure}_vs_{axis}": value for axis, value in fit(mine, axes, measure).items()})
         rows.append(row)
@@ -70,7 +74,8 @@ def exponents(frame, labels):
 
 def shown(table, axes):
     """The exponents as the page shows them."""
-    out = {"Solver": table["solver"], "Runs": table["runs"]}
+    out = {"Solver": table["solver"], "Runs": table["runs"], "Failed": table["failed"],
+           "Slowest solve [s]": table["slowest"].map(lambda v: sig(v, 3))}
     for measure, _, title in MEASURES:
         for axis, text in AXES:
             if axis in axes:
@@ -117,5 +122,7 @@ def artifacts(store, options, colors, out):
                      f"the whole solve, against each size that varies ({span}). Each point is the median over the "
                      "runs at that value (the other sizes pooled); the exponent in the legend and the table is "
                      "fitted to every run at once, time ∝ N^a · M^b · nodes^c (least squares on the logs), so each "
-                     "one holds the other sizes fixed: 1 is linear growth, 0 none.", files,
+                     "one holds the other sizes fixed: 1 is linear growth, 0 none. Failed runs (infeasible, error, "
+                     "timeout) are timed like the others and counted beside them, with each solver's slowest "
+                     "solve.", files,
                      html=to_html(shown(table, axes)), scope=covered(store.runs))]

@@ -48,6 +48,9 @@ def test_the_fitted_exponents_are_the_power_law_the_runs_follow(tmp_path):
     assert {f.rsplit(".", 1)[1] for f in map(str, artifact.files)} >= {"png", "csv", "md"}
     shown = pd.read_csv(tmp_path / "out" / "scale.csv").set_index("solver")
     assert shown.loc["sqp", "wall_vs_m"] == pytest.approx(1.0)
+    # no failures in this store; the slowest sqp solve is the law at N = 100, M = 10000 on the larger map
+    assert shown.loc["sqp", "failed"] == 0
+    assert shown.loc["sqp", "slowest"] == pytest.approx(1e-7 * 100 ** 1.5 * 10000 * (2001 * 1001) ** 0.1)
 
 
 def test_a_store_where_only_n_varies_has_no_scale_section(tmp_path):
