@@ -65,13 +65,22 @@ def _candidates(runs, points):
     return pd.concat(rows, ignore_index=True)
 
 
+def least_points(runs, by, points=None):
+    """(holder, value) arrays aligned with runs: per row, the position of the row holding its group's least
+    counting final time or `points` value (the first such among equals; -1 where the group has none) and that
+    value (NaN there)."""
+    group = _groups(runs, by).to_numpy()
+    found = _candidates(runs, points)
+    found = found.assign(group=group[found["row"]]).sort_values("value", kind="stable").drop_duplicates("group")
+    least = found.set_index("group").reindex(group)
+    return least["row"].fillna(-1).to_numpy(int), least["value"].to_numpy(float)
+
+
 def best_values(runs, by, points=None):
     """f_L per row (a Series): the least of its group's best_known_n, counting final times and `points`."""
     group = _groups(runs, by).to_numpy()
-    found = _candidates(runs, points)
-    least = found.groupby(group[found["row"]])["value"].min()
     stored = _numbers(runs, "best_known_n").groupby(group).transform("min").to_numpy(float)
-    return pd.Series(np.fmin(least.reindex(group).to_numpy(float), stored), index=runs.index)
+    return pd.Series(np.fmin(least_points(runs, by, points)[1], stored), index=runs.index)
 
 
 def finder_solver(by):

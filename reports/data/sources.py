@@ -30,10 +30,20 @@ class Source:
     warnings: list = field(default_factory=list)     # one line each: a half-written or unfinished store
 
 
-def read_frame(root, table):
-    """A table of the store as the parts hold it (None when it has no parts): older stores lack columns."""
-    parts = read_table(root, table, conform=False)
-    return None if parts is None else parts.to_pandas()
+# What the report reads of the traces: the rest (problem, N, solver, seed) is the runs table's to say, by key.
+TRACE_COLUMNS = ["key", "nfev", "ngev", "charged", "wall_time", "best_mission_time"]
+
+
+def read_frame(root, table, columns=None):
+    """A table of the store as the parts hold it, or `columns` of it that they hold (None when it has no parts):
+    older stores lack columns. The keys of traces and iterates are read as categories (millions of rows, a row per
+    record, of far fewer cells)."""
+    parts = read_table(root, table, columns, conform=False)
+    if parts is None:
+        return None
+    if table != "runs" and "key" in parts.column_names:
+        parts = parts.set_column(parts.column_names.index("key"), "key", parts.column("key").dictionary_encode())
+    return parts.to_pandas()
 
 
 def read_meta_json(path):
@@ -60,7 +70,7 @@ def store_source(path, name=None, against=False):
     broken = None if why == "in use by a run" else archive_lib.half_written(path)
     if broken:
         raise ReportError(f"{path}: {broken}; `roverbench run` on it again repairs it")
-    return Source(name or path.resolve().name, path, raw, read_frame(path, "traces"), read_frame(path, "iterates"),
+    return Source(name or path.resolve().name, path, raw, read_frame(path, "traces", TRACE_COLUMNS), read_frame(path, "iterates"),
                   meta, against=against, warnings=[f"{path}: {why}"] if why else [])
 
 

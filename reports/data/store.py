@@ -186,16 +186,30 @@ def declared_grad_cost(meta, notes):
     return None
 
 
+CELL_COLUMNS = ("label", "solver", "problem_key", "instance", "instance_label", "n", "seed", "straight_time")
+
+
 def attach_cells(table, runs, name, notes):
-    """Join trace/iterate rows to their cell (label, instance, n, seed, straight_time) by key."""
+    """Give trace/iterate rows their cell's columns (CELL_COLUMNS) by key: runs is the authority on what a key is.
+    Rows are matched by category codes and the cell's text columns come as categories, so millions of trace rows
+    cost integers, not strings."""
     if table is None or table.empty:
         notes.append(f"no {name} table in the store")
         return pd.DataFrame()
     if "key" not in table:
         raise ReportError(f"{name} table lacks column: key")
-    cells = runs[["key", "label", "solver", "problem_key", "instance", "instance_label", "n", "seed", "straight_time"]]
-    own = [c for c in cells.columns if c != "key" and c in table]    # runs is the authority on what a key is
-    joined = table.drop(columns=own).merge(cells, on="key", how="inner")
+    keys = table["key"].astype("category")
+    rows = pd.Index(runs["key"]).get_indexer(keys.cat.categories)
+    codes = keys.cat.codes.to_numpy()
+    cell = np.where(codes >= 0, rows[codes], -1)                            # the row of its cell in runs, -1: none
+    kept = cell >= 0
+    joined = table.loc[kept, [c for c in table.columns if c not in CELL_COLUMNS]].reset_index(drop=True)
+    joined["key"] = pd.Categorical.from_codes(cell[kept], dtype=pd.CategoricalDtype(runs["key"]))
+    for column in CELL_COLUMNS:
+        values = runs[column]
+        values = values if values.dtype != object and not pd.api.types.is_string_dtype(values) \
+            else values.astype("category")
+        joined[column] = values.take(cell[kept]).reset_index(drop=True)
     if len(joined) < len(table):
         notes.append(f"{len(table) - len(joined)} {name} row(s) belong to no cell in runs and are ignored")
     return joined

@@ -26,20 +26,14 @@ def found_by(runs, points):
     stored = runs["best_known_by"].where(runs["best_known_by"].astype(str) != "") if "best_known_by" in runs \
         else pd.Series(np.nan, index=runs.index, dtype=object)
     stored = stored.groupby([runs[c] for c in PROBLEM]).transform("first")
-    everything = pd.concat([runs.loc[anchors.final_counts(runs), ["key", "mission_time"]],
-                            points if points is not None else None], ignore_index=True)
-    everything = everything[np.isfinite(everything["mission_time"].astype(float))]
-    cells = runs.set_index("key")
-    everything = everything[everything["key"].isin(cells.index)]
-    problem = pd.MultiIndex.from_arrays([everything["key"].map(cells[c]) for c in PROBLEM])
-    best = everything.set_axis(problem).sort_values("mission_time", kind="stable")
-    best = best[~best.index.duplicated()]
-    who = best["key"].map(lambda k: f"{cells.at[k, 'solver']} seed {int(cells.at[k, 'seed'])}")
-    rows = pd.MultiIndex.from_arrays([runs[c] for c in PROBLEM])
-    least = best["mission_time"].reindex(rows).to_numpy(float)
+    holder, least = anchors.least_points(runs, PROBLEM, points)
+    held = np.unique(holder[holder >= 0])
+    names = dict(zip(held, (f"{solver} seed {int(seed)}" for solver, seed in
+                            zip(runs["solver"].to_numpy()[held], runs["seed"].to_numpy()[held]))))
+    who = np.array([names.get(row) for row in holder], dtype=object)
     stored_value = runs["best_known_n"].to_numpy(float)
     below = np.isfinite(stored_value) & ~(least <= stored_value * (1 + 1e-12))
-    derived = np.where(below, anchors.REFERENCE, who.reindex(rows).to_numpy(object))
+    derived = np.where(below, anchors.REFERENCE, who)
     derived = pd.Series(derived, index=runs.index).where(np.isfinite(runs["f_L_shared"]), None)
     return stored.where(stored.notna(), derived)
 
