@@ -4,9 +4,9 @@ import pandas as pd
 
 from roverbench.bench.results import anchors
 from roverbench.reports.data.aggregate import lower_bound_of, more_wild_target, usable
+from roverbench.reports.data.keys import keys_at, rows_of, taken
 
 PRECISIONS = tuple(10.0 ** -k for k in range(1, 8))   # ECDF targets: the share ε of the achievable improvement left
-RECORD = ["key", "label", "instance", "n", "nfev", "ngev", "charged", "wall_time", "best_mission_time"]
 
 
 def grad_cost(store, options):
@@ -26,31 +26,45 @@ def charged(nfev, ngev, gradient, g, stored=None):
 
 def records(store, g):
     """Every run's improving records (its trace rows, then its final point when it counts: usable) with their
-    costs: evals = the charged evaluations (older stores: nfev + g·ngev) and wall = wall time, plus reference_time
-    for a run that used the harness's reference."""
+    key, label, instance and N and their costs: evals = the charged evaluations (older stores: nfev + g·ngev) and
+    wall = wall time, plus reference_time for a run that used the harness's reference."""
     runs = store.runs
-    final = runs[usable(runs)].rename(columns={"mission_time": "best_mission_time"})[RECORD]
-    rows = pd.concat([store.traces[RECORD], final] if not store.traces.empty else [final], ignore_index=True)
-    cell = runs.set_index("key")
-    extra = cell["reference_time"].fillna(0.0).where(cell["uses_reference"], 0.0)
-    evals = charged(rows["nfev"], rows["ngev"], rows["key"].map(cell["gradient"]), g, rows["charged"])
-    return rows.assign(evals=evals, wall=rows["wall_time"] + rows["key"].map(extra).astype(float))
+    traced = rows_of(store.traces["key"], runs) if not store.traces.empty else np.zeros(0, int)
+    mine = traced >= 0
+    cell = np.concatenate([traced[mine], np.flatnonzero(usable(runs))])
+    final = runs.iloc[cell[mine.sum():]]
+
+    def both(trace_column, run_column):
+        ours = store.traces[trace_column].to_numpy(float)[mine] if len(traced) else np.zeros(0)
+        return np.concatenate([ours, final[run_column].to_numpy(float)])
+    nfev, ngev, stored = both("nfev", "nfev"), pd.Series(both("ngev", "ngev")), pd.Series(both("charged", "charged"))
+    extra = runs["reference_time"].fillna(0.0).where(runs["uses_reference"], 0.0).to_numpy(float)[cell]
+    return pd.DataFrame({"key": keys_at(cell, runs), "label": taken(runs["label"], cell),
+                         "instance": taken(runs["instance"], cell), "n": runs["n"].to_numpy()[cell],
+                         "best_mission_time": both("best_mission_time", "mission_time"),
+                         "evals": charged(nfev, ngev, runs["gradient"].to_numpy()[cell], g, stored).to_numpy(float),
+                         "wall": both("wall_time", "wall_time") + extra})
 
 
 def first_hits(recs, targets):
     """Per (key, target) row of `targets`: the least evals and the least wall of the records at or below its
     f_target; inf when the run never reached it. Per measure, a run's records in its order with the best time
     so far: the first hit of f_target is the record whose best so far is the largest one still at or below it
-    (an as-of join, so memory stays records + targets, not their product)."""
+    (an as-of join by the run's number, so memory stays records + targets, not their product)."""
     joined = targets.reset_index(drop=True)
-    order = joined.assign(row=np.arange(len(joined))).sort_values("f_target", kind="stable")
+    cells = pd.Index(pd.unique(joined["key"]))         # the runs targeted, numbered
+    order = pd.DataFrame({"row": np.arange(len(joined)), "cell": cells.get_indexer(joined["key"]),
+                          "f_target": joined["f_target"].to_numpy(float)})
+    order = order.dropna(subset=["f_target"]).sort_values("f_target", kind="stable")
+    cell = cells.get_indexer(pd.Series(recs["key"]).astype("category"))
     for measure in ("evals", "wall"):
-        mine = recs[["key", measure, "best_mission_time"]].sort_values(["key", measure], kind="stable")
-        mine = mine.assign(so_far=mine.groupby("key", sort=False)["best_mission_time"].cummin())
+        mine = pd.DataFrame({"cell": cell, measure: recs[measure].to_numpy(float),
+                             "best": recs["best_mission_time"].to_numpy(float)})[cell >= 0]
+        mine = mine.sort_values(["cell", measure], kind="stable")
+        mine = mine.assign(so_far=mine.groupby("cell", sort=False)["best"].cummin())
         mine = mine.sort_values(["so_far", measure], ascending=[True, False], kind="stable")
-        hit = pd.merge_asof(order[["row", "key", "f_target"]].dropna(subset=["f_target"]),
-                            mine[["key", "so_far", measure]], left_on="f_target", right_on="so_far", by="key",
-                            direction="backward")
+        hit = pd.merge_asof(order, mine[["cell", "so_far", measure]], left_on="f_target", right_on="so_far",
+                            by="cell", direction="backward")
         joined[measure] = pd.Series(hit[measure].to_numpy(float), index=hit["row"].to_numpy()).reindex(
             joined.index).fillna(np.inf)
     return joined
@@ -73,8 +87,12 @@ def precision_targets(runs, precisions=PRECISIONS):
 def run_hits(store, options, targets):
     """first_hits of `targets` under the report's grad cost, with each run's label and problem joined. A run that
     failed (infeasible, error, timeout) reached no target: whatever its trace passed, its answer is a miss."""
+    runs = store.runs
     recs = records(store, grad_cost(store, options))
-    failed = store.runs.loc[~usable(store.runs), "key"]
-    hits = first_hits(recs[~recs["key"].isin(failed)], targets)
-    cells = store.runs[["key", "label", "instance", "instance_label", "n", "seed", "stochastic"]]
-    return cells.merge(hits, on="key")
+    failed = pd.Index(runs.loc[~usable(runs), "key"])
+    hits = first_hits(recs[failed.get_indexer(recs["key"]) < 0], targets)
+    cell = rows_of(hits["key"], runs)
+    hits = hits[cell >= 0].reset_index(drop=True)
+    columns = {c: taken(runs[c], cell[cell >= 0]) for c in ("label", "instance", "instance_label", "n", "seed",
+                                                             "stochastic")}
+    return pd.concat([hits, pd.DataFrame(columns)], axis=1)

@@ -17,6 +17,7 @@ import pandas as pd
 from roverbench.bench.results.contract import BOUND_TOL, LEGACY_STATUSES, ZONE_TOL
 from roverbench.reports.data import combine, sources, targets
 from roverbench.reports.data.classes import describe, params_of, vehicle_model, zones_of
+from roverbench.reports.data.keys import keys_at, rows_of, taken
 from roverbench.reports.data.labels import solver_labels
 from roverbench.reports.data.sources import ReportError
 
@@ -198,18 +199,12 @@ def attach_cells(table, runs, name, notes):
         return pd.DataFrame()
     if "key" not in table:
         raise ReportError(f"{name} table lacks column: key")
-    keys = table["key"].astype("category")
-    rows = pd.Index(runs["key"]).get_indexer(keys.cat.categories)
-    codes = keys.cat.codes.to_numpy()
-    cell = np.where(codes >= 0, rows[codes], -1)                            # the row of its cell in runs, -1: none
+    cell = rows_of(table["key"], runs)
     kept = cell >= 0
     joined = table.loc[kept, [c for c in table.columns if c not in CELL_COLUMNS]].reset_index(drop=True)
-    joined["key"] = pd.Categorical.from_codes(cell[kept], dtype=pd.CategoricalDtype(runs["key"]))
+    joined["key"] = keys_at(cell[kept], runs)
     for column in CELL_COLUMNS:
-        values = runs[column]
-        values = values if values.dtype != object and not pd.api.types.is_string_dtype(values) \
-            else values.astype("category")
-        joined[column] = values.take(cell[kept]).reset_index(drop=True)
+        joined[column] = taken(runs[column], cell[kept])
     if len(joined) < len(table):
         notes.append(f"{len(table) - len(joined)} {name} row(s) belong to no cell in runs and are ignored")
     return joined
