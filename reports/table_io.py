@@ -3,6 +3,8 @@ import html
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
+import pyarrow.csv as arrow_csv
 
 
 def to_markdown(frame):
@@ -22,9 +24,20 @@ def to_html(frame):
     return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
+def write_csv(frame, path):
+    """The frame as CSV, its index left out: pyarrow's writer (a tenth of pandas' time on the runtime ECDF's
+    10^6 rows), pandas' where a column holds values arrow cannot type."""
+    try:
+        table = pa.Table.from_pandas(frame, preserve_index=False)
+    except (pa.ArrowInvalid, pa.ArrowTypeError, pa.ArrowNotImplementedError):
+        frame.to_csv(path, index=False)
+        return
+    arrow_csv.write_csv(table, path, arrow_csv.WriteOptions(quoting_style="needed"))
+
+
 def write_table(data, out, name, shown=None, markdown=True):
     """Write `name`.csv (raw numbers) and, unless markdown=False, `name`.md (the shown frame); returns the files."""
-    data.to_csv(out / f"{name}.csv", index=False)
+    write_csv(data, out / f"{name}.csv")
     files = [f"{name}.csv"]
     if markdown:
         (out / f"{name}.md").write_text(to_markdown(data if shown is None else shown))

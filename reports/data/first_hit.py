@@ -46,6 +46,19 @@ def records(store, g):
                          "wall": both("wall_time", "wall_time") + extra})
 
 
+def run_order(run, cost):
+    """Positions ordering records by run, then by cost (stable). Records come grouped by run, each run's in rising
+    cost, so a stable sort by run (a merge of sorted stretches) does nearly all of it; only runs still out of
+    order are sorted by cost again."""
+    order = np.argsort(run, kind="stable")
+    run, cost = run[order], cost[order]
+    down = np.flatnonzero((run[1:] == run[:-1]) & ~(cost[1:] >= cost[:-1]))    # NaN counts as out of order
+    if len(down):
+        redo = np.flatnonzero(np.isin(run, run[down + 1]))
+        order[redo] = order[redo][np.lexsort((cost[redo], run[redo]))]
+    return order
+
+
 def first_hits(recs, targets):
     """Per (key, target) row of `targets`: the least evals and the least wall of the records at or below its
     f_target; inf when the run never reached it. Per measure, a run's records in its order with the best time
@@ -57,14 +70,16 @@ def first_hits(recs, targets):
                           "f_target": joined["f_target"].to_numpy(float)})
     order = order.dropna(subset=["f_target"]).sort_values("f_target", kind="stable")
     cell = cells.get_indexer(pd.Series(recs["key"]).astype("category"))
+    mine = cell >= 0
+    cell, best = cell[mine], recs["best_mission_time"].to_numpy(float)[mine]
     for measure in ("evals", "wall"):
-        mine = pd.DataFrame({"cell": cell, measure: recs[measure].to_numpy(float),
-                             "best": recs["best_mission_time"].to_numpy(float)})[cell >= 0]
-        mine = mine.sort_values(["cell", measure], kind="stable")
-        mine = mine.assign(so_far=mine.groupby("cell", sort=False)["best"].cummin())
-        mine = mine.sort_values(["so_far", measure], ascending=[True, False], kind="stable")
-        hit = pd.merge_asof(order, mine[["cell", "so_far", measure]], left_on="f_target", right_on="so_far",
-                            by="cell", direction="backward")
+        ranked = run_order(cell, recs[measure].to_numpy(float)[mine])
+        run, cost = cell[ranked], recs[measure].to_numpy(float)[mine][ranked]
+        so_far = pd.Series(best[ranked]).groupby(run, sort=False).cummin().to_numpy()[::-1]
+        run, cost = run[::-1], cost[::-1]               # a stable sort by best so far of the records taken in
+        by_value = np.argsort(so_far, kind="stable")    # falling cost puts a run's costlier record first among equals
+        progress = pd.DataFrame({"cell": run[by_value], "so_far": so_far[by_value], measure: cost[by_value]})
+        hit = pd.merge_asof(order, progress, left_on="f_target", right_on="so_far", by="cell", direction="backward")
         joined[measure] = pd.Series(hit[measure].to_numpy(float), index=hit["row"].to_numpy()).reindex(
             joined.index).fillna(np.inf)
     return joined

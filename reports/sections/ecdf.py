@@ -19,7 +19,7 @@ def pairs(store, options):
     when the run never reached it) and the N range of its run."""
     table = run_hits(store, options, precision_targets(store.runs))
     return table.assign(evals_per_n=table["evals"] / table["n"],
-                        n_range=table["n"].map(range_label))[COLUMNS]
+                        n_range=table["n"].map({n: range_label(n) for n in table["n"].unique()}))[COLUMNS]
 
 
 def shares(table, measure, budgets):

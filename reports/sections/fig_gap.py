@@ -14,6 +14,7 @@ from roverbench.reports.table_io import write_table
 
 GAP_FLOOR_PCT = 1e-4   # gaps at or below 1e-6 (relative; a reached optimum is 0) are drawn on this labelled floor
 FLOOR_TEXT = f"≤ {GAP_FLOOR_PCT:g} % (at f_L)"
+MAX_TERRAIN_LINES = 40  # beyond this many terrains a panel draws their spread: more lines are no longer readable
 
 
 def gap_table(store, tau):
@@ -30,15 +31,30 @@ def gap_table(store, tau):
     return table.reset_index().rename(columns={"label": "solver"})
 
 
-def panel(ax, rows, color, y_top):
-    """One solver: a thin line per terrain (floored), x on the top edge where a terrain has no feasible result, the
-    share of runs reaching f_L as bars on a right-hand axis, the worst terrain named."""
+def terrain_lines(ax, rows, color):
+    """A thin line per terrain (floored)."""
     for _, terrain in rows.groupby("instance"):
         terrain = terrain.sort_values("n")
         ax.plot(terrain["n"], np.maximum(terrain["gap_pct"], GAP_FLOOR_PCT), "-o", color=color, lw=0.9, ms=2.5,
                 alpha=0.6)
-        missing = terrain[terrain["gap_pct"].isna()]
-        ax.scatter(missing["n"], np.full(len(missing), y_top / 1.5), color=color, **FAIL_MARKER)
+
+
+def terrain_spread(ax, rows, color):
+    """Over the terrains, per N: the median (line), the middle half (band) and the worst terrain (dotted)."""
+    gaps = rows.assign(gap_pct=np.maximum(rows["gap_pct"], GAP_FLOOR_PCT)).groupby("n")["gap_pct"]
+    spread = pd.DataFrame({q: gaps.quantile(q) for q in (0.25, 0.5, 0.75)}).assign(worst=gaps.max()).dropna()
+    ax.fill_between(spread.index, spread[0.25], spread[0.75], color=color, alpha=0.25, lw=0)
+    ax.plot(spread.index, spread[0.5], "-o", color=color, lw=1.2, ms=2.5)
+    ax.plot(spread.index, spread["worst"], ":", color=color, lw=1.0)
+
+
+def panel(ax, rows, color, y_top):
+    """One solver: every terrain's line (their spread when there are more than MAX_TERRAIN_LINES), x on the top
+    edge at an N where a terrain has no feasible result, the share of runs reaching f_L as bars on a right-hand
+    axis, the worst terrain named."""
+    (terrain_lines if rows["instance"].nunique() <= MAX_TERRAIN_LINES else terrain_spread)(ax, rows, color)
+    missing = np.unique(rows.loc[rows["gap_pct"].isna(), "n"])
+    ax.scatter(missing, np.full(len(missing), y_top / 1.5), color=color, **FAIL_MARKER)
     worst = rows.loc[rows["gap_pct"].idxmax()] if rows["gap_pct"].notna().any() else None
     if worst is not None and worst["gap_pct"] > 10 * GAP_FLOOR_PCT:
         leftmost = worst["n"] == rows["n"].min()          # name it inside the panel, on the side with room
@@ -89,8 +105,12 @@ def fig_gap(store, options, colors, out):
     for ax in axes[:, 0]:
         ax.set_ylabel("gap to f_L [%]")
         log_ticks(ax)
-    handles = [Line2D([], [], color="0.3", marker="o", ms=2.5, lw=0.9,
-                      label="one line per terrain (median over seeds)"),
+    spread = table["instance"].nunique() > MAX_TERRAIN_LINES
+    lines = [Line2D([], [], color="0.3", marker="o", ms=2.5, lw=1.2, label="median over terrains"),
+             Patch(color="0.3", alpha=0.25, label="middle half of the terrains"),
+             Line2D([], [], color="0.3", ls=":", label="dotted: the worst terrain")] if spread else \
+        [Line2D([], [], color="0.3", marker="o", ms=2.5, lw=0.9, label="one line per terrain (median over seeds)")]
+    handles = [*lines,
                Patch(color="0.5", alpha=0.3, label="bars, right axis: share of runs reaching f_L (within τ)"),
                Line2D([], [], color="0.3", marker="x", ls="none", label="x at the top: no feasible result")]
     if has_t_ref:
@@ -99,13 +119,15 @@ def fig_gap(store, options, colors, out):
     footnote(fig, F_L_TEXT + f". Gap = (mission − f_L) / f_L; at or below {GAP_FLOOR_PCT:g} % a run is drawn on "
              "the floor line.")
     fig.subplots_adjust(wspace=0.35, hspace=0.45)
+    drawn = (f"A terrain's gap is the median over seeds of its feasible runs; with {table['instance'].nunique()} "
+             "terrains a panel draws, per N, their median (line), their middle half (band) and the worst terrain "
+             "(dotted)") if spread else "Each thin line is one terrain (median over seeds of the feasible runs)"
     return Artifact("fig_gap_vs_n", "figure", "Gap to the best-known value f_L vs N, every terrain",
-                    f"One panel per solver. {F_L_TEXT}. Each thin line is one terrain (median over seeds of the "
-                    f"feasible runs); gaps at or below {GAP_FLOOR_PCT:g} % (including 0, f_L reached) sit on the "
-                    "labelled floor line, they are not measured values; x on the top edge: the terrain has no "
-                    "feasible result at that N. Grey bars (right axis): the share of runs whose final point is "
-                    f"feasible and within τ = {options.tau:g} of f_L (Table 2's success). Dashed: how far f_L is "
-                    "above the continuous optimum t_ref, the part of any gap to t_ref that more waypoints, not a "
-                    "better solver, would close. The worst terrain of a panel is named.",
+                    f"One panel per solver. {F_L_TEXT}. {drawn}; gaps at or below {GAP_FLOOR_PCT:g} % (including 0, "
+                    "f_L reached) sit on the labelled floor line, they are not measured values; x on the top edge: "
+                    "a terrain has no feasible result at that N. Grey bars (right axis): the share of runs whose "
+                    f"final point is feasible and within τ = {options.tau:g} of f_L (Table 2's success). Dashed: how "
+                    "far f_L is above the continuous optimum t_ref, the part of any gap to t_ref that more "
+                    "waypoints, not a better solver, would close. The worst terrain of a panel is named.",
                     save(fig, out, "fig_gap_vs_n") + write_table(table.drop(columns="instance"), out, "fig_gap_vs_n",
                                                                  markdown=False))

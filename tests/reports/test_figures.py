@@ -240,3 +240,20 @@ def test_fig4_keeps_its_axis_to_the_curves_when_one_terrain_limit_is_far_above()
     plt.close(fig)
     assert median == 12.0 and above == 1
     assert 12.0 < top < 13.0 and top - bottom < 10.0
+
+
+def test_a_panel_of_many_terrains_draws_their_spread_not_a_line_each(monkeypatch):
+    """Past MAX_TERRAIN_LINES terrains a gap panel draws, per N, the median, the middle half and the worst terrain
+    (4 terrains at N = 3 with gaps 1..4 %: median 2.5, quartiles 1.75 and 3.25, worst 4), and one x where any
+    terrain has no feasible result."""
+    monkeypatch.setattr(fig_gap_module, "MAX_TERRAIN_LINES", 2)
+    rows = pd.DataFrame({"instance": list("abcd") * 2, "terrain": list("abcd") * 2, "n": [3] * 4 + [5] * 4,
+                         "gap_pct": [1.0, 2.0, 3.0, 4.0, 1.0, np.nan, np.nan, 2.0], "reached": 1, "runs": 1})
+    fig, ax = plt.subplots()
+    fig_gap_module.panel(ax, rows, "C0", 100.0)
+    median, worst = ax.lines
+    assert median.get_ydata()[0] == 2.5 and worst.get_ydata()[0] == 4.0
+    band = ax.collections[0].get_paths()[0].vertices
+    assert set(band[band[:, 0] == 3, 1]) == {1.75, 3.25}        # at N = 5 the two feasible terrains: 1.25, 1.75
+    assert ax.collections[1].get_offsets()[:, 0].tolist() == [5.0]
+    plt.close(fig)

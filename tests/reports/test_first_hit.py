@@ -12,6 +12,7 @@ from roverbench.reports.data.first_hit import (
     more_wild_targets,
     precision_targets,
     records,
+    run_order,
 )
 from support.first_hit import first_hit_store
 
@@ -95,3 +96,12 @@ def test_a_first_hit_is_the_earliest_record_at_or_below_the_target_even_after_a_
     assert hits["evals"].tolist() == [10.0, 20.0, 20.0, np.inf, 5.0, np.inf]
     assert hits["wall"].tolist() == [1.0, 2.0, 2.0, np.inf, 0.5, np.inf]
     assert hits[["key", "target", "f_target"]].equals(targets)
+
+
+def test_records_out_of_order_are_ranked_by_run_then_cost():
+    """Runs stored apart and records stored out of cost order come out grouped by run, each in rising cost (NaN
+    last), as a full lexicographic sort orders them."""
+    run = np.array([2, 0, 0, 2, 1, 0, 1, 2])
+    cost = np.array([5.0, 1.0, 3.0, 1.0, np.nan, 2.0, 0.5, 7.0])
+    order = run_order(run, cost)
+    assert order.tolist() == np.lexsort((cost, run)).tolist() == [1, 5, 2, 6, 4, 3, 0, 7]

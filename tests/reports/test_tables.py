@@ -8,7 +8,7 @@ from roverbench.reports.data.numbers import sig, spread
 from roverbench.reports.sections import success_by_terrain
 from roverbench.reports.sections.best_known import best_known_check
 from roverbench.reports.sections.tables import status_table, table2
-from roverbench.reports.table_io import to_markdown
+from roverbench.reports.table_io import to_markdown, write_csv
 from support.report_store import MULTISTART, PAPER, make_store
 
 
@@ -179,3 +179,11 @@ def test_success_by_terrain_counts_every_n_and_seed_per_terrain(tmp_path):
     md = (tmp_path / "success_by_terrain.md").read_text()
     assert "| gaussian seed 2 | " + "3/3 (100 %) | " * 4 + "3/6 (50 %) | 3/3 (100 %) |" in md
     assert art.files == ["success_by_terrain.csv", "success_by_terrain.md"]
+
+
+def test_a_table_arrow_cannot_type_is_written_by_pandas(tmp_path):
+    """A column mixing numbers and text (arrow has no type for it) still makes a CSV that reads back the same."""
+    frame = pd.DataFrame({"solver": ["sqp", "sa"], "value": [1.5, "none yet"], "reached": [True, False]})
+    write_csv(frame, tmp_path / "mixed.csv")
+    back = pd.read_csv(tmp_path / "mixed.csv")
+    assert back["value"].tolist() == ["1.5", "none yet"] and back["reached"].tolist() == [True, False]
