@@ -56,7 +56,7 @@ def converged(runs, tau):
 
 def nearest_n(available, wanted):
     """The N in `available` closest to `wanted` (ties go to the smaller N)."""
-    values = sorted(set(int(n) for n in available))
+    values = sorted(set(int(n) for n in pd.unique(np.asarray(available))))
     if not values:
         raise ValueError("no N values to choose from")
     return min(values, key=lambda n: (abs(n - wanted), n))

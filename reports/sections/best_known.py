@@ -51,11 +51,13 @@ def found_text(rec):
 
 def check_rows(runs, at, labels, group, rtol):
     """Raw and shown rows, one per terrain, with a column per solver."""
-    table = misses(runs, int(at["n"].iloc[0]), rtol).set_index(["instance", "label"])
+    table = misses(runs, int(at["n"].iloc[0]), rtol).set_index(["instance", "label"]).to_dict("index")
+    terrains = dict(list(at.groupby("instance", sort=False)))
+    statuses = at.groupby(["instance", "label"], observed=True)["status"].unique().to_dict()
     raw, shown = [], []
     for instance in instance_order(at):
-        cells = at[at["instance"] == instance]
-        rows = {label: table.loc[(instance, label)] for label in labels if (instance, label) in table.index}
+        cells = terrains[instance]
+        rows = {label: table[(instance, label)] for label in labels if (instance, label) in table}
         best = cells["f_L_shared"].min()
         rec = {"terrain": cells["instance_label"].iloc[0], "terrain_seed": cells["terrain_seed"].iloc[0],
                "straight_time": cells["straight_time"].median(), "f_L": best, "f_L_by": cells["f_L_by"].iloc[0],
@@ -66,8 +68,7 @@ def check_rows(runs, at, labels, group, rtol):
             rec.update({f"{label}_mission_time": np.nan if r is None else r["time"],
                         f"{label}_miss_pct": np.nan if r is None else r["miss"] * 100,
                         f"{label}_reached": r is not None and bool(r["reached"])})
-            statuses = sorted(cells.loc[cells["label"] == label, "status"].unique())
-            row[label] = cell_text(r, statuses)
+            row[label] = cell_text(r, sorted(statuses.get((instance, label), ())))
         text, agree, group_reached = verdict(rows, group, rtol)
         group_misses = [rows[s]["miss"] for s in group if s in rows and np.isfinite(rows[s]["miss"])]
         rec.update({"all_reached": group_reached == len(group), "schemes_agree": agree,

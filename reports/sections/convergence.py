@@ -1,5 +1,6 @@
 """Anytime curves from the traces table: best-so-far mission time vs charged evaluations and vs wall time."""
 import numpy as np
+import pandas as pd
 from matplotlib.lines import Line2D
 
 from roverbench.reports.artifact import Artifact
@@ -29,7 +30,12 @@ def median_curves(traces, x, grid):
     """Per label: the median and the worst (largest) over its runs of the best-so-far excess on `grid`."""
     curves = {}
     for label, rows in traces.groupby("label", observed=True):
-        runs = np.vstack([best_so_far(r[x], r["excess_pct"], grid) for _, r in rows.groupby("key")])
+        run = pd.factorize(rows["key"])[0]
+        order = np.argsort(run, kind="stable")
+        split = np.flatnonzero(np.diff(run[order])) + 1         # one stretch of records per run
+        runs = np.vstack([best_so_far(xs, values, grid) for xs, values in
+                          zip(np.split(rows[x].to_numpy(float)[order], split),
+                              np.split(rows["excess_pct"].to_numpy(float)[order], split))])
         curves[label] = (np.median(runs, axis=0), runs.max(axis=0))
     return curves
 

@@ -18,16 +18,19 @@ def success_frames(store, tau):
     passed = converged(runs, tau)
     counted = judged(runs, store.leave_one_out)
     labels = runs.drop_duplicates("instance").set_index("instance")["instance_label"]
+    counts = pd.DataFrame({"instance": runs["instance"], "label": runs["label"], "hits": passed & counted,
+                           "total": counted}).groupby(["instance", "label"], observed=True).sum()
+    counts = counts.astype(int).to_dict("index")
     raw, shown = [], []
     for instance in instance_order(runs):
         row = {"Terrain": labels[instance]}
         for label in store.labels:
-            cells = (runs["instance"] == instance) & (runs["label"] == label)
-            hits, total = int((passed & cells & counted).sum()), int((cells & counted).sum())
-            if cells.any():
+            cell = counts.get((instance, label))
+            if cell:
+                hits, total = cell["hits"], cell["total"]
                 raw.append({"terrain": labels[instance], "solver": label, "success": hits, "judged": total,
                             "success_rate": hits / total if total else float("nan")})
-            row[label] = share(hits, total) if cells.any() else "not run"
+            row[label] = share(cell["hits"], cell["total"]) if cell else "not run"
         shown.append(row)
     return pd.DataFrame(raw), pd.DataFrame(shown)
 
