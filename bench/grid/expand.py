@@ -66,7 +66,11 @@ def expand(config):
     plugins = _solvers(config)
     selected = _iterate_filter(config, plugins)
     cells, seen, sources = [], {}, {}
-    for (where, problem), (label, plugin, options) in itertools.product(planned, plugins):
+    fixed = [{"solver": label, "solver_name": solvers_lib.canonical_name(plugin, options),
+              "solver_family": plugin.family, "solver_params": json.dumps(options, sort_keys=True, default=str),
+              "solver_version": str(plugin.version), "stochastic": bool(plugin.stochastic),
+              "solver_source": module_hash(plugin.solve, sources)} for label, plugin, options in plugins]
+    for (where, problem), ((label, plugin, options), solver) in itertools.product(planned, zip(plugins, fixed)):
         problem_key, params = problem.key, problem.recipe[1]
         terrain_seed = problem.source_params.get("seed")
         seeds = range(config.repetitions) if plugin.stochastic else [0]
@@ -80,14 +84,9 @@ def expand(config):
             cells.append(Cell(
                 key=key, recipe=problem.recipe, n=problem.n,
                 problem_key=problem_key, source=problem.source, problem_params=params,
-                terrain_seed=terrain_seed, m=problem.recipe[2],
-                solver=label, solver_name=solvers_lib.canonical_name(plugin, options), solver_family=plugin.family,
-                solver_params=json.dumps(options, sort_keys=True, default=str),
-                solver_version=str(plugin.version), stochastic=bool(plugin.stochastic), seed=seed,
-                gradient=gradient, budget=budget,
-                record_iterates=selected(label, plugin, options, problem.n, terrain_seed, seed),
-                cost=_cost(problem.n, plugin, gradient, budget),
-                kernels=problem.kernels, solver_source=module_hash(plugin.solve, sources)))
+                terrain_seed=terrain_seed, m=problem.recipe[2], seed=seed, gradient=gradient, budget=budget,
+                record_iterates=selected(label, solver["solver_name"], problem.n, terrain_seed, seed),
+                cost=_cost(problem.n, plugin, gradient, budget), kernels=problem.kernels, **solver))
     return Grid(cells=tuple(cells), problems=ProblemsByKey([p for _, p in planned], built))
 
 
@@ -181,8 +180,8 @@ def _iterate_filter(config, plugins):
             if v not in known:
                 raise ConfigError(f"config key 'iterates.solver': {v!r} is not one of the grid's solvers")
 
-    def selected(label, plugin, options, n, terrain_seed, seed):
-        values = {"solver": (label, solvers_lib.canonical_name(plugin, options)), "n": (n,),
+    def selected(label, name, n, terrain_seed, seed):
+        values = {"solver": (label, name), "n": (n,),
                   "terrain_seed": (terrain_seed,), "seed": (seed,)}
         return all(any(v in spec[key] for v in values[key]) for key in spec)
     return selected

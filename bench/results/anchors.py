@@ -71,9 +71,13 @@ def least_points(runs, by, points=None):
     value (NaN there)."""
     group = _groups(runs, by).to_numpy()
     found = _candidates(runs, points)
-    found = found.assign(group=group[found["row"]]).sort_values("value", kind="stable").drop_duplicates("group")
-    least = found.set_index("group").reindex(group)
-    return least["row"].fillna(-1).to_numpy(int), least["value"].to_numpy(float)
+    order = np.argsort(found["value"].to_numpy(float), kind="stable")
+    row, value = found["row"].to_numpy()[order], found["value"].to_numpy(float)[order]
+    first = np.unique(group[row], return_index=True)[1]        # each group's least, the first among equals
+    groups = group.max() + 1 if len(group) else 0
+    holder, least = np.full(groups, -1), np.full(groups, np.nan)
+    holder[group[row[first]]], least[group[row[first]]] = row[first], value[first]
+    return holder[group], least[group]
 
 
 def best_values(runs, by, points=None):

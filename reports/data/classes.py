@@ -1,6 +1,8 @@
 """Problem classes (smooth, rugged, constrained, real), vehicle models and terrains of a store's rows."""
 import json
 
+import numpy as np
+
 CLASSES = {"smooth": "Smooth terrain (gaussian, no keep-out zones)",
            "rugged": "Rugged terrain (crater fields, no keep-out zones)",
            "constrained": "Keep-out zones (any terrain with zones)",
@@ -47,11 +49,25 @@ def model_order(models):
     return [m for m in MODELS if m in models] + sorted(set(models) - set(MODELS))
 
 
+def per_recipe(runs, make):
+    """make(problem, problem_params, m) for each row, called once per distinct triple (10^5 rows hold a few
+    thousand), as an object array."""
+    recipe = runs[["problem", "problem_params", "m"]].astype(object)
+    number = recipe.groupby(list(recipe.columns), dropna=False, sort=False).ngroup().to_numpy()
+    distinct = recipe.drop_duplicates().itertuples(index=False)        # in the order ngroup numbers them
+    values = np.empty(number.max() + 1 if len(number) else 0, dtype=object)
+    values[:] = [make(*row) for row in distinct]
+    return values[number]
+
+
 def describe(runs):
     """Add the columns problem_class, vehicle_model, terrain and has_zones to normalized runs (in place)."""
-    params = [params_of(p) for p in runs["problem_params"]]
-    runs["problem_class"] = [problem_class(prob, p) for prob, p in zip(runs["problem"], params)]
-    runs["vehicle_model"] = [vehicle_model(p) for p in params]
-    runs["terrain"] = [terrain_key(prob, p, m) for prob, p, m in zip(runs["problem"], params, runs["m"])]
-    runs["has_zones"] = [bool(zones_of(p)) for p in params]
+    def columns(problem, params_json, m):
+        params = params_of(params_json)
+        return (problem_class(problem, params), vehicle_model(params), terrain_key(problem, params, m),
+                bool(zones_of(params)))
+    described = per_recipe(runs, columns)
+    for i, name in enumerate(("problem_class", "vehicle_model", "terrain", "has_zones")):
+        runs[name] = [row[i] for row in described]
+    runs["has_zones"] = runs["has_zones"].astype(bool)
     return runs

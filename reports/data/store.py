@@ -16,7 +16,7 @@ import pandas as pd
 
 from roverbench.bench.results.contract import BOUND_TOL, LEGACY_STATUSES, ZONE_TOL
 from roverbench.reports.data import combine, sources, targets
-from roverbench.reports.data.classes import describe, params_of, vehicle_model, zones_of
+from roverbench.reports.data.classes import describe, params_of, per_recipe, vehicle_model, zones_of
 from roverbench.reports.data.keys import keys_at, rows_of, taken
 from roverbench.reports.data.labels import solver_labels
 from roverbench.reports.data.sources import ReportError
@@ -127,7 +127,7 @@ def normalize_runs(runs):
     runs["best_known_by"] = runs["best_known_by"].astype(object) if "best_known_by" in runs else None
     derive_values(runs)
     runs["feasible"] = judged_feasible(runs)
-    runs["instance"] = [instance_key(p, q, m) for p, q, m in zip(runs["problem"], runs["problem_params"], runs["m"])]
+    runs["instance"] = per_recipe(runs, instance_key)
     runs["instance_label"] = instance_labels(runs)
     describe(runs)
     labelled(runs)

@@ -14,10 +14,12 @@ LEAVE_ONE_OUT = ("leave-one-out: every verdict judges a solver against the best 
 
 
 def trace_points(traces):
-    """The traces' best-so-far values as (key, mission_time) points (None without traces)."""
+    """Each traced run's least best-so-far value as a (key, mission_time) point, in the runs' order (None without
+    traces): a best-known value needs no record but a run's best."""
     if traces is None or traces.empty or "best_mission_time" not in traces:
         return None
-    return traces[["key", "best_mission_time"]].rename(columns={"best_mission_time": "mission_time"})
+    least = traces.groupby("key", observed=True, sort=True)["best_mission_time"].min()
+    return pd.DataFrame({"key": least.index, "mission_time": least.to_numpy(float)})
 
 
 def found_by(runs, points):
