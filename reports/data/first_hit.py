@@ -26,12 +26,12 @@ def charged(nfev, ngev, gradient, g, stored=None):
 
 def records(store, g):
     """Every run's improving records (its trace rows, then its final point when it counts: usable) with their
-    key, label, instance and N and their costs: evals = the charged evaluations (older stores: nfev + g·ngev) and
+    key, label and N and their costs: evals = the charged evaluations (older stores: nfev + g·ngev) and
     wall = wall time, plus reference_time for a run that used the harness's reference."""
     runs = store.runs
-    traced = rows_of(store.traces["key"], runs) if not store.traces.empty else np.zeros(0, int)
+    traced = rows_of(store.traces["key"], runs) if not store.traces.empty else np.zeros(0, np.int32)
     mine = traced >= 0
-    cell = np.concatenate([traced[mine], np.flatnonzero(usable(runs))])
+    cell = np.concatenate([traced[mine], np.flatnonzero(usable(runs)).astype(np.int32)])
     final = runs.iloc[cell[mine.sum():]]
 
     def both(trace_column, run_column):
@@ -40,7 +40,7 @@ def records(store, g):
     nfev, ngev, stored = both("nfev", "nfev"), pd.Series(both("ngev", "ngev")), pd.Series(both("charged", "charged"))
     extra = runs["reference_time"].fillna(0.0).where(runs["uses_reference"], 0.0).to_numpy(float)[cell]
     return pd.DataFrame({"key": keys_at(cell, runs), "label": taken(runs["label"], cell),
-                         "instance": taken(runs["instance"], cell), "n": runs["n"].to_numpy()[cell],
+                         "n": runs["n"].to_numpy()[cell],
                          "best_mission_time": both("best_mission_time", "mission_time"),
                          "evals": charged(nfev, ngev, runs["gradient"].to_numpy()[cell], g, stored).to_numpy(float),
                          "wall": both("wall_time", "wall_time") + extra})
@@ -66,15 +66,16 @@ def first_hits(recs, targets):
     (an as-of join by the run's number, so memory stays records + targets, not their product)."""
     joined = targets.reset_index(drop=True)
     cells = pd.Index(pd.unique(joined["key"]))         # the runs targeted, numbered
-    order = pd.DataFrame({"row": np.arange(len(joined)), "cell": cells.get_indexer(joined["key"]),
+    order = pd.DataFrame({"row": np.arange(len(joined)), "cell": cells.get_indexer(joined["key"]).astype(np.int32),
                           "f_target": joined["f_target"].to_numpy(float)})
     order = order.dropna(subset=["f_target"]).sort_values("f_target", kind="stable")
-    cell = cells.get_indexer(pd.Series(recs["key"]).astype("category"))
+    cell = cells.get_indexer(pd.Series(recs["key"]).astype("category")).astype(np.int32)
     mine = cell >= 0
     cell, best = cell[mine], recs["best_mission_time"].to_numpy(float)[mine]
     for measure in ("evals", "wall"):
-        ranked = run_order(cell, recs[measure].to_numpy(float)[mine])
-        run, cost = cell[ranked], recs[measure].to_numpy(float)[mine][ranked]
+        cost = recs[measure].to_numpy(float)[mine]
+        ranked = run_order(cell, cost)
+        run, cost = cell[ranked], cost[ranked]
         so_far = pd.Series(best[ranked]).groupby(run, sort=False).cummin().to_numpy()[::-1]
         run, cost = run[::-1], cost[::-1]               # a stable sort by best so far of the records taken in
         by_value = np.argsort(so_far, kind="stable")    # falling cost puts a run's costlier record first among equals

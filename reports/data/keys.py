@@ -5,10 +5,10 @@ import pandas as pd
 
 
 def rows_of(keys, runs):
-    """The position in runs of each key's row (-1 where runs has none), as an int array; each distinct key is
-    looked up once."""
+    """The position in runs of each key's row (-1 where runs has none), as an int32 array (millions of trace rows);
+    each distinct key is looked up once."""
     keys = pd.Series(keys).astype("category")
-    at = np.append(pd.Index(runs["key"]).get_indexer(keys.cat.categories), -1)    # code -1 (a missing key) -> -1
+    at = np.append(pd.Index(runs["key"]).get_indexer(keys.cat.categories), -1).astype(np.int32)  # code -1 -> -1
     return at[keys.cat.codes.to_numpy()]
 
 

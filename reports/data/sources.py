@@ -70,8 +70,9 @@ def store_source(path, name=None, against=False):
     broken = None if why == "in use by a run" else archive_lib.half_written(path)
     if broken:
         raise ReportError(f"{path}: {broken}; `roverbench run` on it again repairs it")
-    return Source(name or path.resolve().name, path, raw, read_frame(path, "traces", TRACE_COLUMNS), read_frame(path, "iterates"),
-                  meta, against=against, warnings=[f"{path}: {why}"] if why else [])
+    traces = read_frame(path, "traces", TRACE_COLUMNS)
+    return Source(name or path.resolve().name, path, raw, traces, read_frame(path, "iterates"), meta,
+                  against=against, warnings=[f"{path}: {why}"] if why else [])
 
 
 def archived_source(archive, name, against=True):

@@ -188,12 +188,13 @@ def declared_grad_cost(meta, notes):
 
 
 CELL_COLUMNS = ("label", "solver", "problem_key", "instance", "instance_label", "n", "seed", "straight_time")
+TRACE_CELL_COLUMNS = ("label", "n")     # what the sections read beside a trace record; the rest is the run's, by key
 
 
-def attach_cells(table, runs, name, notes):
-    """Give trace/iterate rows their cell's columns (CELL_COLUMNS) by key: runs is the authority on what a key is.
-    Rows are matched by category codes and the cell's text columns come as categories, so millions of trace rows
-    cost integers, not strings."""
+def attach_cells(table, runs, name, notes, columns=CELL_COLUMNS):
+    """Give trace/iterate rows `columns` of their cell by key (a table's own copies are dropped: runs is the
+    authority on what a key is). Rows are matched by category codes and the cell's text columns come as
+    categories, so millions of trace rows cost integers, not strings."""
     if table is None or table.empty:
         notes.append(f"no {name} table in the store")
         return pd.DataFrame()
@@ -203,7 +204,7 @@ def attach_cells(table, runs, name, notes):
     kept = cell >= 0
     joined = table.loc[kept, [c for c in table.columns if c not in CELL_COLUMNS]].reset_index(drop=True)
     joined["key"] = keys_at(cell[kept], runs)
-    for column in CELL_COLUMNS:
+    for column in columns:
         joined[column] = taken(runs[column], cell[kept])
     if len(joined) < len(table):
         notes.append(f"{len(table) - len(joined)} {name} row(s) belong to no cell in runs and are ignored")
@@ -232,7 +233,7 @@ def load_stores(found, every_cell=False):
     meta = found[0].meta
     if not meta:
         notes.append("no meta.json in the store")
-    traces = attach_cells(merged.traces, runs, "traces", notes)
+    traces = attach_cells(merged.traces, runs, "traces", notes, TRACE_CELL_COLUMNS)
     if not traces.empty and "ngev" not in traces:
         traces["ngev"] = 0
         notes.append("the traces have no ngev (an older store): gradient evaluations before a first hit count as 0")

@@ -18,6 +18,8 @@ from roverbench.reports.style import (
     solver_markers,
 )
 
+RASTER_POINTS = 2000    # more dots than this are drawn as pixels in the SVG too: a vector file of 10^5 dots is 20 MB
+
 
 def axis_n(ax, runs):
     """x axis of N: every N as a tick (up to 15), room for the offsets."""
@@ -76,7 +78,7 @@ def shortfall(ax, runs, labels, colors):
     for label in labels:
         per = per_instance(ok[ok["label"] == label], "short")
         ax.scatter(per["n"] + shift[label], per["short"], s=14, marker=markers[label], edgecolors=colors[label],
-                   alpha=0.75, lw=0.8, facecolors="none")
+                   alpha=0.75, lw=0.8, facecolors="none", rasterized=len(per) > RASTER_POINTS)
         mark_failures(ax, runs[runs["label"] == label].assign(short=np.nan), "short", colors[label], shift[label],
                       edge=0.97)
     axis_n(ax, runs)
