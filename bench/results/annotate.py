@@ -36,13 +36,14 @@ def feasible(runs):
 
 def best_known(store):
     """problem key -> (least feasible mission time the store evaluated (rows of every status and traces), who
-    evaluated it: "SOLVER seed S"); ties go to the row stored first."""
+    evaluated it: "SOLVER seed S"); ties go to the final point, then to the run stored first."""
     runs = store.read("runs", columns=["key", "problem_key", "solver", "seed", "mission_time", "bound_violation",
                                        "feasible"]).to_pandas()
     finals = runs[feasible(runs) & np.isfinite(runs.mission_time)][["key", "problem_key", "mission_time"]]
-    traces = store.read("traces", columns=["key", "best_mission_time"]).to_pandas()
+    traces = store.read("traces", columns=["key", "best_mission_time"])      # millions of rows: each run's least
+    traced = traces.group_by("key", use_threads=False).aggregate([("best_mission_time", "min")]).to_pandas()
+    traced = traced.rename(columns={"best_mission_time_min": "mission_time"})
     cells = runs.set_index("key")
-    traced = traces.rename(columns={"best_mission_time": "mission_time"})
     traced = traced.assign(problem_key=traced.key.map(cells.problem_key)).dropna(subset=["problem_key"])
     points = pd.concat([finals, traced], ignore_index=True)
     points = points[np.isfinite(points.mission_time)]
