@@ -1,6 +1,8 @@
 """Dask executor: cells as tasks pinned to checked workers of a cluster (an existing scheduler, or a LocalCluster
 listening on 127.0.0.1 only).
 
+The client builds each terrain once and sends it to every worker (scattered), so that no worker builds one.
+
 A worker that joins (restarted ones included) first runs a check task: its environment fingerprint, which the
 client compares with its own; a worker that differs is refused (one line on stderr) and gets no cell. A checked
 worker gets one cell at a time whatever its threads (pinned to one, said once on stderr): concurrent cells in one
@@ -25,6 +27,7 @@ from distributed import Client, LocalCluster, wait
 from roverbench.bench.execution.jobs import Retries, lost, take
 from roverbench.bench.execution.local import STARTUP_LIMIT, WARMUP_LIMIT, ExecutorError, limit_threads
 from roverbench.bench.execution.worker import START_TOPIC, dask_cell, dask_check
+from roverbench.bench.grid.recipe import rebuild
 
 WARMUP_SLACK = 1.0          # s beyond the warm-up limit before a cell that never started is sent again, cold
 MEMBERSHIP_EVERY = 0.2      # s between polls of the scheduler's worker list
@@ -69,6 +72,7 @@ class DaskExecutor:
         self._workers, self._starts, self._killers = {}, {}, []
         self._pending, self._running, self._retries, self._cold, self._warm = deque(), {}, Retries(), set(), {}
         self._ever_ready = False
+        self._terrains = {}             # recipe -> its terrain, built here once and scattered (a Future)
         self._config = contextlib.ExitStack()
 
     def start(self):
@@ -142,17 +146,42 @@ class DaskExecutor:
             while (worker.state == "ready" and used < worker.threads
                    and (job := take(self._pending, [t.job for t in self._running.values()])) is not None):
                 start = None if job.warm_up_as in self._cold else self._warm.get(job.warm_up_as)
-                future = self._client.submit(dask_cell, job, start, pure=False, workers=[worker.address],
+                future = self._client.submit(dask_cell, job, start, self._scattered([job]), pure=False,
+                                             workers=[worker.address],
                                              allow_other_workers=False, key=f"cell-{job.key}-{time.time_ns()}")
                 self._running[future] = _Task(job, worker, time.monotonic(), time.time(), start is not None)
                 used += 1
 
+    def _scattered(self, jobs):
+        """(recipe, terrain Future) of the jobs' terrains: each built here once and sent to every worker, so that
+        no worker builds it and a DEM file only this machine can read still reaches the cluster. Sent to all at
+        once (a worker joining later copies it from another): a copy fetched from a busy worker would wait on
+        that worker's solve. Each worker holds every terrain of the grid, as one that had built them would."""
+        wanted = {job.recipe: job.n for job in jobs if getattr(job, "recipe", None) is not None}
+        for recipe, n in wanted.items():
+            if recipe not in self._terrains or self._lost(recipe):
+                try:
+                    self._terrains[recipe] = self._client.scatter(rebuild(recipe, n, {}), hash=False,
+                                                                  broadcast=True)
+                except Exception:  # the worker builds it again, and its error becomes the job's row
+                    self._terrains[recipe] = None
+        return [(recipe, self._terrains[recipe]) for recipe in wanted if self._terrains[recipe] is not None]
+
+    def _lost(self, recipe):
+        """The recipe's scattered terrain is gone from the cluster (every worker holding it was lost)."""
+        terrain = self._terrains.get(recipe)
+        return terrain is not None and terrain.status != "finished"
+
     def _collect(self):
-        """The finished tasks' results (a worker past its memory limit is replaced)."""
+        """The finished tasks' results (a worker past its memory limit is replaced); a task that failed because
+        its terrain was lost with a worker is sent again (with the terrain scattered again)."""
         for future in [f for f in self._running if f.done()]:
             if future not in self._running:             # sent again: its worker was replaced meanwhile
                 continue
             task = self._running.pop(future)
+            if future.status == "error" and self._lost(getattr(task.job, "recipe", None)):
+                self._pending.appendleft(task.job)
+                continue
             result = _result(future, task)
             self._starts.pop(future.key, None)
             if result.replace_worker:
@@ -212,7 +241,8 @@ class DaskExecutor:
                           "more cells at once start more worker processes with --nthreads 1", file=sys.stderr)
                 worker = self._workers[address] = _Worker(address, 1)
                 worker.check = self._client.submit(dask_check, environment.fingerprint, list(warmup), self.memory,
-                                                   pure=False, workers=[address], allow_other_workers=False,
+                                                   self._scattered(warmup), pure=False, workers=[address],
+                                                   allow_other_workers=False,
                                                    key=f"check-{address}-{time.time_ns()}")
         for address in [a for a in self._workers if a not in present]:
             worker = self._workers.pop(address)

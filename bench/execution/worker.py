@@ -58,6 +58,11 @@ class WorkerState:
         self._problems[(cell.recipe, cell.n)] = problem
         return problem
 
+    def take_terrains(self, terrains):
+        """Take (recipe, built base Problem) pairs the client scattered, so that this worker builds none of them."""
+        for recipe, base in terrains:
+            self._bases.setdefault(recipe, base)
+
     def import_all(self):
         """Import the libraries and discover the plugins (done before the grid is known)."""
         import roverbench.bench.cell.solve  # noqa: F401 - imports problems and solvers
@@ -273,9 +278,10 @@ def _dask_state():
     return _STATE
 
 
-def dask_check(expected, cells, memory_limit):
+def dask_check(expected, cells, memory_limit, terrains=()):
     """First task on a Dask worker: its fingerprint and nanny; when the fingerprint is the client's, also the
-    cells' problems built and the calibration timed (the client compares, so old code here cannot lie)."""
+    cells' problems made from the scattered `terrains` ((recipe, base) pairs) and the calibration timed (the
+    client compares, so old code here cannot lie)."""
     from distributed import get_worker
 
     from roverbench.bench.execution import fingerprint
@@ -285,17 +291,19 @@ def dask_check(expected, cells, memory_limit):
     actual = fingerprint.compute()
     if actual == expected:
         state.memory = memory.resolve(memory_limit)
+        state.take_terrains(terrains)
         state.prepare(cells)
     return {"fingerprint": actual, "nanny": get_worker().nanny}
 
 
-def dask_cell(cell, warmup):
-    """A cell task: warm up its solver (the first time this worker sees it, unless warmup is None), tell the
-    client the cell starts (its deadline runs from there), then run it. Tasks run in threads, so a hanging
-    warm-up cannot be interrupted here: the client replaces the worker."""
+def dask_cell(cell, warmup, terrains=()):
+    """A cell task: adopt its scattered terrain ((recipe, base) pairs), warm up its solver (the first time this
+    worker sees it, unless warmup is None), tell the client the cell starts (its deadline runs from there), then
+    run it. Tasks run in threads, so a hanging warm-up cannot be interrupted here: the client replaces the worker."""
     from distributed import get_worker
 
     state = _dask_state()
+    state.take_terrains(terrains)
     if warmup is not None:
         state.warm_up([warmup])
     worker = get_worker()
