@@ -19,8 +19,10 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.compute as pc
+import pyarrow.parquet as pq
 
 from roverbench.bench.results.contract import BOUND_TOL
+from roverbench.bench.results.store import key_codes
 
 COLUMNS = ("t_ref", "t_ref_lower", "gap", "best_known_n", "gap_best", "reference_seeded")
 FLAG = "reference_violated"
@@ -40,9 +42,8 @@ def best_known(store):
     runs = store.read("runs", columns=["key", "problem_key", "solver", "seed", "mission_time", "bound_violation",
                                        "feasible"]).to_pandas()
     finals = runs[feasible(runs) & np.isfinite(runs.mission_time)][["key", "problem_key", "mission_time"]]
-    traces = store.read("traces", columns=["key", "best_mission_time"])      # millions of rows: each run's least
-    traced = traces.group_by("key", use_threads=False).aggregate([("best_mission_time", "min")]).to_pandas()
-    traced = traced.rename(columns={"best_mission_time_min": "mission_time"})
+    parts = [_least_per_key(part) for part in store.parts("traces")]
+    traced = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame({"key": [], "mission_time": []})
     cells = runs.set_index("key")
     traced = traced.assign(problem_key=traced.key.map(cells.problem_key)).dropna(subset=["problem_key"])
     points = pd.concat([finals, traced], ignore_index=True)
@@ -51,6 +52,15 @@ def best_known(store):
     solvers, seeds = best.key.map(cells.solver), best.key.map(cells.seed)     # one lookup for all, not per row
     return {key: (float(time), _finder(solver, seed))
             for key, time, solver, seed in zip(best.problem_key, best.mission_time, solvers, seeds)}
+
+
+def _least_per_key(part):
+    """(key, mission_time) of each run's least best-so-far value in a traces part (millions of rows, a few per
+    key: read by key codes, the strings once per key)."""
+    keys, rows = key_codes(part)
+    best = pq.read_table(part, columns=["best_mission_time"]).column("best_mission_time").to_numpy()
+    least = pd.Series(best).groupby(rows.to_numpy()).min()
+    return pd.DataFrame({"key": keys.take(pa.array(least.index)).to_pylist(), "mission_time": least.to_numpy()})
 
 
 def _finder(solver, seed):

@@ -180,9 +180,8 @@ class Store:
     def _filter_part(self, part, keys, keep):
         """Rewrite (or delete) a part to the rows whose key is among `keys` (keep) or not (not keep); reads only
         the keys unless some row goes and some stays (vectorized: a traces part holds millions of rows)."""
-        column = pq.read_table(part, columns=["key"]).column("key")
-        values = keys if isinstance(keys, (pa.Array, pa.ChunkedArray)) else pa.array(list(keys), type=column.type)
-        mask = pc.is_in(column, value_set=values)
+        values = keys if isinstance(keys, (pa.Array, pa.ChunkedArray)) else pa.array(list(keys), type=pa.string())
+        mask = key_mask(part, values)
         mask = mask if keep else pc.invert(mask)
         if pc.all(mask).as_py() is not False:
             return
@@ -190,6 +189,21 @@ class Store:
             _write_atomic(part, pq.read_table(part).filter(mask))
         else:
             part.unlink()
+
+
+def key_codes(part):
+    """A part's key column read dictionary-encoded as (distinct keys, each row's index into them): a traces part
+    holds millions of rows of far fewer keys, and strings are read once per key."""
+    column = pq.read_table(part, columns=["key"], read_dictionary=["key"]).unify_dictionaries().column("key")
+    if not column.num_chunks:
+        return pa.array([], pa.string()), pa.array([], pa.int32())
+    return column.chunk(0).dictionary, pa.concat_arrays([chunk.indices for chunk in column.chunks])
+
+
+def key_mask(part, values):
+    """Per row of a part: its key is among `values` (each distinct key tested once)."""
+    keys, rows = key_codes(part)
+    return pc.take(pc.is_in(keys, value_set=values), rows)
 
 
 def _write_atomic(path, table):
