@@ -6,6 +6,7 @@
 Each check solves small seeded problems through the harness (the counted objective, its budget and its
 status rule) and looks only at what the harness observed.
 """
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,6 +14,7 @@ import numpy as np
 from roverbench import problems, solvers
 from roverbench.bench.cell.solve import solve_one
 from roverbench.bench.cell.status import slack
+from roverbench.problems import free
 
 TINY, SMALL, GENEROUS = 10, 90, 3000
 
@@ -33,47 +35,72 @@ def _problem():
     return problems.make("gaussian", n=3, m=200, seed=0)
 
 
+def _solve(spec, plugin, problem, **kwargs):
+    """solve_one in the formulation the plugin answers (a planner's is the free one)."""
+    return solve_one(problem, spec, formulation=plugin.formulation, **kwargs)
+
+
+def _straight_time(plugin, problem):
+    """The straight path's time in the plugin's formulation."""
+    if plugin.formulation == "free":
+        return free.evaluate(problem, free.straight_path(problem))["mission_time"]
+    return problem.straight_time
+
+
+def _spent(out, plugin, problem):
+    """What a solve spent in the budget's unit and the most it may (the budget plus one call): values for a waypoint
+    solver, the charged segment samples for a planner (one call at most a map diagonal's samples)."""
+    if plugin.formulation != "free":
+        return out.nfev, out.budget
+    t = problem.terrain
+    return out.charged, out.budget + math.ceil(math.hypot(t.x1 - t.x0, t.y1 - t.y0) / free.spacing(problem)) / (
+        problem.m - 1)
+
+
 def _counting(spec, plugin, problem):
-    out = solve_one(problem, spec, seed=7, budget=SMALL)
+    out = _solve(spec, plugin, problem, seed=7, budget=SMALL)
     best = [t for *_, t in out.trace]
-    ok = (0 < out.nfev <= SMALL and out.ngev <= SMALL and bool(best) and best[0] == problem.straight_time
+    spent, most = _spent(out, plugin, problem)
+    ok = (0 < spent <= most and out.ngev <= SMALL and bool(best) and best[0] == _straight_time(plugin, problem)
           and all(np.diff(best) < 0) and out.status != "error")
-    return ok, f"status {out.status}, nfev {out.nfev}, ngev {out.ngev} of {SMALL}: {out.message[:120]}"
+    return ok, f"status {out.status}, spent {spent:g}, ngev {out.ngev} of {SMALL}: {out.message[:120]}"
 
 
 def _tiny_budget(spec, plugin, problem):
-    out = solve_one(problem, spec, seed=3, budget=TINY)
-    near = TINY - out.nfev < slack(problem.n, TINY)
-    ok = out.nfev <= TINY and out.status in ("converged", "budget") and (out.status == "budget" or not near)
-    return ok, f"status {out.status} after {out.nfev} of {TINY} evaluations: {out.message[:120]}"
+    out = _solve(spec, plugin, problem, seed=3, budget=TINY)
+    spent, most = _spent(out, plugin, problem)
+    near = TINY - spent < slack(problem.n, TINY)
+    ok = spent <= most and out.status in ("converged", "budget") and (out.status == "budget" or not near)
+    return ok, f"status {out.status} after {spent:g} of {TINY} evaluations: {out.message[:120]}"
 
 
 def _generous_budget(spec, plugin, problem):
-    out = solve_one(problem, spec, seed=1, budget=GENEROUS)
-    ok = out.status in ("converged", "budget") and out.evaluation["mission_time"] <= problem.straight_time
+    out = _solve(spec, plugin, problem, seed=1, budget=GENEROUS)
+    straight = _straight_time(plugin, problem)
+    ok = out.status in ("converged", "budget") and out.evaluation["mission_time"] <= straight
     return ok, (f"status {out.status}, {out.evaluation.get('mission_time', float('nan')):.3f} s against the "
-                f"straight line's {problem.straight_time:.3f} s after {out.nfev} evaluations")
+                f"straight line's {straight:.3f} s after {out.nfev} evaluations")
 
 
 def _bounds(spec, plugin, problem):
     if not plugin.handles_bounds:
         return True, "the plugin does not claim to handle bounds"
-    out = solve_one(problem, spec, seed=5, budget=SMALL)
+    out = _solve(spec, plugin, problem, seed=5, budget=SMALL)
     return out.evaluation.get("bound_violation") == 0.0, f"bound violation {out.evaluation.get('bound_violation')}"
 
 
 def _determinism(spec, plugin, problem):
-    first, again = (solve_one(problem, spec, seed=11, budget=SMALL) for _ in range(2))
+    first, again = (_solve(spec, plugin, problem, seed=11, budget=SMALL) for _ in range(2))
     return first.y == again.y and first.nfev == again.nfev, f"nfev {first.nfev} then {again.nfev}"
 
 
 def _finite_points(spec, plugin, problem):
-    out = solve_one(problem, spec, seed=2, budget=SMALL)
+    out = _solve(spec, plugin, problem, seed=2, budget=SMALL)
     return "bad point" not in out.message, "asked for a non-finite point" if "bad point" in out.message else "none"
 
 
 def _status_honesty(spec, plugin, problem):
-    out = solve_one(problem, spec, seed=3, budget=TINY)
+    out = _solve(spec, plugin, problem, seed=3, budget=TINY)
     lied = out.exhausted and out.plugin_success is True
     return not lied, (f"plugin caught the budget's stop after {out.nfev} of {TINY} evaluations and reported "
                       f"success" if lied else f"plugin_success {out.plugin_success} with status {out.status}")
@@ -84,10 +111,19 @@ CHECKS = (("counting", _counting), ("tiny budget", _tiny_budget), ("generous bud
           ("status honesty", _status_honesty))
 
 
+def _missing_library(spec, plugin, problem):
+    """A SolverError of one line when the plugin's solve cannot import a library it needs (an optional extra)."""
+    out = _solve(spec, plugin, problem, seed=0, budget=TINY)
+    if out.raised is not None and issubclass(out.raised, ImportError):
+        raise solvers.SolverError(f"{plugin.name}: {out.message}")
+
+
 def run_checks(plugin_or_name):
-    """Every check's result (never raises for a failing plugin; a bad name raises SolverError)."""
+    """Every check's result (never raises for a failing plugin; a bad name, or a library the plugin needs missing,
+    raises SolverError)."""
     plugin, _ = solvers.resolve(plugin_or_name)
     problem = _problem()
+    _missing_library(plugin_or_name, plugin, problem)
     results = []
     for name, check in CHECKS:
         try:
@@ -127,8 +163,8 @@ def time_plugin(plugin_or_name, n, m=1000, budget=None, timeout=None, sample=Non
     plugin, _ = solvers.resolve(plugin_or_name)
     problem = problems.make("gaussian", n=n, m=m, seed=0)
     budget = plugin.default_budget(n) if budget is None else budget
-    solve_one(problem, plugin_or_name, seed=0, budget=min(budget, 20))     # compiled before the clock
-    out = solve_one(problem, plugin_or_name, seed=0, budget=sample or max(50, budget // 10))
+    _solve(plugin_or_name, plugin, problem, seed=0, budget=min(budget, 20))     # compiled before the clock
+    out = _solve(plugin_or_name, plugin, problem, seed=0, budget=sample or max(50, budget // 10))
     return Timing(n, m, float(out.charged), min(out.wall_time, out.cpu_time), budget, timeout)
 
 

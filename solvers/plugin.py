@@ -101,6 +101,9 @@ class Plugin:
     uses_reference: bool = False        # gets the harness's continuous reference; its rows carry its cost
     budget_driven: bool = False         # runs until the budget ends (no convergence test of its own: annealing,
                                         # evolution, space partitioning); its penalty mode is one round
+    formulation: str = "waypoints"      # what solve answers: "waypoints" (the counted objective; the harness reads
+                                        # its polyline in the free formulation too) or "free" (a planner: the counted
+                                        # segments, bench/cell/segments.py, and a polyline (k, 2) as SolverResult.y)
     options: Mapping = field(default_factory=dict)
     presets: Mapping = field(default_factory=dict)  # name -> option values (e.g. "tuned"); with any, options hold
                                                     # preset="default" and `NAME[preset=tuned]` selects one

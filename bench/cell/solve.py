@@ -13,11 +13,15 @@ from roverbench import solvers
 from roverbench.bench.cell.objective import CountedObjective
 from roverbench.bench.cell.result import CellResult
 from roverbench.bench.cell.status import judge
+from roverbench.problems import free
+
+FORMULATIONS = ("waypoints", "free")      # the paper's N waypoints at fixed x; any polyline (problems.free)
 
 
-def _run_plugin(plugin, options, objective, seed):
+def _run_plugin(plugin, options, objective, seed, shape=None):
     """plugin.solve with every way it can end turned into (result or None, errored, message, the class of the
-    exception the plugin raised or None, and its traceback or "")."""
+    exception the plugin raised or None, and its traceback or ""); `shape(y)` says whether the point's shape is
+    right (default: (objective.n,))."""
     try:
         result = plugin.solve(objective, dict(options), seed)
     except solvers.BudgetExhausted as exc:
@@ -32,7 +36,8 @@ def _run_plugin(plugin, options, objective, seed):
         nit = None if result.nit is None else int(result.nit)
     except (TypeError, ValueError, OverflowError) as exc:
         return None, True, f"plugin returned a malformed result ({type(exc).__name__}: {exc})", None, ""
-    if y.shape != (objective.n,) or not np.all(np.isfinite(y)) or not np.isfinite(value):
+    right = y.shape == (objective.n,) if shape is None else shape(y)
+    if not right or not np.all(np.isfinite(y)) or not np.isfinite(value):
         return None, True, f"plugin returned a non-finite result (mission time {result.mission_time})", None, ""
     return (replace(result, y=y, mission_time=value, nit=nit, limit=str(result.limit or "")), False,
             str(result.message), None, "")
@@ -94,10 +99,21 @@ def _constraint_counts(plugin, objective):
             "constraint_mode": "native" if plugin.handles_constraints else "penalty"}
 
 
-def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", record_iterates=False):
-    """Solve problem with the named solver (e.g. "sa[t0=0.01]") and return its CellResult."""
+def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", record_iterates=False,
+              formulation="waypoints"):
+    """Solve problem with the named solver (e.g. "sa[t0=0.01]") in the formulation and return its CellResult: a
+    planner answers the free one only (bench/cell/planned.py), a waypoint solver either, the free one through its
+    polyline (y then holds the path's vertices, x and y in turn)."""
     plugin, options = solvers.resolve(solver_name)
     budget = plugin.default_budget(problem.n) if budget is None else budget
+    if formulation not in FORMULATIONS:
+        raise solvers.SolverError(f"formulation must be one of {', '.join(FORMULATIONS)}, got {formulation!r}")
+    if plugin.formulation == "free":
+        if formulation != "free":
+            raise solvers.SolverError(f"{plugin.name} is a planner: it answers the free formulation only")
+        from roverbench.bench.cell.planned import solve_planner
+
+        return solve_planner(problem, plugin, options, seed=seed, budget=budget)
     reference = _reference_for(plugin, problem)
     objective = CountedObjective(problem, budget, gradient=gradient, record_iterates=record_iterates,
                                  reference=reference)
@@ -110,6 +126,9 @@ def solve_one(problem, solver_name, *, seed=0, budget=None, gradient="exact", re
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
 
     y, evaluation, note = (None, {}, "") if errored else _final_point(problem, result, objective)
+    if y is not None and formulation == "free":
+        y = free.waypoint_path(problem, y).ravel()
+        evaluation = free.evaluate(problem, y.reshape(-1, 2))
     if y is not None and not np.isfinite(evaluation["mission_time"]):
         note = f"; non-finite mission time ({evaluation['mission_time']})"
     if objective.tampered:

@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 from roverbench.problems.kernels.exact import _relaxation
-from roverbench.problems.reference.bicubic import bicubic
+from roverbench.problems.reference.bicubic import bicubic, guess, height, walk
 from roverbench.problems.reference.zones import FreeZones
 from roverbench.problems.slopes import SLOPE_TOLERANCE_DEG
 from roverbench.problems.zones.shapes import FEASIBLE_VIOLATION
@@ -33,11 +33,16 @@ class Reading:
     feasible: bool
 
 
+def piece_counts(steps, spacing):
+    """Equal pieces per segment (steps (S, 2)) so that none is longer than `spacing` [m]: at least one."""
+    return np.maximum(1, np.ceil(np.hypot(steps[:, 0], steps[:, 1]) / spacing).astype(int))
+
+
 def dense(vertices, spacing=CHECK_SPACING):
     """The polyline's points with each segment cut into equal pieces of at most `spacing` [m] (vertices kept)."""
     vertices = np.asarray(vertices, dtype=float)
     steps = np.diff(vertices, axis=0)
-    pieces = np.maximum(1, np.ceil(np.hypot(steps[:, 0], steps[:, 1]) / spacing).astype(int))
+    pieces = piece_counts(steps, spacing)
     owner = np.repeat(np.arange(len(steps)), pieces)
     frac = np.arange(owner.size) - np.repeat(np.cumsum(pieces) - pieces, pieces)
     points = vertices[owner] + (frac / pieces[owner])[:, None] * steps[owner]
@@ -55,7 +60,7 @@ def read(problem, vertices, spacing=CHECK_SPACING):
     points = np.column_stack((np.clip(points[:, 0], terrain.x0, terrain.x1), np.clip(points[:, 1], terrain.y0,
                                                                                        terrain.y1)))
     h = bicubic(terrain).heights(points[:, 0], points[:, 1])
-    kind, params = _model(problem)
+    kind, params = model(problem)
     time = float(_time(np.ascontiguousarray(points), h, kind, params)) if inside else math.inf
     flat = np.hypot(*np.diff(points, axis=0).T)
     grades = np.abs(np.diff(h)) / np.where(flat > 0, flat, np.inf)
@@ -70,8 +75,7 @@ def read(problem, vertices, spacing=CHECK_SPACING):
 def segment_slopes(terrain, vertices, spacing=CHECK_SPACING):
     """The steepest chord grade [deg] of each segment of the polyline, read `spacing` apart."""
     vertices = np.asarray(vertices, dtype=float)
-    steps = np.diff(vertices, axis=0)
-    pieces = np.maximum(1, np.ceil(np.hypot(steps[:, 0], steps[:, 1]) / spacing).astype(int))
+    pieces = piece_counts(np.diff(vertices, axis=0), spacing)
     points = dense(vertices, spacing)
     h = bicubic(terrain).heights(points[:, 0], points[:, 1])
     flat = np.hypot(*np.diff(points, axis=0).T)
@@ -86,7 +90,7 @@ def of_waypoints(problem, y, spacing=CHECK_SPACING):
     return read(problem, vertices, spacing)
 
 
-def _model(problem):
+def model(problem):
     """(kind, constants) of the vehicle for _time, heights relative to the start's."""
     vehicle = problem.vehicle
     h0 = float(bicubic(problem.terrain).heights(*problem.start))
@@ -139,3 +143,24 @@ def _time(points, h, kind, params):
         total += 0.5 * step * (w + w_next)
         w = w_next
     return total
+
+
+@numba.njit(cache=True)
+def segment(ax, ay, bx, by, pieces, coef, breaks_x, breaks_y, kind, params):
+    """(time, steepest chord grade |dh| / l) of the one segment a -> b cut into `pieces` equal pieces, for a
+    vehicle whose time adds up over segments: the points and heights read() takes there, and the same _time."""
+    points = np.empty((pieces + 1, 2))
+    h = np.empty(pieces + 1)
+    p, q = guess(breaks_x, ax), guess(breaks_y, ay)
+    steep = 0.0
+    for s in range(pieces + 1):
+        f = s / pieces
+        points[s, 0], points[s, 1] = ax + f * (bx - ax), ay + f * (by - ay)
+        p, tx, _, _ = walk(breaks_x, points[s, 0], p)
+        q, ty, _, _ = walk(breaks_y, points[s, 1], q)
+        h[s] = height(coef, 16 * (p * (breaks_y.size - 1) + q), tx, ty)
+        if s > 0:
+            flat = math.hypot(points[s, 0] - points[s - 1, 0], points[s, 1] - points[s - 1, 1])
+            if flat > 0:
+                steep = max(steep, abs(h[s] - h[s - 1]) / flat)
+    return _time(points, h, kind, params), steep

@@ -13,7 +13,8 @@ from roverbench.testing import PluginCheckError, check_plugin, run_checks
 BUDGET = 90          # function evaluations: enough for every plugin to move, small enough to be fast
 NLOPT = ["LD_SLSQP", "LD_MMA", "LD_CCSAQ", "LD_LBFGS", "LD_TNEWTON_PRECOND_RESTART", "LN_BOBYQA", "LN_COBYLA",
          "LN_SBPLX", "LN_NELDERMEAD", "GN_CRS2_LM", "GN_ISRES", "GN_DIRECT_L", "GN_ESCH", "G_MLSL_LDS"]
-NAMES = sorted(solvers.available()) + [f"nlopt:{a}" for a in NLOPT[1:]]
+NAMES = sorted(name for name, plugin in solvers.available().items() if plugin.formulation == "waypoints") + [
+    f"nlopt:{a}" for a in NLOPT[1:]]      # the planners (free formulation, an optional extra): test_planners.py
 
 
 @pytest.fixture(scope="module")

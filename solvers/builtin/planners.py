@@ -1,0 +1,146 @@
+"""OMPL's asymptotically optimal planners on the free formulation: one adapter, a few lines per planner.
+
+The planner searches the map's plane (a 2-D RealVectorStateSpace). Its state validity, motion validity and
+motion cost all go through the harness's counted segment objective (bench/cell/segments.py), its termination
+condition is that objective's budget, and its best solution cost is noted for the anytime trace at each check
+of that condition. The heuristics (distance over the map's speed bound) read no terrain. Not offered: PRM*
+(its solve grows the roadmap in a second thread, whose Python callbacks wait for the lock the solve holds: it
+hangs) and FMT* (OMPL 2.0.1's FMT crashes when freed after a run whose frontier emptied, which a budget that
+refuses segments mid-expansion causes: a segmentation fault at budgets of 10-150 on the conformance problem).
+"""
+import math
+from importlib.metadata import PackageNotFoundError, version
+
+from roverbench.solvers import BudgetExhausted, Plugin, SolverError, SolverResult
+
+STALL_CHECKS = 20_000       # termination checks in a row without a new segment read that end a run
+
+
+def _ompl():
+    """OMPL's base, geometric and util modules, or one line naming the extra that installs them."""
+    try:
+        from ompl import base, geometric, util
+    except ImportError:
+        raise ImportError("the planners need ompl: pip install 'roverbench[planners]'") from None
+    return base, geometric, util
+
+
+def _space_information(ob, objective):
+    """(The map's plane with the harness's state and motion validity, the motion validator: kept alive by the
+    caller while the planner runs)."""
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    for axis, (low, high) in enumerate(zip(*objective.map_bounds)):
+        bounds.setLow(axis, low)
+        bounds.setHigh(axis, high)
+    space.setBounds(bounds)
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(lambda s: objective.state_valid(s[0], s[1]))
+
+    class Motion(ob.MotionValidator):
+        def checkMotion(self, a, b, *last_valid):
+            return objective.segment(a[0], a[1], b[0], b[1])[1]
+
+    motion = Motion(si)
+    si.setMotionValidator(motion)
+    si.setup()
+    return si, motion
+
+
+def _time_objective(ob, si, objective):
+    """The mission time as OMPL's optimization objective: segment times, and distance over the speed bound as
+    the admissible heuristics the informed planners prune with."""
+    goal = objective.goal_xy
+
+    class Time(ob.OptimizationObjective):
+        def motionCost(self, a, b):
+            return ob.Cost(objective.segment(a[0], a[1], b[0], b[1])[0])
+
+        def motionCostHeuristic(self, a, b):
+            return ob.Cost(math.hypot(b[0] - a[0], b[1] - a[1]) / objective.speed_bound)
+
+        def costToGo(self, state, _goal):
+            return ob.Cost(math.hypot(goal[0] - state[0], goal[1] - state[1]) / objective.speed_bound)
+
+        def hasCostToGoHeuristic(self):
+            return True
+
+        def isSymmetric(self):
+            return objective.symmetric
+
+    return Time(si)
+
+
+def _solve(planner_class, objective, options, seed):
+    ob, og, ou = _ompl()
+    ou.setLogLevel(ou.LOG_NONE)
+    ou.RNG.setSeed(seed + 1)        # OMPL ignores a seed of 0
+    si, _motion = _space_information(ob, objective)
+    cost = _time_objective(ob, si, objective)
+    problem = ob.ProblemDefinition(si)
+    start, goal = si.allocState(), si.allocState()
+    (start[0], start[1]), (goal[0], goal[1]) = objective.start_xy, objective.goal_xy
+    problem.setStartAndGoalStates(start, goal, 1e-9)
+    problem.setOptimizationObjective(cost)
+    planner = getattr(og, planner_class)(si)
+    try:
+        outcome = _plan(ob, planner, problem, cost, objective)
+    finally:
+        del planner         # a planner frees its states through the space: it must go before the space does
+    vertices, value, exact, status = outcome
+    if vertices is None:
+        if objective.spent:
+            raise BudgetExhausted(f"{planner_class} found no path within the budget ({status})")
+        raise SolverError(f"{planner_class} found no path ({status})")
+    return SolverResult(vertices, value, exact and not objective.spent, status, None)
+
+
+def _plan(ob, planner, problem, cost, objective):
+    """Run the planner until its own end or the budget: (vertices or None, their cost, exact, status)."""
+    planner.setProblemDefinition(problem)
+    planner.setup()
+    best = getattr(planner, "bestCost", None)
+    bound = math.dist(objective.start_xy, objective.goal_xy) / objective.speed_bound
+    idle = {"checks": 0, "charged": objective.charged}
+
+    def done():
+        """The budget spent, the best cost at the admissible bound to 1e-9 (no path is faster), or STALL_CHECKS
+        checks in a row without a new segment read (a planner that prunes every sample can loop without spending)."""
+        if best is not None:
+            cost = best().value()
+            objective.note_best(cost)
+            if cost <= bound * (1.0 + 1e-9):
+                return True
+        fresh = objective.charged > idle["charged"]
+        idle["checks"], idle["charged"] = 0 if fresh else idle["checks"] + 1, objective.charged
+        return objective.spent or idle["checks"] >= STALL_CHECKS
+
+    status = str(planner.solve(ob.PlannerTerminationCondition(done)))
+    if not problem.hasSolution():
+        return None, None, False, status
+    path = problem.getSolutionPath()
+    return ([(s[0], s[1]) for s in path.getStates()], path.cost(cost).value(), problem.hasExactSolution(), status)
+
+
+def _ompl_version():
+    """The installed OMPL's version, for the plugins' versions (read from its metadata: nothing is imported)."""
+    try:
+        return version("ompl")
+    except PackageNotFoundError:
+        return "missing"
+
+
+def _planner(name, planner_class, doc):
+    """A planner plugin on the shared adapter."""
+    def solve(objective, options, seed):
+        return _solve(planner_class, objective, options, seed)
+
+    return Plugin(name, "planners", solve, uses_gradient=False, handles_bounds=True, handles_constraints=True,
+                  stochastic=True, formulation="free", version=f"1/ompl-{_ompl_version()}", doc=doc)
+
+
+PLUGINS = [
+    _planner("rrtstar", "RRTstar", "OMPL's RRT*: a tree rewired toward lower cost as it grows"),
+    _planner("informed-rrtstar", "InformedRRTstar", "RRT* sampling only where a better path can still be"),
+    _planner("bitstar", "BITstar", "batch informed trees: batches of samples searched best-first"),
+]
