@@ -36,7 +36,8 @@ def check_path(problem, vertices):
         raise ProblemError("a free path contains NaN or inf")
     for end, vertex, point in (("start", vertices[0], problem.start), ("goal", vertices[-1], problem.goal)):
         if math.dist(vertex, point) > END_TOLERANCE:
-            raise ProblemError(f"a free path must end at the {end} {tuple(point)}, got {tuple(vertex.tolist())}")
+            raise ProblemError(f"a free path runs from the start {tuple(problem.start)} to the goal "
+                               f"{tuple(problem.goal)}: its {end} vertex is {tuple(vertex.tolist())}")
     return vertices
 
 

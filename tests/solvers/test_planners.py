@@ -1,0 +1,97 @@
+"""OMPL's planners on the free formulation: analytic optima reached, the harness's reading decides, the public
+conformance suite passes, and a missing ompl is one line naming the extra."""
+import sys
+
+import numpy as np
+import pytest
+
+from roverbench import problems, solvers
+from roverbench.bench.cell.segments import CountedSegments
+from roverbench.bench.cell.solve import solve_one
+from roverbench.bench.cli.main import main
+from roverbench.problems import free
+from roverbench.testing import run_checks
+from support.terrains import across_closed_form, plane_across
+
+# (planner, budget): RRT* and its informed variant need more samples than BIT* for 1 % on the tilted plane
+PLANNERS = [("rrtstar", 10_000), ("informed-rrtstar", 10_000), ("bitstar", 1_000)]
+
+
+@pytest.fixture
+def ompl():
+    return pytest.importorskip("ompl")
+
+
+def own_path(problem, name, budget, seed=1):
+    """The planner's own returned path, read by the free formulation (without the harness's straight fallback)."""
+    plugin, options = solvers.resolve(name)
+    objective = CountedSegments(problem, budget)
+    objective.start()
+    result = plugin.solve(objective, options, seed)
+    return free.evaluate(problem, result.y), objective
+
+
+@pytest.mark.parametrize("name, budget", PLANNERS)
+def test_on_flat_ground_a_planner_is_within_one_percent_of_the_straight_line(ompl, name, budget):
+    p = problems.make("gaussian", n=6, m=200, relief=0.0)
+    evaluation, objective = own_path(p, name, budget)
+    assert evaluation["feasible"] and objective.charged <= budget + np.hypot(5000, 2500) / 5000
+    assert 5000.0 / 10.0 * (1 - 1e-9) <= evaluation["mission_time"] <= 1.01 * 5000.0 / 10.0
+
+
+@pytest.mark.parametrize("name, budget", PLANNERS)
+def test_across_a_tilted_plane_a_planner_is_within_one_percent_of_the_closed_form(ompl, name, budget):
+    t_star, _ = across_closed_form(0.01)       # 447.0 s against the straight line's 500 s
+    out = solve_one(problems.Problem(plane_across(0.01), 6, m=200), name, seed=1, budget=budget, formulation="free")
+    assert out.status in ("budget", "converged") and "straight segment returned" not in out.message
+    assert t_star * (1 - 1e-4) <= out.evaluation["mission_time"] <= 1.01 * t_star
+    assert out.trace[0].best == pytest.approx(500.0, rel=1e-9) and out.trace[-1].best == pytest.approx(
+        out.evaluation["mission_time"], rel=1e-9)
+    assert all(np.diff([point.best for point in out.trace]) < 0)
+
+
+def test_a_planner_keeps_out_of_zones(ompl):
+    p = problems.make("gaussian", n=6, m=200, seed=0, zones=[{"circle": [2500.0, 1250.0, 400.0]}])
+    out = solve_one(p, "rrtstar", seed=2, budget=3000, formulation="free")
+    assert out.status == "budget" and out.evaluation["feasible"] and out.evaluation["max_violation"] <= 1e-3
+    assert "straight segment" not in out.message       # the straight one crosses the circle
+
+
+def test_a_planner_path_slower_than_the_straight_segment_gives_way_to_it(ompl):
+    out = solve_one(problems.make("gaussian", n=3, m=200, relief=0.0), "rrtstar", seed=1, budget=30,
+                    formulation="free")
+    assert "straight segment returned" in out.message
+    assert np.allclose(np.reshape(out.y, (-1, 2)), [[0.0, 1250.0], [5000.0, 1250.0]])
+    assert out.evaluation["mission_time"] == pytest.approx(500.0, rel=1e-12)
+
+
+def test_a_planner_answers_the_free_formulation_only(ompl):
+    with pytest.raises(solvers.SolverError, match="free formulation only"):
+        solve_one(problems.make("gaussian", n=3, m=200), "rrtstar")
+
+
+@pytest.mark.parametrize("name", [pytest.param("rrtstar"), pytest.param("informed-rrtstar"),
+                                  pytest.param("bitstar", marks=pytest.mark.slow)])
+def test_a_planner_passes_the_public_conformance_suite(ompl, name):
+    failed = [f"{r.name}: {r.detail}" for r in run_checks(name) if not r.passed]
+    assert not failed, failed
+
+
+def test_a_waypoint_solver_answers_the_free_formulation_through_its_polyline():
+    p = problems.make("gaussian", n=3, m=200, relief=0.0)
+    out = solve_one(p, "sqp", budget=300, formulation="free")
+    path = np.reshape(out.y, (-1, 2))
+    assert path.shape == (5, 2) and np.allclose(path[1:-1, 0], p.x_nodes)
+    length = np.hypot(*np.diff(path, axis=0).T).sum()
+    assert out.evaluation["mission_time"] == pytest.approx(length / 10.0, rel=1e-12)
+
+
+def test_without_ompl_a_planner_is_one_line_naming_the_extra(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "ompl", None)          # import ompl now raises ImportError
+    out = solve_one(problems.make("gaussian", n=3, m=200), "rrtstar", formulation="free")
+    assert out.status == "error" and out.raised is ImportError
+    assert out.message == "ImportError: the planners need ompl: pip install 'roverbench[planners]'"
+    assert main(["check-plugin", "rrtstar"]) == 2
+    err = capsys.readouterr().err
+    assert err == ("roverbench: error: rrtstar: ImportError: the planners need ompl: "
+                   "pip install 'roverbench[planners]'\n")
