@@ -59,7 +59,7 @@ class CellResult(JobResult):
             "solver": cell.solver_name, "solver_family": cell.solver_family, "solver_params": cell.solver_params,
             "solver_version": cell.solver_version, "solver_source": cell.solver_source,
             "stochastic": cell.stochastic, "seed": cell.seed,
-            "gradient": cell.gradient, "budget": cell.budget, "status": self.status,
+            "gradient": cell.gradient, "formulation": cell.formulation, "budget": cell.budget, "status": self.status,
             "message": str(self.message or ""), "traceback": self.traceback, "plugin_success": self.plugin_success,
             "mission_time": _float(ev.get("mission_time")), "straight_time": _float(self.straight_time),
             "straight_feasible": self.straight_feasible,

@@ -13,9 +13,8 @@ from roverbench import solvers
 from roverbench.bench.cell.objective import CountedObjective
 from roverbench.bench.cell.result import CellResult
 from roverbench.bench.cell.status import judge
+from roverbench.bench.grid.formulations import FORMULATIONS
 from roverbench.problems import free
-
-FORMULATIONS = ("waypoints", "free")      # the paper's N waypoints at fixed x; any polyline (problems.free)
 
 
 def _run_plugin(plugin, options, objective, seed, shape=None):

@@ -109,7 +109,8 @@ class WorkerState:
             self._warm.add(cell.warm_up_as)
             try:
                 with _time_limit(limit), memory.limit(self.memory):
-                    solve_one(self.problem(cell), cell.solver, seed=0, budget=WARMUP_BUDGET, gradient=cell.gradient)
+                    solve_one(self.problem(cell), cell.solver, seed=0, budget=WARMUP_BUDGET, gradient=cell.gradient,
+                              formulation=cell.formulation)
             except Exception:  # warm-up only; the real cell records any failure
                 pass
         self.prepare([])
@@ -159,11 +160,11 @@ class WorkerState:
         with memory.limit(self.memory):
             try:
                 result = solve_one(problem, cell.solver, seed=cell.seed, budget=cell.budget, gradient=cell.gradient,
-                                   record_iterates=cell.record_iterates)
+                                   record_iterates=cell.record_iterates, formulation=cell.formulation)
             except MemoryError as exc:
                 result = CellResult("error", f"MemoryError: {exc}", raised=MemoryError)
         raised, result.raised = result.raised, None
-        result.straight_time = problem.straight_time        # known already: the objective's description has it
+        result.straight_time = result.evaluation.get("straight_time", problem.straight_time)   # the formulation's
         result.straight_feasible = straight_feasible(problem)
         if result.status != "error" or raised is None:
             return result

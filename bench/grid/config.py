@@ -7,9 +7,11 @@ from pathlib import Path
 
 from roverbench import problems as problems_lib
 from roverbench.bench.execution import memory
+from roverbench.bench.grid.formulations import DEFAULT as DEFAULT_FORMULATION
+from roverbench.bench.grid.formulations import FORMULATIONS
 from roverbench.bench.grid.gradients import GRADIENTS
 
-TOP_KEYS = {"name", "description", "n", "m", "solvers", "repetitions", "gradient", "budget",
+TOP_KEYS = {"name", "description", "n", "m", "solvers", "repetitions", "gradient", "formulation", "budget",
             "timeout", "memory", "workers", "problems", "iterates", "reference"}
 ITERATE_KEYS = {"solver", "n", "terrain_seed", "seed"}
 POSE_KEYS = ("vehicle", "start_y", "goal_y", "zones")   # [[problems]] keys passed to problems.make beside the source's
@@ -45,6 +47,7 @@ class Config:
     memory: int | None = None   # bytes a cell may allocate; None: each worker machine's default share
     reference: bool = True  # compute t_ref (continuous reference) for every problem
     iterates: dict | None = field(default=None)   # filter: key -> tuple of values; {} = every cell
+    formulations: tuple = (DEFAULT_FORMULATION,)     # one grid axis: "waypoints", "free" (problems.free)
 
 
 def load(path):
@@ -92,6 +95,7 @@ def parse(text, default_name="config", base=None):
         workers=_int(raw.get("workers", 2), "workers", minimum=1),
         reference=_bool(raw.get("reference", True), "reference"),
         iterates=_iterates(raw.get("iterates")),
+        formulations=_choices(raw.get("formulation", DEFAULT_FORMULATION), "formulation", FORMULATIONS),
     )
 
 
@@ -150,12 +154,17 @@ def _solvers(value):
 
 
 def _gradients(value):
-    values = _axis(value, "gradient")
+    return _choices(value, "gradient", GRADIENTS)
+
+
+def _choices(value, key, known):
+    """An axis of distinct values out of `known`."""
+    values = _axis(value, key)
     for v in values:
-        if v not in GRADIENTS:
-            raise ConfigError(f"config key 'gradient': expected one of {', '.join(GRADIENTS)}, got {v!r}")
+        if v not in known:
+            raise ConfigError(f"config key '{key}': expected one of {', '.join(known)}, got {v!r}")
     if len(set(values)) != len(values):
-        raise ConfigError("config key 'gradient': repeated value")
+        raise ConfigError(f"config key '{key}': repeated value")
     return values
 
 

@@ -12,6 +12,7 @@ from roverbench.bench.cell.result import CellResult
 from roverbench.bench.execution.fingerprint import module_hash
 from roverbench.bench.grid import problem_keys
 from roverbench.bench.grid.config import POSE_KEYS, ConfigError
+from roverbench.bench.grid.formulations import DEFAULT as DEFAULT_FORMULATION
 from roverbench.bench.grid.problem_keys import ProblemsByKey
 from roverbench.problems.zones.placement import place_circles, placement_version
 
@@ -44,12 +45,13 @@ class Cell:
     cost: float             # relative cost estimate, for scheduling and the ETA
     kernels: str = ""       # the kernels its problem calls: vehicle model, "+constraints" when it has some
     solver_source: str = ""     # hash of the plugin's module source: a change without a version bump is seen
+    formulation: str = DEFAULT_FORMULATION      # "waypoints" or "free" (problems.free)
 
     @property
     def warm_up_as(self):
         """A worker warms up each (solver, gradient, kernels) once before its first such cell: a solver's code
         path differs with the kernels (the compiled sa covers no constraints), so each is compiled then."""
-        return self.solver, self.gradient, self.kernels
+        return self.solver, self.gradient, self.kernels, self.formulation
 
 
 @dataclass(frozen=True)
@@ -70,9 +72,10 @@ def expand(config):
         problem_key, params = problem.key, problem.recipe[1]
         terrain_seed = problem.source_params.get("seed")
         seeds = range(config.repetitions) if plugin.stochastic else [0]
-        for gradient, budget, seed in itertools.product(config.gradients, config.budgets, seeds):
+        posed = [f for f in config.formulations if plugin.formulation == DEFAULT_FORMULATION or f == plugin.formulation]
+        for formulation, gradient, budget, seed in itertools.product(posed, config.gradients, config.budgets, seeds):
             budget = budget.evals(plugin, problem.n)
-            key = content_key(problem_key, plugin, options, seed, budget, gradient, problem.placement)
+            key = content_key(problem_key, plugin, options, seed, budget, gradient, problem.placement, formulation)
             if key in seen:
                 raise ConfigError(f"config key '{where}': problem {problem_key} (n={problem.n}) with solver "
                                   f"'{label}' duplicates a cell of {seen[key]}")
@@ -87,17 +90,21 @@ def expand(config):
                 gradient=gradient, budget=budget,
                 record_iterates=selected(label, plugin, options, problem.n, terrain_seed, seed),
                 cost=_cost(problem.n, plugin, gradient, budget),
-                kernels=problem.kernels, solver_source=module_hash(plugin.solve, sources)))
+                kernels=problem.kernels, solver_source=module_hash(plugin.solve, sources), formulation=formulation))
     return Grid(cells=tuple(cells), problems=ProblemsByKey([p for _, p in planned], built))
 
 
-def content_key(problem_key, plugin, options, seed, budget, gradient, placement=None):
+def content_key(problem_key, plugin, options, seed, budget, gradient, placement=None,
+                formulation=DEFAULT_FORMULATION):
     """Hash of everything that determines a cell's result (the plugin version stands for its code, the charges
-    version for the unit its budget is counted in, `placement` for the method that placed its zones, if any)."""
+    version for the unit its budget is counted in, `placement` for the method that placed its zones, if any, and
+    the formulation when it is not the waypoints')."""
     fields = {"problem": problem_key, "solver": plugin.name, "options": options, "version": str(plugin.version),
               "seed": seed, "budget": budget, "gradient": gradient, "charges": CHARGES_VERSION}
     if placement is not None:       # only then: other cells keep their keys
         fields["placement"] = placement
+    if formulation != DEFAULT_FORMULATION:      # likewise
+        fields["formulation"] = formulation
     blob = json.dumps(fields, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
@@ -162,6 +169,9 @@ def _solvers(config):
             plugin, options = solvers_lib.resolve(label)
         except ValueError as exc:
             raise ConfigError(f"config key 'solvers[{i}]': {exc}") from None
+        if plugin.formulation not in (DEFAULT_FORMULATION, *config.formulations):
+            raise ConfigError(f"config key 'solvers[{i}]': '{label}' answers formulation = \"{plugin.formulation}\" "
+                              f"only, which the grid does not pose (formulation = {list(config.formulations)})")
         name = solvers_lib.canonical_name(plugin, options)
         if name in seen:
             raise ConfigError(f"config key 'solvers[{i}]': '{label}' is the same solver as solvers[{seen[name]}]")

@@ -18,7 +18,7 @@ SCHEMAS = {
         ("problem_params", _STR), ("terrain_seed", _I), ("n", _I), ("m", _I), ("solver", _STR),
         ("solver_family", _STR), ("solver_params", _STR), ("solver_version", _STR), ("solver_source", _STR),
         ("stochastic", _B),
-        ("seed", _I), ("gradient", _STR), ("budget", _I), ("status", _STR), ("message", _STR),
+        ("seed", _I), ("gradient", _STR), ("formulation", _STR), ("budget", _I), ("status", _STR), ("message", _STR),
         ("traceback", _STR),
         ("plugin_success", _B),
         ("mission_time", _F), ("straight_time", _F), ("straight_feasible", _B), ("first_feasible", _F),

@@ -20,7 +20,8 @@ def test_each_job_kind_declares_its_kind_result_type_and_warm_up():
     reference = ReferenceJob(key="r", recipe=cell.recipe, n=3, problem_key=cell.problem_key, variants=())
     grad_cost = GradCostJob.of(cell)
     assert [(j.kind, j.alone, j.apart, j.result_type, j.warm_up_as) for j in (cell, reference, grad_cost)] == [
-        ("cell", False, False, CellResult, ("sqp", "exact", "seed")), ("reference", False, True, ReferenceResult, None),
+        ("cell", False, False, CellResult, ("sqp", "exact", "seed", "waypoints")),
+        ("reference", False, True, ReferenceResult, None),
         ("grad-cost", True, True, GradCostResult, None)]
 
 

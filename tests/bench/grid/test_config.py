@@ -199,7 +199,8 @@ def test_full_config_covers_every_solver_family():
     from roverbench import solvers
 
     grid = grid_lib.expand(config_lib.load(CONFIGS / "full.toml"))
-    built_in = {p.family for name, p in solvers.available().items() if solvers.origin(name).startswith("built in")}
+    built_in = {p.family for name, p in solvers.available().items() if solvers.origin(name).startswith("built in")
+                and p.formulation == "waypoints"}      # the planners: the free formulation, an optional extra
     assert {c.solver_family for c in grid.cells} == built_in
 
 
@@ -290,3 +291,25 @@ def test_a_relative_terrain_path_is_the_config_files_own(tmp_path, terrain_file,
     assert axis.params["path"] == (str(folder / "dem.npz"),)
     [cell] = grid_lib.expand(config_lib.load(config)).cells
     assert json.loads(cell.problem_params)["path"] == str(folder / "dem.npz")
+
+
+def test_the_free_formulation_is_an_axis_that_keys_only_its_own_cells():
+    """formulation = ["waypoints", "free"]: a waypoint solver once per formulation, a planner in the free one only;
+    the waypoint cells keep the keys of a grid without the axis."""
+    base = 'n = [3]\nm = 200\nsolvers = ["sqp", "rrtstar"]\nreference = false\n[[problems]]\nsource = "gaussian"\n'
+    both = grid_lib.expand(config_lib.parse('formulation = ["waypoints", "free"]\n' + base))
+    cells = {(c.solver, c.formulation): c.key for c in both.cells}
+    assert set(cells) == {("sqp", "waypoints"), ("sqp", "free"), ("rrtstar", "free")}
+    plain = grid_lib.expand(config_lib.parse(base.replace('"sqp", "rrtstar"', '"sqp"')))
+    assert [c.key for c in plain.cells] == [cells["sqp", "waypoints"]] != [cells["sqp", "free"]]
+
+
+@pytest.mark.parametrize("extra, message", [
+    ('solvers = ["rrtstar"]\n', "answers formulation = \"free\" only"),
+    ('solvers = ["sqp"]\nformulation = "curved"\n', "expected one of waypoints, free"),
+    ('solvers = ["sqp"]\nformulation = ["free", "free"]\n', "repeated value"),
+])
+def test_a_bad_formulation_is_one_line_naming_it(extra, message):
+    text = 'n = [3]\nm = 200\nreference = false\n' + extra + '[[problems]]\nsource = "gaussian"\n'
+    with pytest.raises(config_lib.ConfigError, match=message):
+        grid_lib.expand(config_lib.parse(text))
