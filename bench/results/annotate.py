@@ -4,7 +4,9 @@ gap_best, reference_seeded, reference_violated).
 best_known_n (f_L) is the least mission time of every feasible point the store evaluated for the same
 problem key (the key includes N): final points of rows of any status, and every best-so-far value of the
 traces (a run cut by its budget or ended by an error still found what it found), and the
-reference-seeded optimum of that problem when known; solvers such as reference-polish count like any other.
+reference-seeded optimum of that problem when known; solvers such as reference-polish count like any other. The
+free formulation's cells of a problem key are a group of their own (their paths are not N-waypoint paths); t_ref,
+a statement about all paths, is the same for both.
 best_known_by says who found it: "SOLVER seed S", or "reference" for the reference-seeded optimum;
 reference_seeded is that optimum's time whether or not it is the least (a leave-one-out verdict judges the solver
 that found f_L against it and the other solvers).
@@ -34,11 +36,19 @@ def feasible(runs):
     return runs.feasible.astype("boolean").fillna(runs.bound_violation <= BOUND_TOL).to_numpy(bool)
 
 
+def group_keys(problem_keys, formulations):
+    """The best-known group of each row: its problem key, with "|free" for the free formulation's cells (a missing
+    formulation, in a store older than the column, is the waypoints')."""
+    return [key if not isinstance(f, str) or f == "waypoints" else f"{key}|{f}"       # null: None or NaN
+            for key, f in zip(problem_keys, formulations)]
+
+
 def best_known(store):
-    """problem key -> (least feasible mission time the store evaluated (rows of every status and traces), who
-    evaluated it: "SOLVER seed S"); ties go to the row stored first."""
-    runs = store.read("runs", columns=["key", "problem_key", "solver", "seed", "mission_time", "bound_violation",
-                                       "feasible"]).to_pandas()
+    """group key (group_keys) -> (least feasible mission time the store evaluated (rows of every status and
+    traces), who evaluated it: "SOLVER seed S"); ties go to the row stored first."""
+    runs = store.read("runs", columns=["key", "problem_key", "formulation", "solver", "seed", "mission_time",
+                                       "bound_violation", "feasible"]).to_pandas()
+    runs["problem_key"] = group_keys(runs.problem_key, runs.formulation)
     finals = runs[feasible(runs) & np.isfinite(runs.mission_time)][["key", "problem_key", "mission_time"]]
     traces = store.read("traces", columns=["key", "best_mission_time"]).to_pandas()
     cells = runs.set_index("key")
@@ -96,11 +106,12 @@ def annotate(store, t_refs, seeded=None, lowers=None):
 
     def update(table):
         keys = table.column("problem_key").to_pylist()
+        groups = group_keys(keys, table.column("formulation").to_pylist())     # conformed: null before the column
         mission = _floats(table, "mission_time")
         t_ref = np.array([refs.get(k, np.nan) for k in keys], dtype=float)
         t_low = np.array([lows.get(k, np.nan) for k in keys], dtype=float)
-        best_n = np.array([best.get(k, (np.nan, ""))[0] for k in keys], dtype=float)
-        by = [best.get(k, (np.nan, None))[1] for k in keys]
+        best_n = np.array([best.get(k, (np.nan, ""))[0] for k in groups], dtype=float)
+        by = [best.get(k, (np.nan, None))[1] for k in groups]
         new = {"t_ref": t_ref, "t_ref_lower": t_low, "gap": (mission - t_ref) / t_ref,
                "best_known_n": best_n, "gap_best": (mission - best_n) / best_n,
                "reference_seeded": np.array([seeds.get(k, np.nan) for k in keys], dtype=float)}

@@ -29,7 +29,8 @@ NUMERIC = ("terrain_seed", "m", "seed", "budget", "straight_time", "improvement"
            "charge_jacobian", "first_feasible")
 FLAGS = ("stochastic", "plugin_success", "uses_reference", "reference_violated")   # False when the store lacks them
 TEXT_DEFAULTS = {"problem": "problem", "problem_key": "", "problem_params": "{}", "solver_family": "",
-                 "gradient": "exact", "message": "", "solver_params": "{}", "constraint_mode": ""}
+                 "gradient": "exact", "message": "", "solver_params": "{}", "constraint_mode": "",
+                 "formulation": "waypoints"}
 
 
 @dataclass
@@ -59,8 +60,9 @@ class StoreTables:
         return set(self.runs.loc[self.runs["uses_reference"], "label"])
 
 
-def instance_key(problem, params_json, m):
-    """Identify one problem instance (terrain + vehicle + sampling) independently of N."""
+def instance_key(problem, params_json, m, formulation="waypoints"):
+    """Identify one problem instance (terrain + vehicle + sampling + formulation) independently of N: the free
+    formulation's cells are a problem of their own, never pooled with the waypoints'."""
     try:
         params = json.loads(params_json) if isinstance(params_json, str) and params_json else {}
     except json.JSONDecodeError as exc:
@@ -69,7 +71,8 @@ def instance_key(problem, params_json, m):
         raise ReportError(f"problem_params is not a JSON object: {params_json!r}")
     params.pop("n", None)
     m_part = "" if m is None or (isinstance(m, float) and np.isnan(m)) else f"|m={int(m)}"
-    return f"{problem}|{json.dumps(params, sort_keys=True)}{m_part}"
+    free_part = "" if formulation == "waypoints" else f"|{formulation}"
+    return f"{problem}|{json.dumps(params, sort_keys=True)}{m_part}{free_part}"
 
 
 def instance_labels(runs):
@@ -82,7 +85,8 @@ def instance_labels(runs):
         seed, zones, model = row["terrain_seed"], len(zones_of(params)), vehicle_model(params)
         text = f"{row['problem']} seed {int(seed)}" if np.isfinite(seed) else row["problem"]
         text += f" + {zones} zone{'s' if zones > 1 else ''}" if zones else ""
-        texts[instance] = text + (f" [{model}]" if model != "seed" else "")
+        texts[instance] = text + (f" [{model}]" if model != "seed" else "") + (
+            f" ({row['formulation']})" if row["formulation"] != "waypoints" else "")
     texts = pd.Series(texts, dtype=str)
     numbered = texts + " #" + (texts.groupby(texts).cumcount() + 1).astype(str)
     return runs["instance"].map(texts.where(~texts.duplicated(keep=False), numbered))
@@ -126,7 +130,8 @@ def normalize_runs(runs):
     runs["best_known_by"] = runs["best_known_by"].astype(object) if "best_known_by" in runs else None
     derive_values(runs)
     runs["feasible"] = judged_feasible(runs)
-    runs["instance"] = [instance_key(p, q, m) for p, q, m in zip(runs["problem"], runs["problem_params"], runs["m"])]
+    runs["instance"] = [instance_key(p, q, m, f) for p, q, m, f in zip(runs["problem"], runs["problem_params"],
+                                                                       runs["m"], runs["formulation"])]
     runs["instance_label"] = instance_labels(runs)
     describe(runs)
     labelled(runs)

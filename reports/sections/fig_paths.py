@@ -41,8 +41,11 @@ def pick_instance(runs, terrain_seed):
     return order[0], ""
 
 
-def polyline(problem, y):
-    """x and y of the path start → waypoints → goal."""
+def polyline(problem, y, formulation="waypoints"):
+    """x and y of the path start → waypoints → goal, or of a free path's own vertices (x and y in turn)."""
+    if formulation == "free":
+        xy = np.asarray(y, float).reshape(-1, 2)
+        return xy[:, 0], xy[:, 1]
     xs = np.concatenate([[problem.start[0]], np.asarray(problem.x_nodes, float), [problem.goal[0]]])
     ys = np.concatenate([[problem.start[1]], np.asarray(y, float), [problem.goal[1]]])
     return xs, ys
@@ -80,9 +83,11 @@ def terrain_axes(problem, title, zones=(), size=(10.5, 5.6)):
 
 
 def has_path(row):
-    """A cell with a finite mission time and a design vector of length n."""
+    """A cell with a finite mission time and a design vector of length n (a free path: vertices, x and y in turn)."""
     y = row["y"]
-    return bool(np.isfinite(row["mission_time"])) and isinstance(y, (list, tuple, np.ndarray)) and len(y) == row["n"]
+    if not (bool(np.isfinite(row["mission_time"])) and isinstance(y, (list, tuple, np.ndarray))):
+        return False
+    return len(y) >= 4 and len(y) % 2 == 0 if row["formulation"] == "free" else len(y) == row["n"]
 
 
 PATHS_CAPTION = ("Filled contours: the terrain (square: start, star: goal; hatched: keep-out zones). Markers: the "
@@ -113,7 +118,7 @@ def paths_figure(store, instance, wanted_n, colors, out, name, title, notes=(), 
         if drawn is None:
             missing += [f"{label} ({r['status']})" for r in rows[:1]]
             continue
-        xs, ys = polyline(problem, drawn["y"])
+        xs, ys = polyline(problem, drawn["y"], drawn["formulation"])
         failed = drawn["status"] in FAILED
         ax.plot(xs, ys, ":" if failed else "-", marker="x" if failed else markers[label], color=colors[label],
                 lw=width, ms=width + 3,
@@ -172,7 +177,7 @@ def fig3(store, options, colors, out):
                            zones_of(params_of(cell["problem_params"])))
     shades = plt.get_cmap("plasma")(np.linspace(0.0, 0.85, len(picks)))
     for shade, (_, r) in zip(shades, rows.iloc[picks].iterrows()):
-        xs, ys = polyline(problem, r["y"])
+        xs, ys = polyline(problem, r["y"])     # iterates are waypoints in either formulation
         ax.plot(xs, ys, "-o", color=shade, lw=1.3, ms=3.5,
                 label=f"I{int(r['iteration'])}: {r['mission_time']:.2f} s")
     legend(ax)

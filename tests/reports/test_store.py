@@ -8,7 +8,7 @@ from roverbench.reports import ReportError, load_store
 from support.report_store import MULTISTART, PAPER, REFERENCE_COLUMNS, make_store
 
 UNSCOPED = ("the config of the last run (meta.json config_text) cannot be expanded here (ConfigError: config key "
-            "'grid': unknown key (known: budget, description, gradient, iterates, m, memory, n, name, proble…): every "
+            "'grid': unknown key (known: budget, description, formulation, gradient, iterates, m, memory, n,…): every "
             "stored cell is covered")
 
 
