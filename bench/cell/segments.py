@@ -27,7 +27,6 @@ class CountedSegments:
     def __init__(self, problem, max_evals):
         self._segments = free.Segments(problem)     # a ProblemError for a time that does not add up over segments
         self.description = describe(problem)
-        self.reference = None
         self.n = problem.n                          # the budget's scale: the cell's N
         self.max_evals = int(max_evals)
         self.start_xy, self.goal_xy = tuple(map(float, problem.start)), tuple(map(float, problem.goal))
@@ -37,7 +36,7 @@ class CountedSegments:
         self.symmetric = self._segments.symmetric
         self._per_sample = 1.0 / (problem.m - 1)
         self._known = {}
-        self.nseg = self.nstate = self.nfev = self.ngev = 0
+        self.nseg = self.nstate = 0
         self.exhausted = False
         self.charged = 0.0
         self.trace = []
@@ -70,7 +69,6 @@ class CountedSegments:
         cost, pieces, valid = self._segments(ax, ay, bx, by)
         self.objective_time += time.perf_counter() - entered
         self.nseg += 1
-        self.nfev = self.nseg
         self.charged += pieces * self._per_sample
         self._known[key] = (cost, valid)
         return cost, valid
@@ -86,7 +84,3 @@ class CountedSegments:
         cost = float(cost)
         if math.isfinite(cost) and (not self.trace or cost < self.trace[-1].best):
             self.trace.append(TracePoint(self.nseg, 0, self.charged, time.perf_counter() - self._clock, cost))
-
-    def best(self):
-        """(None, best noted cost): the harness keeps no path of its own, only the straight one it read."""
-        return None, self.trace[-1].best if self.trace else math.inf
