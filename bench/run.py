@@ -13,7 +13,7 @@ from pathlib import Path
 
 from roverbench.bench import references
 from roverbench.bench.execution import calibration, fingerprint
-from roverbench.bench.execution.worker import straight_feasible
+from roverbench.bench.execution.worker import straight_line
 from roverbench.bench.grid import config as config_lib
 from roverbench.bench.grid import expand as grid_lib
 from roverbench.bench.progress import Progress, summary_table
@@ -243,9 +243,10 @@ class _Collected:
         self.batch, self.calibrations, self.not_stored = ([], [], []), [], []
         self.job_time = self.reference_time = 0.0
         self.grad_cost = None
-        self.straight = {}              # problem key -> (straight-line time, feasible), as the workers report them
+        self.straight = {}              # (problem key, formulation) -> (straight-line time, feasible), as the workers
+                                        # report them
         self.held = []                  # (cell, result) waiting for their problem's straight line
-        self.computing = {}             # problem key -> the thread computing its straight line on the client
+        self.computing = {}             # (problem key, formulation) -> the thread computing it on the client
 
     @property
     def rows(self):
@@ -270,7 +271,7 @@ class _Collected:
             self.progress.update(cell, "error", result.wall_time)
             return
         if result.straight_time is not None:
-            self.straight[cell.problem_key] = (result.straight_time, result.straight_feasible)
+            self.straight[cell.problem_key, cell.formulation] = (result.straight_time, result.straight_feasible)
         self.held.append((cell, result))
         self.calibrations.append(result.calibration)
         self.progress.update(cell, result.status, result.wall_time)
@@ -280,12 +281,12 @@ class _Collected:
         """Move the held rows whose straight line is known into the batch; start computing the others'."""
         held, self.held = self.held, []
         for cell, result in held:
-            if cell.problem_key not in self.straight:
+            if (cell.problem_key, cell.formulation) not in self.straight:
                 self.held.append((cell, result))
-                self._compute_straight(cell.problem_key)
+                self._compute_straight(cell.problem_key, cell.formulation)
                 continue
             if result.straight_time is None:
-                known = self.straight[cell.problem_key]
+                known = self.straight[cell.problem_key, cell.formulation]
                 if isinstance(known, Exception):
                     raise known
                 result.straight_time, result.straight_feasible = known
@@ -293,17 +294,17 @@ class _Collected:
             self.batch[1].extend(result.trace_rows(cell))
             self.batch[2].extend(result.iterate_rows(cell))
 
-    def _compute_straight(self, problem_key):
-        if problem_key in self.computing:
+    def _compute_straight(self, problem_key, formulation):
+        if (problem_key, formulation) in self.computing:
             return
 
         def compute():
             problem = self.grid.problems[problem_key]
             try:
-                self.straight[problem_key] = (problem.straight_time, straight_feasible(problem))
+                self.straight[problem_key, formulation] = straight_line(problem, formulation)
             except Exception as exc:        # raised in the run's own thread, by _release
-                self.straight[problem_key] = exc
-        thread = self.computing[problem_key] = threading.Thread(target=compute, daemon=True,
+                self.straight[problem_key, formulation] = exc
+        thread = self.computing[problem_key, formulation] = threading.Thread(target=compute, daemon=True,
                                                                 name="roverbench-straight-line")
         thread.start()
 

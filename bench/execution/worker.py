@@ -27,9 +27,15 @@ START_TOPIC = "roverbench-cell-start"   # Dask event: a cell task finished its w
 RUNNERS = {"cell": "_run_cell", "reference": "_run_reference", "grad-cost": "_run_grad_cost"}   # by job kind
 
 
-def straight_feasible(problem):
-    """Whether the problem's straight line is feasible (a success test anchors on it only then)."""
-    return bool(problem.feasible(problem.straight_line()))
+def straight_line(problem, formulation):
+    """(time, feasible) of the problem's straight line in the formulation (a success test anchors on it only when
+    it is feasible)."""
+    if formulation == "free":
+        from roverbench.problems import free
+
+        evaluation = free.evaluate(problem, free.straight_path(problem))
+        return evaluation["mission_time"], bool(evaluation["feasible"])
+    return problem.straight_time, bool(problem.feasible(problem.straight_line()))
 
 
 class EnvironmentFailure(Exception):
@@ -164,8 +170,7 @@ class WorkerState:
             except MemoryError as exc:
                 result = CellResult("error", f"MemoryError: {exc}", raised=MemoryError)
         raised, result.raised = result.raised, None
-        result.straight_time = result.evaluation.get("straight_time", problem.straight_time)   # the formulation's
-        result.straight_feasible = straight_feasible(problem)
+        result.straight_time, result.straight_feasible = straight_line(problem, cell.formulation)
         if result.status != "error" or raised is None:
             return result
         if self.memory is not None and issubclass(raised, MemoryError):

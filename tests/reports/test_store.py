@@ -54,6 +54,18 @@ def test_minimal_columns_are_enough(tmp_path):
     assert store.runs["constraint_mode"].tolist() == ["", ""] and store.runs["problem_class"].tolist() == ["other"] * 2
 
 
+def test_the_free_formulation_is_a_terrain_of_its_own(tmp_path):
+    """The report never pools the formulations: a free row of the same problem is another instance, labelled."""
+    (tmp_path / "runs").mkdir()
+    pd.DataFrame({"solver": ["sqp", "sqp", "rrtstar"], "n": [6] * 3, "status": ["converged"] * 3,
+                  "mission_time": [519.0, 519.2, 510.0], "problem": ["gaussian"] * 3, "terrain_seed": [0] * 3,
+                  "problem_params": ['{"seed": 0}'] * 3, "formulation": [None, "free", "free"]}).to_parquet(
+        tmp_path / "runs" / "a.parquet")
+    runs = load_store(tmp_path).runs
+    assert runs["instance"].nunique() == 2 and runs["instance"].iloc[1] == runs["instance"].iloc[2]
+    assert runs["instance_label"].tolist() == ["gaussian seed 0", "gaussian seed 0 (free)", "gaussian seed 0 (free)"]
+
+
 def test_a_solve_is_timed_in_processor_time_where_its_core_was_shared(tmp_path):
     (tmp_path / "runs").mkdir()
     runs = pd.DataFrame({"solver": ["sqp"] * 3, "n": [6] * 3, "status": ["converged"] * 3,

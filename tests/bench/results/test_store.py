@@ -167,6 +167,17 @@ def test_best_known_is_the_least_feasible_time_of_any_status_per_problem_key(tmp
     assert pd.read_parquet(tmp_path / "runs").reference_seeded.tolist() == runs.reference_seeded.tolist()
 
 
+def test_best_known_keeps_the_free_formulation_apart_and_shares_t_ref(tmp_path):
+    """A free path of problem p (470 s) does not become the waypoint rows' f_L (500 s); t_ref is both's."""
+    store = Store(tmp_path).open()
+    store.write([_row("a", "p", 500.0), {**_row("b", "p", 470.0), "formulation": "free"},
+                 {**_row("c", "p", 480.0), "formulation": "free"}])
+    annotate(store, {"p": 450.0})
+    runs = pd.read_parquet(tmp_path / "runs").set_index("key")
+    assert runs.best_known_n.to_dict() == {"a": 500.0, "b": 470.0, "c": 470.0}
+    assert runs.t_ref.to_dict() == {"a": 450.0, "b": 450.0, "c": 450.0}
+
+
 def test_best_known_counts_every_point_the_traces_saw(tmp_path):
     """A run that errored after finding 480 s still found it: f_L is the least over traces too."""
     store = Store(tmp_path).open()
