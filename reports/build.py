@@ -9,11 +9,10 @@ from roverbench.reports.page import write_page
 from roverbench.reports.sections import (
     class_sections,
     convergence,
-    ecdf,
+    formulations,
     left_out,
     model_error,
     overhead,
-    profiles,
     scale,
     success_by_terrain,
     timing,
@@ -29,10 +28,10 @@ from roverbench.reports.style import solver_colors
 from roverbench.reports.table_io import caption_markdown
 
 TABLES = (table2, success_by_terrain.table, best_known_check, targets_table, status_table)
-FIGURES = (fig2, fig3, fig4, fig5, fig_gap, convergence.figure, profiles.figure, profiles.data_figure,
-           ecdf.figure)
+FIGURES = (fig2, fig3, fig4, fig5, fig_gap, convergence.figure)
 # written only when the store has what they show
-OPTIONAL = (*class_sections.NAMES, model_error.NAME, overhead.NAME, timing.NAME, scale.NAME, *left_out.NAMES)
+OPTIONAL = (*class_sections.NAMES, model_error.NAME, overhead.NAME, timing.NAME, scale.NAME, *left_out.NAMES,
+            *formulations.NAMES)
 EXTENSIONS = ("png", "svg", "csv", "md")
 
 
@@ -54,6 +53,7 @@ def build_report(store_dir, out_dir=None, options=None):
     artifacts = left_out.artifacts(store, out) + [make(store, options, out) for make in TABLES]
     artifacts += class_sections.artifacts(store, options, colors, out) + model_error.artifacts(store, options, out)
     artifacts += [make(store, options, colors, out) for make in FIGURES]
+    artifacts += formulations.figures(store, options, colors, out)     # profiles and ECDFs, a formulation apart
     artifacts += overhead.artifacts(store, options, colors, out) + timing.artifacts(store, options, out)
     artifacts += scale.artifacts(store, options, colors, out)
     written = {a.name for a in artifacts if not a.skipped}

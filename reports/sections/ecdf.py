@@ -33,9 +33,9 @@ def ranges_of(table):
     return [range_label(RANGES[i][0]) for i in present]
 
 
-def figure(store, options, colors, out):
+def figure(store, options, colors, out, name="runtime_ecdf", of=""):
     """ECDF panels, a row per measure (evaluations per waypoint, wall time) and a column per N range, plus
-    runtime_ecdf.csv."""
+    runtime_ecdf.csv; `name` and `of` (a title's end) for a figure of part of the store."""
     table = pairs(store, options)
     ranges = ranges_of(table)
     fig, axes = plt.subplots(len(MEASURES), len(ranges), figsize=(6 * len(ranges), 4.4 * len(MEASURES)),
@@ -52,11 +52,11 @@ def figure(store, options, colors, out):
     legend(axes[0][0], reference_handle(store))
     fig.subplots_adjust(hspace=0.35)
     footnote(fig, f"{TARGET_TEXT}. {F0_TEXT}. {F_L_TEXT}.")
-    csv = write_table(table.rename(columns={"label": "solver"}), out, "runtime_ecdf", markdown=False)
-    return Artifact("runtime_ecdf", "figure", "Runtime ECDF (COCO-style, targets ε = 1e-1 … 1e-7 of the improvement)",
+    csv = write_table(table.rename(columns={"label": "solver"}), out, name, markdown=False)
+    return Artifact(name, "figure", f"Runtime ECDF{of} (COCO-style, targets ε = 1e-1 … 1e-7 of the improvement)",
                     f"Targets: a run reaches precision ε when its best-so-far feasible time f ≤ f_L + ε (f(x0) − "
                     f"f_L), for ε = 1e-1 … 1e-7: it has made all but the share ε of the improvement from its start "
                     f"to the best known, so a run at its start has reached none. {F0_TEXT}. {F_L_TEXT}. Each "
                     "solver's curve is the share of its (run, target) pairs over every terrain, N and seed of the "
                     "panel's N range reached within the budget; top: charged evaluations divided by N, bottom: wall "
-                    "time. " + cost_caption(store, options), save(fig, out, "runtime_ecdf") + csv)
+                    "time. " + cost_caption(store, options), save(fig, out, name) + csv)

@@ -143,10 +143,11 @@ def unknown_start(name, title, store):
     return None
 
 
-def figure(store, options, colors, out):
-    """Two performance-profile panels (evaluations, wall time) plus profiles.csv with the summary values."""
-    title = "Performance profiles (Dolan–Moré on first-hit costs, Moré–Wild test)"
-    if (empty := unknown_start("profiles", title, store)) is not None:
+def figure(store, options, colors, out, name="profiles", of=""):
+    """Two performance-profile panels (evaluations, wall time) plus profiles.csv with the summary values; `name`
+    and `of` (a title's end, e.g. " of the free formulation") for a figure of part of the store."""
+    title = f"Performance profiles{of} (Dolan–Moré on first-hit costs, Moré–Wild test)"
+    if (empty := unknown_start(name, title, store)) is not None:
         return empty
     ranked = groups(store)
     fig, axes = plt.subplots(len(ranked), 2, figsize=(12, 4.6 * len(ranked)), squeeze=False)
@@ -165,9 +166,8 @@ def figure(store, options, colors, out):
     footnote(fig, SOLVED_TEXT)
     if len(ranked) > 1:
         fig.subplots_adjust(hspace=0.45)
-    files = save(fig, out, "profiles") + write_table(summary(store, options, by_measure), out, "profiles",
-                                                     markdown=False)
-    return Artifact("profiles", "figure", title,
+    files = save(fig, out, name) + write_table(summary(store, options, by_measure), out, name, markdown=False)
+    return Artifact(name, "figure", title,
                     "A problem is one (terrain, N, seed); solved when the best-so-far f passes f(x0) − f ≥ "
                     f"(1 − τ)(f(x0) − f_L). {F0_TEXT}. {F_L_TEXT}. "
                     + cost_caption(store, options) + " ρ(1) = share of problems where the solver was cheapest in "
@@ -183,10 +183,11 @@ def data_table(costs):
     return long.reset_index()[["solver", *PROBLEM, "evals", "simplex_gradients"]]
 
 
-def data_figure(store, options, colors, out):
-    """The Moré–Wild data profile: fraction of problems solved vs budget in simplex gradients, plus its CSV."""
-    title = "Data profile (Moré–Wild, first-hit evaluations in simplex gradients)"
-    if (empty := unknown_start("data_profiles", title, store)) is not None:
+def data_figure(store, options, colors, out, name="data_profiles", of=""):
+    """The Moré–Wild data profile: fraction of problems solved vs budget in simplex gradients, plus its CSV (`name`
+    and `of` as in figure)."""
+    title = f"Data profile{of} (Moré–Wild, first-hit evaluations in simplex gradients)"
+    if (empty := unknown_start(name, title, store)) is not None:
         return empty
     costs = cost_table(profile_hits(store, options), "evals", store.labels)
     fig, ax = plt.subplots(figsize=(7.5, 4.6))
@@ -196,9 +197,8 @@ def data_figure(store, options, colors, out):
     ax.set_title(f"Data profile ({len(costs)} problems, τ = {options.tau:g})")
     legend(ax, reference_handle(store))
     footnote(fig, SOLVED_TEXT)
-    return Artifact("data_profiles", "figure", title,
+    return Artifact(name, "figure", title,
                     "d_s(κ) = share of problems (terrain, N, seed) the solver solved (Moré–Wild test, as in the "
                     "performance profiles) within κ (N + 1) evaluations, N + 1 evaluations being one simplex "
                     "gradient. " + cost_caption(store, options),
-                    save(fig, out, "data_profiles") + write_table(data_table(costs), out, "data_profiles",
-                                                                  markdown=False))
+                    save(fig, out, name) + write_table(data_table(costs), out, name, markdown=False))

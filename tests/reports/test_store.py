@@ -122,3 +122,18 @@ def test_bad_stores_are_rejected_with_a_named_problem(tmp_path):
     pd.DataFrame({"solver": ["sqp"], "n": [6]}).to_parquet(tmp_path / "runs" / "a.parquet")
     with pytest.raises(ReportError, match="lacks column.*status, mission_time"):
         load_store(tmp_path)
+
+
+def test_a_store_of_both_formulations_splits_into_one_per_formulation(tmp_path):
+    """The profiles and ECDFs are drawn per formulation (sections/formulations.py): each part holds its own rows,
+    traces and solver labels; a store of one formulation is not split."""
+    from roverbench.reports.sections import formulations
+
+    (tmp_path / "runs").mkdir()
+    pd.DataFrame({"key": ["a", "b", "c"], "solver": ["sqp", "sqp", "rrtstar"], "n": [6] * 3,
+                  "status": ["converged"] * 3, "mission_time": [519.0, 519.2, 510.0],
+                  "formulation": [None, "free", "free"]}).to_parquet(tmp_path / "runs" / "a.parquet")
+    parts = formulations.split(load_store(tmp_path))
+    assert parts["waypoints"].runs["key"].tolist() == ["a"] and parts["waypoints"].labels == ["sqp"]
+    assert parts["free"].runs["key"].tolist() == ["b", "c"] and parts["free"].labels == ["sqp", "rrtstar"]
+    assert formulations.split(parts["free"]) == {}
