@@ -72,6 +72,7 @@ def _time_objective(ob, si, objective):
 
 
 def _solve(planner_class, objective, options, seed):
+    """One run of OMPL's `planner_class` on the counted segments: its path as a polyline, or the harness's stop."""
     ob, og, ou = _ompl()
     ou.setLogLevel(ou.LOG_NONE)
     ou.RNG.setSeed(seed + 1)        # OMPL ignores a seed of 0
@@ -107,9 +108,9 @@ def _plan(ob, planner, problem, cost, objective):
         """The budget spent, the best cost at the admissible bound to 1e-9 (no path is faster), or STALL_CHECKS
         checks in a row without a new segment read (a planner that prunes every sample can loop without spending)."""
         if best is not None:
-            cost = best().value()
-            objective.note_best(cost)
-            if cost <= bound * (1.0 + 1e-9):
+            so_far = best().value()
+            objective.note_best(so_far)
+            if so_far <= bound * (1.0 + 1e-9):
                 return True
         fresh = objective.charged > idle["charged"]
         idle["checks"], idle["charged"] = 0 if fresh else idle["checks"] + 1, objective.charged
