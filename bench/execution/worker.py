@@ -27,9 +27,15 @@ START_TOPIC = "roverbench-cell-start"   # Dask event: a cell task finished its w
 RUNNERS = {"cell": "_run_cell", "reference": "_run_reference", "grad-cost": "_run_grad_cost"}   # by job kind
 
 
-def straight_feasible(problem):
-    """Whether the problem's straight line is feasible (a success test anchors on it only then)."""
-    return bool(problem.feasible(problem.straight_line()))
+def straight_line(problem, formulation):
+    """(time, feasible) of the problem's straight line in the formulation (a success test anchors on it only when
+    it is feasible)."""
+    if formulation == "free":
+        from roverbench.problems import free
+
+        evaluation = free.evaluate(problem, free.straight_path(problem))
+        return evaluation["mission_time"], bool(evaluation["feasible"])
+    return problem.straight_time, bool(problem.feasible(problem.straight_line()))
 
 
 class EnvironmentFailure(Exception):
@@ -114,7 +120,8 @@ class WorkerState:
             self._warm.add(cell.warm_up_as)
             try:
                 with _time_limit(limit), memory.limit(self.memory):
-                    solve_one(self.problem(cell), cell.solver, seed=0, budget=WARMUP_BUDGET, gradient=cell.gradient)
+                    solve_one(self.problem(cell), cell.solver, seed=0, budget=WARMUP_BUDGET, gradient=cell.gradient,
+                              formulation=cell.formulation)
             except Exception:  # warm-up only; the real cell records any failure
                 pass
         self.prepare([])
@@ -164,12 +171,11 @@ class WorkerState:
         with memory.limit(self.memory):
             try:
                 result = solve_one(problem, cell.solver, seed=cell.seed, budget=cell.budget, gradient=cell.gradient,
-                                   record_iterates=cell.record_iterates)
+                                   record_iterates=cell.record_iterates, formulation=cell.formulation)
             except MemoryError as exc:
                 result = CellResult("error", f"MemoryError: {exc}", raised=MemoryError)
         raised, result.raised = result.raised, None
-        result.straight_time = problem.straight_time        # known already: the objective's description has it
-        result.straight_feasible = straight_feasible(problem)
+        result.straight_time, result.straight_feasible = straight_line(problem, cell.formulation)
         if result.status != "error" or raised is None:
             return result
         if self.memory is not None and issubclass(raised, MemoryError):

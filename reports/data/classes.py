@@ -49,10 +49,13 @@ def model_order(models):
     return [m for m in MODELS if m in models] + sorted(set(models) - set(MODELS))
 
 
-def per_recipe(runs, make):
-    """make(problem, problem_params, m) for each row, called once per distinct triple (10^5 rows hold a few
-    thousand), as an object array."""
-    recipe = runs[["problem", "problem_params", "m"]].astype(object)
+RECIPE = ("problem", "problem_params", "m")      # the columns that say which problem a row's terrain is
+
+
+def per_recipe(runs, make, columns=RECIPE):
+    """make(*row[columns]) for each row, called once per distinct combination (10^5 rows hold a few thousand),
+    as an object array."""
+    recipe = runs[list(columns)].astype(object)
     number = recipe.groupby(list(recipe.columns), dropna=False, sort=False).ngroup().to_numpy()
     distinct = recipe.drop_duplicates().itertuples(index=False)        # in the order ngroup numbers them
     values = np.empty(number.max() + 1 if len(number) else 0, dtype=object)

@@ -8,7 +8,7 @@ from roverbench.reports import ReportError, load_store
 from support.report_store import MULTISTART, PAPER, REFERENCE_COLUMNS, make_store
 
 UNSCOPED = ("the config of the last run (meta.json config_text) cannot be expanded here (ConfigError: config key "
-            "'grid': unknown key (known: budget, description, gradient, iterates, m, memory, n, name, proble…): every "
+            "'grid': unknown key (known: budget, description, formulation, gradient, iterates, m, memory, n,…): every "
             "stored cell is covered")
 
 
@@ -52,6 +52,18 @@ def test_minimal_columns_are_enough(tmp_path):
     assert store.runs[["reference_time", "max_violation", "max_slope_deg", "ncev"]].isna().all().all()
     assert not store.runs[["uses_reference", "plugin_success", "reference_violated"]].any().any()
     assert store.runs["constraint_mode"].tolist() == ["", ""] and store.runs["problem_class"].tolist() == ["other"] * 2
+
+
+def test_the_free_formulation_is_a_terrain_of_its_own(tmp_path):
+    """The report never pools the formulations: a free row of the same problem is another instance, labelled."""
+    (tmp_path / "runs").mkdir()
+    pd.DataFrame({"solver": ["sqp", "sqp", "rrtstar"], "n": [6] * 3, "status": ["converged"] * 3,
+                  "mission_time": [519.0, 519.2, 510.0], "problem": ["gaussian"] * 3, "terrain_seed": [0] * 3,
+                  "problem_params": ['{"seed": 0}'] * 3, "formulation": [None, "free", "free"]}).to_parquet(
+        tmp_path / "runs" / "a.parquet")
+    runs = load_store(tmp_path).runs
+    assert runs["instance"].nunique() == 2 and runs["instance"].iloc[1] == runs["instance"].iloc[2]
+    assert runs["instance_label"].tolist() == ["gaussian seed 0", "gaussian seed 0 (free)", "gaussian seed 0 (free)"]
 
 
 def test_a_solve_is_timed_in_processor_time_where_its_core_was_shared(tmp_path):
@@ -110,3 +122,18 @@ def test_bad_stores_are_rejected_with_a_named_problem(tmp_path):
     pd.DataFrame({"solver": ["sqp"], "n": [6]}).to_parquet(tmp_path / "runs" / "a.parquet")
     with pytest.raises(ReportError, match="lacks column.*status, mission_time"):
         load_store(tmp_path)
+
+
+def test_a_store_of_both_formulations_splits_into_one_per_formulation(tmp_path):
+    """The profiles and ECDFs are drawn per formulation (sections/formulations.py): each part holds its own rows,
+    traces and solver labels; a store of one formulation is not split."""
+    from roverbench.reports.sections import formulations
+
+    (tmp_path / "runs").mkdir()
+    pd.DataFrame({"key": ["a", "b", "c"], "solver": ["sqp", "sqp", "rrtstar"], "n": [6] * 3,
+                  "status": ["converged"] * 3, "mission_time": [519.0, 519.2, 510.0],
+                  "formulation": [None, "free", "free"]}).to_parquet(tmp_path / "runs" / "a.parquet")
+    parts = formulations.split(load_store(tmp_path))
+    assert parts["waypoints"].runs["key"].tolist() == ["a"] and parts["waypoints"].labels == ["sqp"]
+    assert parts["free"].runs["key"].tolist() == ["b", "c"] and parts["free"].labels == ["sqp", "rrtstar"]
+    assert formulations.split(parts["free"]) == {}
