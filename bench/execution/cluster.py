@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import dask
 from distributed import Client, LocalCluster, wait
+from distributed.client import FuturesCancelledError
 
 from roverbench.bench.execution.jobs import Retries, lost, take
 from roverbench.bench.execution.local import STARTUP_LIMIT, WARMUP_LIMIT, ExecutorError, limit_threads
@@ -128,7 +129,7 @@ class DaskExecutor:
             if now - last_poll >= MEMBERSHIP_EVERY:
                 last_poll = now
                 yield from self._membership(environment, warmup)
-            self._checked(environment)
+            self._checked(environment, warmup)
             none_since = self._give_up_when_none(none_since)
             self._submit()
             self._wait(self._running, last_tick)
@@ -179,7 +180,7 @@ class DaskExecutor:
             if future not in self._running:             # sent again: its worker was replaced meanwhile
                 continue
             task = self._running.pop(future)
-            if future.status == "error" and self._lost(getattr(task.job, "recipe", None)):
+            if future.status in ("error", "cancelled") and self._lost(getattr(task.job, "recipe", None)):
                 self._pending.appendleft(task.job)
                 continue
             result = _result(future, task)
@@ -224,7 +225,7 @@ class DaskExecutor:
             return
         try:
             wait(futures, timeout=timeout, return_when="FIRST_COMPLETED")
-        except TimeoutError:
+        except (TimeoutError, FuturesCancelledError):      # a cancelled one is done: collected next
             pass
 
     def _membership(self, environment, warmup):
@@ -239,11 +240,8 @@ class DaskExecutor:
                     print(f"roverbench: Dask worker {address} has {threads} threads: it runs one cell at a time (a "
                           "cell is timed single-threaded, and threads of one process share its interpreter); for "
                           "more cells at once start more worker processes with --nthreads 1", file=sys.stderr)
-                worker = self._workers[address] = _Worker(address, 1)
-                worker.check = self._client.submit(dask_check, environment.fingerprint, list(warmup), self.memory,
-                                                   self._scattered(warmup), pure=False, workers=[address],
-                                                   allow_other_workers=False,
-                                                   key=f"check-{address}-{time.time_ns()}")
+                self._workers[address] = _Worker(address, 1)
+                self._check(self._workers[address], environment, warmup)
         for address in [a for a in self._workers if a not in present]:
             worker = self._workers.pop(address)
             if worker.state == "checking":
@@ -254,10 +252,20 @@ class DaskExecutor:
                 yield from self._again(task, f"Dask worker {address} died while running the cell (twice)")
         self.slots = max(self.slots, sum(w.threads for w in self._workers.values() if w.state == "ready"))
 
-    def _checked(self, environment):
-        """Turn finished check tasks into ready or refused workers."""
+    def _check(self, worker, environment, warmup):
+        """Send a worker its check task, with the warm-up cells' terrains."""
+        worker.check = self._client.submit(dask_check, environment.fingerprint, list(warmup), self.memory,
+                                           self._scattered(warmup), pure=False, workers=[worker.address],
+                                           allow_other_workers=False, key=f"check-{worker.address}-{time.time_ns()}")
+
+    def _checked(self, environment, warmup):
+        """Turn finished check tasks into ready or refused workers; a check that failed for want of a terrain lost
+        with the other workers is sent again."""
         for worker in self._workers.values():
             if worker.state != "checking":
+                continue
+            if worker.check.status in ("error", "cancelled") and any(self._lost(w.recipe) for w in warmup):
+                self._check(worker, environment, warmup)
                 continue
             if not worker.check.done():
                 if time.monotonic() - worker.since > STARTUP_LIMIT:

@@ -47,3 +47,15 @@ def test_the_client_builds_each_terrain_once_and_sends_it_to_every_worker():
     first[0][1].status = "lost"                                               # its workers are gone
     executor._scattered([job(good, 5)])
     assert len(executor._client.sent) == 2                                    # built and sent again
+
+
+def test_a_cell_cancelled_for_a_terrain_lost_with_its_workers_goes_back_to_the_queue():
+    from roverbench.bench.execution.cluster import DaskExecutor, _Task, _Worker
+
+    executor = DaskExecutor(workers=2, timeout=10.0)
+    recipe = ("gaussian", '{"seed": 4}', 500)
+    job = type("Job", (), {"recipe": recipe, "n": 5})()
+    future = type("Future", (), {"status": "cancelled", "key": "cell-x", "done": lambda self: True})()
+    executor._terrains[recipe] = type("Future", (), {"status": "lost"})()
+    executor._running[future] = _Task(job, _Worker("tcp://w", 1), 0.0, 0.0, False)
+    assert list(executor._collect()) == [] and list(executor._pending) == [job] and not executor._running
