@@ -12,6 +12,7 @@ DETERMINISTIC = ["key", "status", "mission_time", "improvement", "nfev", "ngev",
                  "bound_violation", "solver", "seed", "n"]
 
 
+@pytest.mark.slow
 def test_local_and_dask_agree(tmp_path):
     config = write_config(tmp_path / "grid.toml", ["sqp", "quasi-newton", "active-set", "sa"], n=[3, 5],
                           repetitions=2, timeout=120.0)     # agreement, not timeouts: room for a loaded machine
