@@ -1,9 +1,10 @@
 """The progress line on stderr (counts, failures, cells/s, an ETA learnt from the job times seen so far) and the
 per-solver summary table."""
 import math
-import statistics
 import sys
 import time
+
+import numpy as np
 
 from roverbench.bench.results.contract import FAILED
 
@@ -82,26 +83,33 @@ def _kind(job):
     return getattr(job, "solver", None) or job.kind
 
 
-def summary_table(rows):
-    """Per solver: cells, failures (error, timeout, infeasible), median improvement [s and %] over the cells
-    with a feasible point, median wall time [s]."""
-    by_solver = {}
-    for row in rows:
-        by_solver.setdefault(row["solver"], []).append(row)
+def summary_table(rows, only=None):
+    """Per solver of a runs table (pyarrow; `only`: the rows of these keys): cells, failures (error, timeout,
+    infeasible), median improvement [s and %] over the cells with a feasible point, median wall time [s]. Read
+    through Python lists: building a pyarrow array from them would import pandas (0.5 s of a rerun)."""
+    kept = np.array([only is None or key in only for key in rows.column("key").to_pylist()], dtype=bool)
+    solvers = np.array(rows.column("solver").to_pylist(), dtype=object)
+    failed = np.isin(np.array(rows.column("status").to_pylist(), dtype=object), list(FAILED))
+    improvement, percent, wall = (_floats(rows, name) for name in ("improvement", "improvement_pct", "wall_time"))
     header = f"{'solver':<28} {'cells':>6} {'failures':>8} {'improvement [s]':>16} {'[%]':>7} {'wall [s]':>9}"
     lines = ["medians per solver over its cells (failures: error, timeout or infeasible)", header, "-" * len(header)]
-    for solver in sorted(by_solver):
-        group = by_solver[solver]
-        ok = [r for r in group if r["status"] not in FAILED]
-        improvement, percent = _median(r["improvement"] for r in ok), _median(r["improvement_pct"] for r in ok)
-        lines.append(f"{solver:<28} {len(group):>6} {len(group) - len(ok):>8} {improvement:>16.3f} {percent:>7.3f} "
-                     f"{_median(r['wall_time'] for r in group):>9.4f}")
+    for solver in sorted(set(solvers[kept])):
+        group = kept & (solvers == solver)
+        ok = group & ~failed
+        lines.append(f"{solver:<28} {group.sum():>6} {group.sum() - ok.sum():>8} {_median(improvement[ok]):>16.3f} "
+                     f"{_median(percent[ok]):>7.3f} {_median(wall[group]):>9.4f}")
     return "\n".join(lines)
 
 
+def _floats(rows, name):
+    """A column as floats, nulls as NaN."""
+    return np.array([math.nan if v is None else v for v in rows.column(name).to_pylist()], dtype=float)
+
+
 def _median(values):
-    values = [v for v in values if v is not None and not math.isnan(v)]
-    return statistics.median(values) if values else math.nan
+    """The median of the values that are not NaN (NaN when none is)."""
+    values = values[~np.isnan(values)]
+    return float(np.median(values)) if values.size else math.nan
 
 
 def _clock(seconds):

@@ -17,8 +17,8 @@ from roverbench.bench.execution.worker import straight_line
 from roverbench.bench.grid import config as config_lib
 from roverbench.bench.grid import expand as grid_lib
 from roverbench.bench.progress import Progress, summary_table
+from roverbench.bench.results import annotation_note
 from roverbench.bench.results import meta as meta_lib
-from roverbench.bench.results.annotate import annotate
 from roverbench.bench.results.contract import SCHEMA_VERSION
 from roverbench.bench.results.store import Store
 from roverbench.bench.results.writer import BackgroundWriter
@@ -61,8 +61,8 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
     A rerun runs the missing cells and retries the `error` rows (not with keep_errors) and the `timeout` rows
     (with retry_timeouts), and the cells a plugin's changed source made stale (not with keep_stale); force
     reruns every cell. The wall time runs from here to the last committed row:
-    it includes validation, worker start-up and warm-up (the workers start right after the config parses,
-    so their imports overlap the rest of the validation); `started` (time.monotonic()) moves its start earlier,
+    it includes validation, worker start-up and warm-up (local workers start with the first job: on 2 cores,
+    warming them for a rerun with nothing to do doubled its time); `started` (time.monotonic()) moves its start earlier,
     to the command's own (the CLI passes it, so the imports before this call count too)."""
     start = time.monotonic() if started is None else started
     stream, out_stream = stream or sys.stderr, out_stream or sys.stdout
@@ -71,7 +71,8 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
     workers = recipe.workers if recipe else config.workers if workers is None else workers
     _check_options(workers, executor, scheduler, connect_timeout)
     pool = _executor(executor, workers, config, scheduler, connect_timeout, recipe)
-    pool.start()
+    if executor == "dask":
+        pool.start()        # an unreachable scheduler is a bad option: reported before the store is touched
     try:
         grid = grid_lib.expand(config)
         environment = fingerprint.Environment(fingerprint.compute(), plugins=_plugin_names(grid))
@@ -84,12 +85,14 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
             store.write_meta(meta)
             report, calibrations = _execute(store, grid, config, todo, ref_jobs, known, pool, environment, stream,
                                             start)
-            annotate(store, known.t_ref, known.seeded, known.t_ref_lower)
+            if not annotation_note.current(store, known.t_ref, known.seeded, known.t_ref_lower):
+                from roverbench.bench.results.annotate import annotate  # pandas: only when there is work
+
+                annotate(store, known.t_ref, known.seeded, known.t_ref_lower)
             store.compact()             # one part per table: reads stay cheap however many batches a run took
-            keys = {c.key for c in grid.cells}
             summary_columns = ["key", "solver", "status", "improvement", "improvement_pct", "wall_time"]
-            rows = [r for r in store.read("runs", columns=summary_columns).to_pylist() if r["key"] in keys]
-            print(summary_table(rows), file=out_stream)
+            rows = store.read("runs", columns=summary_columns)
+            print(summary_table(rows, only={c.key for c in grid.cells}), file=out_stream)
             print(_overhead_line(report), file=out_stream)
             if report.not_stored:
                 print(_not_stored_line(report.not_stored), file=stream)
@@ -143,11 +146,13 @@ def _cells_to_run(store, grid, force, keep_errors, retry_timeouts, keep_stale=Fa
     stored status is `error` (unless keep_errors) or `timeout` (with retry_timeouts), and those a plugin whose
     source changed without a version bump ran (unless keep_stale; one line says so either way); the stored
     rows of cells that run again are superseded as their new rows commit, so every cell keeps one row."""
-    stored = store.read("runs", columns=["key", "status", "solver_source"]).to_pylist()
-    done = {row["key"] for row in stored}
+    stored = store.read("runs", columns=["key", "status", "solver_source"])
+    keys, statuses = stored.column("key").to_pylist(), stored.column("status").to_pylist()
+    done = set(keys)
     retry = {status for status, wanted in (("error", not keep_errors), ("timeout", retry_timeouts)) if wanted}
-    again = {row["key"] for row in stored if row["status"] in retry}
-    stale = _stale(stored, grid, keep_stale, stream or sys.stderr)
+    again = {key for key, status in zip(keys, statuses) if status in retry}
+    stale = _stale(dict(zip(keys, stored.column("solver_source").to_pylist())), grid, keep_stale,
+                   stream or sys.stderr)
     again |= set() if keep_stale else stale
     with_iterates = store.keys("iterates")
     todo = [c for c in grid.cells if force or c.key not in done or c.key in again
@@ -156,11 +161,10 @@ def _cells_to_run(store, grid, force, keep_errors, retry_timeouts, keep_stale=Fa
     return todo
 
 
-def _stale(stored, grid, keep_stale, stream):
-    """Keys of stored cells whose plugin module source differs from the one this run would use (the version
-    unchanged: the key is the same), with one line per plugin; rows stored before sources were recorded are
-    kept, with one warning."""
-    source = {row["key"]: row["solver_source"] for row in stored}
+def _stale(source, grid, keep_stale, stream):
+    """Keys of stored cells (`source`: key -> the plugin module source hash its row records) whose plugin module
+    source differs from the one this run would use (the version unchanged: the key is the same), with one line
+    per plugin; rows stored before sources were recorded are kept, with one warning."""
     stale, unknown = {}, 0
     for cell in grid.cells:
         if cell.key not in source:
@@ -204,12 +208,15 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
     FLUSH_ROWS on a background thread (every batch committed before this returns)."""
     jobs = sorted([*ref_jobs, *todo], key=lambda j: (not j.apart, -j.cost))
     jobs += [calibration.GradCostJob.of(grid.cells[0])] if jobs else []
+    if not jobs:
+        return RunReport(store=store.root, cells=len(grid.cells), ran=0, wall_time=time.monotonic() - start,
+                         job_time=0.0, slots=executor.slots), []
     progress = Progress(todo, skipped=len(grid.cells) - len(todo), references=ref_jobs, stream=stream,
                         slots=executor.slots, workers=getattr(executor, "workers_state", None))
     collected = _Collected(grid, config, known, progress, stream)
     writer, last_flush = BackgroundWriter(store), time.monotonic()
     try:
-        for event in executor.run(jobs, _warmup(todo), environment) if jobs else ():
+        for event in executor.run(jobs, _warmup(todo), environment):
             if event is not None:
                 job, result = event
                 getattr(collected, HANDLERS[job.kind])(job, result)
@@ -223,8 +230,7 @@ def _execute(store, grid, config, todo, ref_jobs, known, executor, environment, 
         finally:
             writer.close()
     wall = time.monotonic() - start
-    if jobs:
-        collected.progress.finish()
+    collected.progress.finish()
     return RunReport(store=store.root, cells=len(grid.cells), ran=len(todo), wall_time=wall,
                      job_time=collected.job_time, slots=executor.slots, references=len(ref_jobs),
                      reference_time=collected.reference_time, not_stored=tuple(collected.not_stored),

@@ -29,10 +29,6 @@ def handler(args):
     """Exit code 0, or 1 when the environment failed some cells (not stored; a rerun retries them)."""
     if args.cluster is not None:
         args.executor = "dask"
-    if args.executor == "local":
-        from roverbench.bench.execution.local import start_forkserver
-
-        start_forkserver()          # before the heavy imports below: the workers' warm-up overlaps them
     from roverbench.bench.run import run
 
     report = run(args.config, out=args.out, workers=args.workers, executor=args.executor,

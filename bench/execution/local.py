@@ -46,7 +46,7 @@ def limit_threads():
 
 def start_forkserver():
     """Start the process the local workers are forked from, warming in the background (returns at once; does
-    nothing when it runs already). Called first thing by `roverbench run`, so its imports overlap the client's."""
+    nothing when it runs already)."""
     limit_threads()
     multiprocessing.set_forkserver_preload([PRELOAD])
     os.environ[PRELOAD_PATH] = json.dumps(sys.path)

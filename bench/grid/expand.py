@@ -1,4 +1,5 @@
 """Expand a validated Config into cells (problem x N x solver x gradient x budget x seed), each with a content key."""
+import functools
 import hashlib
 import itertools
 import json
@@ -17,9 +18,10 @@ from roverbench.bench.grid.problem_keys import ProblemsByKey
 from roverbench.problems.zones.placement import place_circles, placement_version
 
 
-@dataclass(frozen=True)
+@dataclass(unsafe_hash=True, slots=True)
 class Cell:
-    """One unit of work; everything a worker needs, and everything a row records about its inputs."""
+    """One unit of work; everything a worker needs, and everything a row records about its inputs. Never changed
+    once made (not frozen: a frozen init's per-field setattr took 0.2 s of planning 10^5 cells)."""
     kind: ClassVar[str] = "cell"
     alone: ClassVar[bool] = False
     apart: ClassVar[bool] = False
@@ -67,30 +69,35 @@ def expand(config):
     planned, built = _problems(config)
     plugins = _solvers(config)
     selected = _iterate_filter(config, plugins)
-    cells, seen, sources = [], {}, {}
+    cells, seen, sources, templates = [], {}, {}, {}
     fixed = [{"solver": label, "solver_name": solvers_lib.canonical_name(plugin, options),
               "solver_family": plugin.family, "solver_params": json.dumps(options, sort_keys=True, default=str),
               "solver_version": str(plugin.version), "stochastic": bool(plugin.stochastic),
               "solver_source": module_hash(plugin.solve, sources)} for label, plugin, options in plugins]
-    for (where, problem), ((label, plugin, options), solver) in itertools.product(planned, zip(plugins, fixed)):
-        problem_key, params = problem.key, problem.recipe[1]
+    axes = [list(itertools.product(
+        [f for f in config.formulations if plugin.formulation in (DEFAULT_FORMULATION, f)], config.gradients,
+        config.budgets, range(config.repetitions) if plugin.stochastic else [0])) for _, plugin, _ in plugins]
+    for where, problem in planned:
         terrain_seed = problem.source_params.get("seed")
-        seeds = range(config.repetitions) if plugin.stochastic else [0]
-        posed = [f for f in config.formulations if plugin.formulation == DEFAULT_FORMULATION or f == plugin.formulation]
-        for formulation, gradient, budget, seed in itertools.product(posed, config.gradients, config.budgets, seeds):
-            budget = budget.evals(plugin, problem.n)
-            key = content_key(problem_key, plugin, options, seed, budget, gradient, problem.placement, formulation)
-            if key in seen:
-                raise ConfigError(f"config key '{where}': problem {problem_key} (n={problem.n}) with solver "
-                                  f"'{label}' duplicates a cell of {seen[key]}")
-            seen[key] = where
-            cells.append(Cell(
-                key=key, recipe=problem.recipe, n=problem.n,
-                problem_key=problem_key, source=problem.source, problem_params=params,
-                terrain_seed=terrain_seed, m=problem.recipe[2], seed=seed, gradient=gradient, budget=budget,
-                record_iterates=selected(label, solver["solver_name"], problem.n, terrain_seed, seed),
-                cost=_cost(problem.n, plugin, gradient, budget), kernels=problem.kernels, formulation=formulation,
-                **solver))
+        posed = {"recipe": problem.recipe, "n": problem.n, "problem_key": problem.key, "source": problem.source,
+                 "problem_params": problem.recipe[1], "terrain_seed": terrain_seed, "m": problem.recipe[2],
+                 "kernels": problem.kernels}
+        for (label, plugin, options), solver, combos in zip(plugins, fixed, axes):
+            for formulation, gradient, budget, seed in combos:
+                budget = budget.evals(plugin, problem.n)
+                template = templates.get((label, gradient, problem.placement, formulation))
+                if template is None:
+                    template = templates[label, gradient, problem.placement, formulation] = KeyTemplate(
+                        plugin, options, gradient, problem.placement, formulation)
+                key = template.key(problem.key, seed, budget)
+                if key in seen:
+                    raise ConfigError(f"config key '{where}': problem {problem.key} (n={problem.n}) with solver "
+                                      f"'{label}' duplicates a cell of {seen[key]}")
+                seen[key] = where
+                cells.append(Cell(
+                    key=key, seed=seed, gradient=gradient, budget=budget, formulation=formulation,
+                    record_iterates=selected(label, solver["solver_name"], problem.n, terrain_seed, seed),
+                    cost=_cost(problem.n, plugin, gradient, budget), **posed, **solver))
     return Grid(cells=tuple(cells), problems=ProblemsByKey([p for _, p in planned], built))
 
 
@@ -99,14 +106,47 @@ def content_key(problem_key, plugin, options, seed, budget, gradient, placement=
     """Hash of everything that determines a cell's result (the plugin version stands for its code, the charges
     version for the unit its budget is counted in, `placement` for the method that placed its zones, if any, and
     the formulation when it is not the waypoints')."""
+    return hashlib.sha256(_key_json(_key_fields(problem_key, plugin, options, seed, budget, gradient, placement,
+                                                formulation)).encode()).hexdigest()[:20]
+
+
+def _key_fields(problem_key, plugin, options, seed, budget, gradient, placement, formulation):
     fields = {"problem": problem_key, "solver": plugin.name, "options": options, "version": str(plugin.version),
               "seed": seed, "budget": budget, "gradient": gradient, "charges": CHARGES_VERSION}
     if placement is not None:       # only then: other cells keep their keys
         fields["placement"] = placement
     if formulation != DEFAULT_FORMULATION:      # likewise
         fields["formulation"] = formulation
-    blob = json.dumps(fields, sort_keys=True, default=str)
-    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+    return fields
+
+
+def _key_json(fields):
+    return json.dumps(fields, sort_keys=True, default=str)
+
+
+class KeyTemplate:
+    """content_key for the cells of one solver, gradient, placement and formulation, with the JSON of what they
+    share encoded once (10^5 cells: 1 s of json.dumps): the same text, so the same keys."""
+
+    VARYING = ("problem", "seed", "budget")
+
+    def __init__(self, plugin, options, gradient, placement=None, formulation=DEFAULT_FORMULATION):
+        fields = _key_fields(None, plugin, options, None, None, gradient, placement, formulation)
+        pieces = (f"{json.dumps(name)}: " + ("{%s}" % name if name in self.VARYING else _braces(_key_json(value)))
+                  for name, value in sorted(fields.items()))
+        self._text = "{{" + ", ".join(pieces) + "}}"       # a str.format template of content_key's JSON
+
+    def key(self, problem_key, seed, budget):
+        """content_key(problem_key, ..., seed, budget, ...) of this template's solver and settings."""
+        blob = self._text.format(problem=_encoded(problem_key), seed=_encoded(seed), budget=_encoded(budget))
+        return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+def _braces(text):
+    return text.replace("{", "{{").replace("}", "}}")
+
+
+_encoded = functools.lru_cache(maxsize=None, typed=True)(_key_json)     # problem keys, seeds, budgets repeat
 
 
 def _make(source, n, m, params):

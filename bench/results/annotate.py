@@ -21,9 +21,9 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.compute as pc
-import pyarrow.parquet as pq
 
-from roverbench.bench.results.contract import BOUND_TOL
+from roverbench.bench.results import annotation_note
+from roverbench.bench.results.contract import BOUND_TOL, read_part
 from roverbench.bench.results.store import key_codes
 
 COLUMNS = ("t_ref", "t_ref_lower", "gap", "best_known_n", "gap_best", "reference_seeded")
@@ -68,7 +68,7 @@ def _least_per_key(part):
     """(key, mission_time) of each run's least best-so-far value in a traces part (millions of rows, a few per
     key: read by key codes, the strings once per key)."""
     keys, rows = key_codes(part)
-    best = pq.read_table(part, columns=["best_mission_time"]).column("best_mission_time").to_numpy()
+    best = read_part(part, ["best_mission_time"]).column("best_mission_time").to_numpy()
     least = pd.Series(best).groupby(rows.to_numpy()).min()
     return pd.DataFrame({"key": keys.take(pa.array(least.index)).to_pylist(), "mission_time": least.to_numpy()})
 
@@ -100,7 +100,8 @@ def violations(runs):
 def annotate(store, t_refs, seeded=None, lowers=None):
     """Rewrite the runs parts whose reference columns change; t_refs maps problem key -> t_ref [s], seeded
     problem key -> the reference-seeded optimum [s], lowers problem key -> t_ref_lower [s] (t_ref where missing);
-    other problems keep the values their rows have."""
+    other problems keep the values their rows have; the store notes what they were computed from
+    (annotation_note.current tells a caller whether to call this again)."""
     best = best_known(store)
     for key, value in (seeded or {}).items():
         if value < best.get(key, (np.inf, ""))[0]:
@@ -138,6 +139,7 @@ def annotate(store, t_refs, seeded=None, lowers=None):
 
     with np.errstate(invalid="ignore", divide="ignore"):
         store.rewrite_runs(update)
+    store.notes[annotation_note.NOTE] = annotation_note.digest(t_refs, seeded, lowers)
 
 
 def _floats(table, column):

@@ -82,13 +82,19 @@ def read_table(root, table, columns=None, conform=True):
         # from_batches: an empty table without pyarrow's first-table import of pandas (0.3 s)
         return pa.Table.from_batches([], schema if columns is None else pa.schema([schema.field(c) for c in columns]))
     try:
-        tables = [_typed(pq.read_table(p, columns=None if columns is None else
-                                       [c for c in columns if c in pq.read_schema(p).names]), schema, p)
-                  for p in parts]
+        tables = [_typed(read_part(p, columns), schema, p) for p in parts]
         merged = pa.concat_tables(tables, promote_options="permissive")
     except (OSError, pa.ArrowInvalid, pa.ArrowTypeError) as exc:
         raise StoreError(f"{root}: {table} table unreadable: {' '.join(str(exc).split())}") from None
     return conformed(merged, schema, columns) if conform else merged
+
+
+def read_part(path, columns=None, read_dictionary=None):
+    """One part file as a pyarrow Table of `columns` (those it has; all by default): pyarrow's file reader, not
+    pq.read_table's dataset layer, whose first use imports pandas (0.7 s that a rerun or a repair need not pay)."""
+    with pq.ParquetFile(path, read_dictionary=read_dictionary) as part:
+        names = part.schema_arrow.names
+        return part.read(columns=None if columns is None else [c for c in columns if c in names])
 
 
 def _typed(part, schema, path):

@@ -6,6 +6,9 @@ are dropped (left by a kill between the writes, or by a removal). Temporary file
 pyarrow's dataset reader skips, so `pd.read_parquet(DIR / "runs")` always sees committed parts only.
 A cell that runs again keeps its old rows until its new row commits; the old rows of all such cells go in one
 pass over the store, at the next read or at close (a kill before that leaves both rows: open() keeps the newest).
+A clean close lists the parts it leaves in DIR/.intact.json (with the notes readers left, such as the inputs of
+the last annotation); open() deletes it, and skips reading every traces and iterates row when the parts are still
+the ones listed: a kill, a failed write or a hand-edited part leaves no list, or one that no longer matches.
 """
 import fcntl
 import json
@@ -24,8 +27,23 @@ from roverbench.bench.results.contract import (
     committed_parts,
     conformed,
     read_meta,
+    read_part,
     read_table,
 )
+
+INTACT = ".intact.json"     # at the root, beside meta.json: no table's reader sees it
+
+
+def _mutation(method):
+    """A method that changes parts: the store is not intact while one runs, and an exception out of one leaves it
+    so for good (a close lists nothing: the next open() repairs)."""
+    def changing(self, *args, **kwargs):
+        self._changing += 1
+        result = method(self, *args, **kwargs)
+        self._changing -= 1
+        return result
+    changing.__name__, changing.__doc__ = method.__name__, method.__doc__
+    return changing
 
 
 class Store:
@@ -37,6 +55,8 @@ class Store:
         self._counter = 0
         self._superseded = set()        # cells that run again, not yet committed
         self._replaced = {}             # rerun cell key -> the part holding its new row (older rows still on disk)
+        self._changing = 0              # part changes begun and not completed (left above 0 by an exception)
+        self.notes = {}                 # facts about the rows as they are (kept by a clean close, voided by a change)
 
     def open(self):
         """Create or reuse the store; refuse a non-empty directory that is not a store."""
@@ -53,15 +73,30 @@ class Store:
             os.close(self._lock)
             self._lock = None
             raise StoreError(f"results directory {self.root} is in use by another run") from None
-        self._repair()
+        listed = _read_intact(self.root / INTACT)
+        (self.root / INTACT).unlink(missing_ok=True)       # from here the parts may change
+        intact = listed is not None and listed["parts"] == self._listing()
+        self.notes = dict(listed["notes"]) if intact else {}
+        self._repair(committed=not intact)
         return self
 
     def close(self):
-        """Drop the rows of rerun cells that newer rows replace, then release the store."""
+        """Drop the rows of rerun cells that newer rows replace, list the parts left (when every change
+        completed), then release the store."""
+        if self._lock is None:
+            return
         self._settle()
-        if self._lock is not None:
-            os.close(self._lock)
-            self._lock = None
+        if not self._changing:
+            tmp = self.root / f".{INTACT}.tmp"
+            tmp.write_text(json.dumps({"parts": self._listing(), "notes": self.notes}))
+            os.replace(tmp, self.root / INTACT)
+        os.close(self._lock)
+        self._lock = None
+
+    def _listing(self):
+        """Every committed part as [table/name, size, mtime_ns]: what an intact close leaves."""
+        return [[f"{table}/{p.name}", (st := p.stat()).st_size, st.st_mtime_ns]
+                for table in TABLES for p in self.parts(table)]
 
     def parts(self, table):
         """Committed part files of a table, oldest first."""
@@ -77,10 +112,12 @@ class Store:
         """The set of cell keys present in a table."""
         return set(self.read(table, columns=["key"]).column("key").to_pylist())
 
+    @_mutation
     def write(self, runs, traces=(), iterates=()):
         """Commit one batch of rows (lists of dicts) as a new part; runs last."""
         if not runs:
             return
+        self.notes = {}
         name = self._new_part()
         for table, rows in (("traces", traces), ("iterates", iterates), ("runs", runs)):
             if rows or table == "runs":
@@ -89,6 +126,7 @@ class Store:
         self._superseded -= rerun
         self._replaced.update(dict.fromkeys(rerun, name))
 
+    @_mutation
     def compact(self):
         """Rewrite the store as one part per table (a read opens one file instead of one per batch); True when
         it did. Kill-safe: the merged part is committed like a batch (traces and iterates first, runs last)
@@ -125,11 +163,14 @@ class Store:
         if keys:
             self._drop(lambda name: keys)
 
+    @_mutation
     def rewrite_runs(self, update):
-        """Replace each runs part by update(pyarrow Table), unless it returns None (atomic per part)."""
+        """Replace each runs part by update(pyarrow Table), unless it returns None (atomic per part); the notes
+        go (the caller that knows what changed notes it again)."""
         self._settle()
+        self.notes = {}
         for part in self.parts("runs"):
-            new = update(conformed(pq.read_table(part), SCHEMAS["runs"]))
+            new = update(conformed(read_part(part), SCHEMAS["runs"]))
             if new is not None:
                 _write_atomic(part, new.cast(SCHEMAS["runs"]))
 
@@ -142,26 +183,29 @@ class Store:
         tmp.write_text(json.dumps(meta, indent=2, default=str))
         os.replace(tmp, self.root / "meta.json")
 
-    def _repair(self):
+    @_mutation
+    def _repair(self, committed=True):
         """Drop temporary files, rows superseded by a newer part of the same cell (a rerun killed before it
-        dropped the old row), and the traces/iterates rows no same-named runs part commits."""
+        dropped the old row), and the traces/iterates rows no same-named runs part commits (read only with
+        `committed` or after such a rerun: an intact store has none)."""
         for table in TABLES:
             for tmp in (self.root / table).glob(".*"):
                 tmp.unlink()
         newer = set()
         for part in reversed(self.parts("runs")):
-            keys = pq.read_table(part, columns=["key"]).column("key").to_pylist()
+            keys = read_part(part, ["key"]).column("key").to_pylist()
             stale = newer.intersection(keys)
-            if stale:
+            if stale:       # their traces and iterates rows go with them, below
+                self.notes, committed = {}, True
                 self._filter_part(part, stale, keep=False)
             newer.update(keys)
-        for table in ("traces", "iterates"):
+        for table in ("traces", "iterates") if committed else ():
             for part in self.parts(table):
                 runs_part = self.root / "runs" / part.name
                 if not runs_part.exists():
                     part.unlink()
                     continue
-                self._filter_part(part, pq.read_table(runs_part, columns=["key"]).column("key"), keep=True)
+                self._filter_part(part, read_part(runs_part, ["key"]).column("key"), keep=True)
 
     def _settle(self):
         """Drop the old rows of the rerun cells committed since the last pass: one pass over the store."""
@@ -170,9 +214,11 @@ class Store:
             self._drop(lambda name: [key for key, part in replaced.items() if part != name])
             self._replaced = {}
 
+    @_mutation
     def _drop(self, dropped):
         """Drop the rows whose key is in dropped(part name), runs first (a kill in between leaves only traces
         and iterates rows that open() drops)."""
+        self.notes = {}
         for table in TABLES:
             for part in self.parts(table):
                 self._filter_part(part, dropped(part.name), keep=False)
@@ -186,7 +232,7 @@ class Store:
         if pc.all(mask).as_py() is not False:
             return
         if pc.any(mask).as_py():
-            _write_atomic(part, pq.read_table(part).filter(mask))
+            _write_atomic(part, read_part(part).filter(mask))
         else:
             part.unlink()
 
@@ -194,7 +240,7 @@ class Store:
 def key_codes(part):
     """A part's key column read dictionary-encoded as (distinct keys, each row's index into them): a traces part
     holds millions of rows of far fewer keys, and strings are read once per key."""
-    column = pq.read_table(part, columns=["key"], read_dictionary=["key"]).unify_dictionaries().column("key")
+    column = read_part(part, ["key"], read_dictionary=["key"]).unify_dictionaries().column("key")
     if not column.num_chunks:
         return pa.array([], pa.string()), pa.array([], pa.int32())
     return column.chunk(0).dictionary, pa.concat_arrays([chunk.indices for chunk in column.chunks])
@@ -204,6 +250,15 @@ def key_mask(part, values):
     """Per row of a part: its key is among `values` (each distinct key tested once)."""
     keys, rows = key_codes(part)
     return pc.take(pc.is_in(keys, value_set=values), rows)
+
+
+def _read_intact(path):
+    """The parts and notes an intact close listed, or None (none listed, or unreadable)."""
+    try:
+        listed = json.loads(path.read_text())
+        return {"parts": listed["parts"], "notes": dict(listed["notes"])}
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
 
 
 def _write_atomic(path, table):

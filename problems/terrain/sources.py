@@ -7,7 +7,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.ndimage import gaussian_filter
 
 from roverbench.problems import memory
 from roverbench.problems.errors import ProblemError
@@ -136,6 +135,8 @@ def gaussian(seed=0, size_x=5000.0, size_y=2500.0, cell=25.0, smoothing=400.0, m
     smoothing, relief = _number("smoothing", smoothing, 0.0), _number("relief", relief, 0.0)
     mean = _number("mean", mean)
     noise = np.random.default_rng(seed).standard_normal((x.size, y.size))
+    from scipy.ndimage import gaussian_filter  # 0.5 s to import: a rerun that builds no terrain skips it
+
     field = gaussian_filter(noise, sigma=(smoothing / (x[1] - x[0]), smoothing / (y[1] - y[0])))
     spread = field.std()
     shape = (field - field.mean()) / spread if relief > 0 and spread > 0 else np.zeros_like(field)

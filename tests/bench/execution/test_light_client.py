@@ -59,7 +59,17 @@ def test_rows_carry_the_straight_time_whether_the_worker_or_the_client_computed_
     assert np.allclose(rows.straight_time, 2000.0 / 10.0, rtol=1e-12)     # the timeouts' from the client
 
 
+RERUN = """import io, json, sys
+from multiprocessing import forkserver
+from roverbench.bench.run import run
+report = run(sys.argv[1], out=sys.argv[2], stream=io.StringIO(), out_stream=io.StringIO())
+print(json.dumps([report.ran, "pandas" in sys.modules, forkserver._forkserver._forkserver_pid is not None]))
+"""
+
+
 def test_the_gradient_cost_is_measured_by_the_last_job_and_kept_by_a_rerun_with_nothing_to_run(tmp_path):
+    """A rerun with nothing to run also starts no worker and, its store intact, reads nothing to annotate it
+    (pandas, which annotating imports, stays unloaded)."""
     config = write_config(tmp_path / "grid.toml", ["sqp"], n=(3, 4))
     report = run(config, out=tmp_path / "store", stream=io.StringIO(), out_stream=io.StringIO())
     meta = json.loads((tmp_path / "store" / "meta.json").read_text())
@@ -67,4 +77,9 @@ def test_the_gradient_cost_is_measured_by_the_last_job_and_kept_by_a_rerun_with_
     again = run(config, out=tmp_path / "store", stream=io.StringIO(), out_stream=io.StringIO())
     kept = json.loads((tmp_path / "store" / "meta.json").read_text())
     assert again.ran == 0 and again.grad_cost is None and kept["grad_cost"] == meta["grad_cost"]
+    before = runs(tmp_path / "store")
+    done = subprocess.run([sys.executable, "-c", RERUN, str(config), str(tmp_path / "store")], capture_output=True,
+                          text=True, check=True)
+    assert json.loads(done.stdout.splitlines()[-1]) == [0, False, False]
+    assert runs(tmp_path / "store").equals(before)
 

@@ -7,6 +7,7 @@ import textwrap
 from pathlib import Path
 
 import pandas as pd
+import pyarrow as pa
 import pytest
 
 from roverbench import bench, problems
@@ -129,6 +130,19 @@ def test_content_key_is_stable_and_sensitive():
         assert keys != base
 
 
+@pytest.mark.parametrize("label, placement, formulation", [("sqp", None, "waypoints"), ("sa[t0=0.5]", None, "free"),
+                                                           ("nlopt:LD_MMA", "on-optimum-2", "waypoints")])
+def test_a_key_template_gives_content_keys_json(label, placement, formulation):
+    """The template fills the cell's fields into JSON encoded once; content_key encodes the whole dict each time."""
+    from roverbench import solvers
+
+    plugin, options = solvers.resolve(label)
+    template = grid_lib.KeyTemplate(plugin, options, "exact", placement, formulation)
+    for problem_key, seed, budget in [("0123456789abcdef0123", 0, 1500), ('a "quoted" {key}', 7, 3)]:
+        assert template.key(problem_key, seed, budget) == grid_lib.content_key(
+            problem_key, plugin, options, seed, budget, "exact", placement, formulation)
+
+
 def test_iterates_select_cells_by_solver_and_n():
     text = GOOD.replace('"sa"]', '"sa", "quasi-newton"]') + '[iterates]\nsolver = "quasi-newton"\nn = 4\n'
     chosen = [c for c in grid_lib.expand(config_lib.parse(text)).cells if c.record_iterates]
@@ -145,11 +159,15 @@ def test_progress_line_counts_and_summary(tmp_path):
     progress.update(cells[1], "timeout")
     progress.draw()
     assert "[2/16 cells" in stream.getvalue() and "failures 1" in stream.getvalue() and "2 stored" in stream.getvalue()
-    table = summary_table([{"solver": "sqp", "status": "converged", "improvement": 2.0, "improvement_pct": 1.0,
-                            "wall_time": 0.5},
-                           {"solver": "sqp", "status": "error", "improvement": float("nan"),
-                            "improvement_pct": float("nan"), "wall_time": 0.1}])
-    assert table.splitlines()[0].startswith("medians")
+    rows = pa.Table.from_pylist([
+        {"key": "a", "solver": "sqp", "status": "converged", "improvement": 2.0, "improvement_pct": 1.0,
+         "wall_time": 0.5},
+        {"key": "b", "solver": "sqp", "status": "error", "improvement": None, "improvement_pct": float("nan"),
+         "wall_time": 0.1},
+        {"key": "c", "solver": "sa", "status": "converged", "improvement": 9.0, "improvement_pct": 9.0,
+         "wall_time": 9.0}])
+    table = summary_table(rows, only={"a", "b"})     # c is another grid's cell
+    assert table.splitlines()[0].startswith("medians") and len(table.splitlines()) == 4
     assert table.splitlines()[3].split() == ["sqp", "2", "1", "2.000", "1.000", "0.3000"]
 
 

@@ -97,15 +97,14 @@ def test_stored_cells_of_another_plugin_source_are_stale_and_older_rows_kept():
     grid = grid_lib.expand(config_lib.parse('n = [3, 4]\nsolvers = ["sqp"]\nreference = false\n'
                                             '[[problems]]\nsource = "gaussian"\n'))
     first, second = grid.cells
-    stored = [{"key": first.key, "status": "converged", "solver_source": "0" * 16},
-              {"key": second.key, "status": "converged", "solver_source": None}]
+    stored = {first.key: "0" * 16, second.key: None}        # key -> the source hash its row records
     stream = io.StringIO()
     assert run_lib._stale(stored, grid, False, stream) == {first.key}
     assert stream.getvalue().splitlines() == [
         "roverbench: 1 stored cells of sqp ran another source of its module under the same version: running "
         "them again (--keep-stale keeps them)",
         "roverbench: warning: 1 stored cells predate source hashes: kept (--force reruns them)"]
-    assert run_lib._stale([{**stored[0], "solver_source": first.solver_source}], grid, False, stream) == set()
+    assert run_lib._stale({first.key: first.solver_source}, grid, False, stream) == set()
 
 
 @pytest.mark.slow   # three CLI runs; the fast test above pins the rule
