@@ -20,7 +20,7 @@ from roverbench.bench.progress import Progress, summary_table
 from roverbench.bench.results import annotation_note
 from roverbench.bench.results import meta as meta_lib
 from roverbench.bench.results.contract import SCHEMA_VERSION
-from roverbench.bench.results.store import Store
+from roverbench.bench.results.store import Store, closed_intact
 from roverbench.bench.results.writer import BackgroundWriter
 
 EXECUTORS = ("local", "dask")
@@ -61,8 +61,10 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
     A rerun runs the missing cells and retries the `error` rows (not with keep_errors) and the `timeout` rows
     (with retry_timeouts), and the cells a plugin's changed source made stale (not with keep_stale); force
     reruns every cell. The wall time runs from here to the last committed row:
-    it includes validation, worker start-up and warm-up (local workers start with the first job: on 2 cores,
-    warming them for a rerun with nothing to do doubled its time); `started` (time.monotonic()) moves its start earlier,
+    it includes validation, worker start-up and warm-up. Local workers start warming as planning begins (their
+    imports overlap it: 1.5-2 s of a small grid's 7 s), unless the store was closed intact, where a rerun most
+    often has nothing to do (warming workers for nothing doubled its time on 2 cores): then with the first job.
+    `started` (time.monotonic()) moves its start earlier,
     to the command's own (the CLI passes it, so the imports before this call count too)."""
     start = time.monotonic() if started is None else started
     stream, out_stream = stream or sys.stderr, out_stream or sys.stdout
@@ -71,12 +73,13 @@ def run(config_path, out=None, workers=None, executor="local", scheduler=None, f
     workers = recipe.workers if recipe else config.workers if workers is None else workers
     _check_options(workers, executor, scheduler, connect_timeout)
     pool = _executor(executor, workers, config, scheduler, connect_timeout, recipe)
-    if executor == "dask":
-        pool.start()        # an unreachable scheduler is a bad option: reported before the store is touched
+    root = Path(out) if out else Path("results") / config.name
+    if executor == "dask" or force or not closed_intact(root):
+        pool.start()        # a scheduler reached (or not) before the store is touched; local workers warm meanwhile
     try:
         grid = grid_lib.expand(config)
         environment = fingerprint.Environment(fingerprint.compute(), plugins=_plugin_names(grid))
-        store = Store(Path(out) if out else Path("results") / config.name).open()
+        store = Store(root).open()
         try:
             todo = _cells_to_run(store, grid, force, keep_errors, retry_timeouts, keep_stale, stream)
             known, ref_jobs = references.plan(grid) if config.reference else (references.Known(), [])

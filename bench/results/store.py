@@ -252,6 +252,11 @@ def key_mask(part, values):
     return pc.take(pc.is_in(keys, value_set=values), rows)
 
 
+def closed_intact(root):
+    """Whether the store at `root` was last closed intact (and not opened since)."""
+    return (Path(root) / INTACT).is_file()
+
+
 def _read_intact(path):
     """The parts and notes an intact close listed, or None (none listed, or unreadable)."""
     try:
