@@ -80,11 +80,13 @@ def least_points(runs, by, points=None):
     return holder[group], least[group]
 
 
-def best_values(runs, by, points=None):
-    """f_L per row (a Series): the least of its group's best_known_n, counting final times and `points`."""
+def best_values(runs, by, points=None, least=None):
+    """f_L per row (a Series): the least of its group's best_known_n, counting final times and `points` (`least`:
+    least_points(runs, by, points)[1], when the caller has it already)."""
     group = _groups(runs, by).to_numpy()
     stored = _numbers(runs, "best_known_n").groupby(group).transform("min").to_numpy(float)
-    return pd.Series(np.fmin(least_points(runs, by, points)[1], stored), index=runs.index)
+    least = least_points(runs, by, points)[1] if least is None else least
+    return pd.Series(np.fmin(least, stored), index=runs.index)
 
 
 def finder_solver(by):

@@ -22,13 +22,13 @@ def trace_points(traces):
     return pd.DataFrame({"key": least.index, "mission_time": least.to_numpy(float)})
 
 
-def found_by(runs, points):
+def found_by(runs, holder, least):
     """Per row, who found its problem's shared f_L: the store's best_known_by, else (an older store) the solver and
-    seed of the least feasible point the store holds, or "reference" when best_known_n is below every one of them."""
+    seed of the least feasible point the store holds (`holder`, `least`: anchors.least_points), or "reference" when
+    best_known_n is below every one of them."""
     stored = runs["best_known_by"].where(runs["best_known_by"].astype(str) != "") if "best_known_by" in runs \
         else pd.Series(np.nan, index=runs.index, dtype=object)
     stored = stored.groupby([runs[c] for c in PROBLEM]).transform("first")
-    holder, least = anchors.least_points(runs, PROBLEM, points)
     held = np.unique(holder[holder >= 0])
     names = dict(zip(held, (f"{solver} seed {int(seed)}" for solver, seed in
                             zip(runs["solver"].to_numpy()[held], runs["seed"].to_numpy()[held]))))
@@ -46,10 +46,11 @@ def attach(runs, traces, notes):
     points = trace_points(traces)
     start = anchors.start_values(runs, PROBLEM)
     runs["f0"], runs["anchor"] = start["f0"], start["anchor"]
-    runs["f_L_shared"] = anchors.best_values(runs, PROBLEM, points)
+    holder, least = anchors.least_points(runs, PROBLEM, points)
+    runs["f_L_shared"] = anchors.best_values(runs, PROBLEM, least=least)
     runs["f_L_others"] = anchors.best_values_without_own(runs, PROBLEM, "label", points)
     runs["f_L"] = runs["f_L_shared"]
-    runs["f_L_by"] = found_by(runs, points)
+    runs["f_L_by"] = found_by(runs, holder, least)
     if runs["straight_feasible"].isna().all():
         notes.append("the store does not say whether the straight line is feasible (an older store): it is taken "
                      "as feasible, so the start value of every success test is the straight line's time")
