@@ -114,9 +114,13 @@ class Segments:
         """On the map and in no keep-out zone."""
         return self.inside(x, y) and (self.zones is None or not any(z.contains((x, y)) for z in self.zones.zones))
 
+    def pieces(self, ax, ay, bx, by):
+        """How many equal pieces the segment a -> b is read at: none longer than the sample spacing."""
+        return max(1, math.ceil(np.hypot(bx - ax, by - ay) / self.spacing))     # piece_counts' rule, scalar
+
     def __call__(self, ax, ay, bx, by):
         """(time [s], pieces, valid) of the segment a -> b; a segment leaving the map is invalid and unread."""
-        pieces = max(1, math.ceil(np.hypot(bx - ax, by - ay) / self.spacing))     # piece_counts' rule, scalar
+        pieces = self.pieces(ax, ay, bx, by)
         if not (self.inside(ax, ay) and self.inside(bx, by)):
             return math.inf, pieces, False
         time, steep = segment(ax, ay, bx, by, pieces, *self.table, self.kind, self.params)

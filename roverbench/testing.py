@@ -6,7 +6,6 @@
 Each check solves small seeded problems through the harness (the counted objective, its budget and its
 status rule) and looks only at what the harness observed.
 """
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,30 +46,26 @@ def _straight_time(plugin, problem):
     return problem.straight_time
 
 
-def _spent(out, plugin, problem):
-    """What a solve spent in the budget's unit and the most it may (the budget plus one call): values for a waypoint
-    solver, the charged segment samples for a planner (one call at most a map diagonal's samples)."""
-    if plugin.formulation != "free":
-        return out.nfev, out.budget
-    t = problem.terrain
-    return out.charged, out.budget + math.ceil(math.hypot(t.x1 - t.x0, t.y1 - t.y0) / free.spacing(problem)) / (
-        problem.m - 1)
+def _spent(out, plugin):
+    """What a solve spent in the budget's unit, which never passes the budget: values for a waypoint solver, the
+    charged segment samples for a planner."""
+    return out.charged if plugin.formulation == "free" else out.nfev
 
 
 def _counting(spec, plugin, problem):
     out = _solve(spec, plugin, problem, seed=7, budget=SMALL)
     best = [t for *_, t in out.trace]
-    spent, most = _spent(out, plugin, problem)
-    ok = (0 < spent <= most and out.ngev <= SMALL and bool(best) and best[0] == _straight_time(plugin, problem)
+    spent = _spent(out, plugin)
+    ok = (0 < spent <= SMALL and out.ngev <= SMALL and bool(best) and best[0] == _straight_time(plugin, problem)
           and all(np.diff(best) < 0) and out.status != "error")
     return ok, f"status {out.status}, spent {spent:g}, ngev {out.ngev} of {SMALL}: {out.message[:120]}"
 
 
 def _tiny_budget(spec, plugin, problem):
     out = _solve(spec, plugin, problem, seed=3, budget=TINY)
-    spent, most = _spent(out, plugin, problem)
+    spent = _spent(out, plugin)
     near = TINY - spent < slack(problem.n, TINY)
-    ok = spent <= most and out.status in ("converged", "budget") and (out.status == "budget" or not near)
+    ok = spent <= TINY and out.status in ("converged", "budget") and (out.status == "budget" or not near)
     return ok, f"status {out.status} after {spent:g} of {TINY} evaluations: {out.message[:120]}"
 
 

@@ -5,9 +5,12 @@ and of single states. The unit is the waypoint formulation's: one value evaluati
 so a segment read at p pieces is charged p / (M - 1). A state check is counted but not charged and never refused:
 it reads no terrain, only the map and the zones, which the problem's description already gives. A segment read
 once is known to the harness: asking again is free (the cache), and so is the straight segment after start(),
-which counts it like a waypoint objective counts its start point. Once the charged total reaches the budget a
-request is refused: the segment comes back invalid at infinite time (a planner's callback cannot raise through
-the library), `exhausted` is set, and `spent` is what the planner's termination condition watches.
+which counts it like a waypoint objective counts its start point. A new segment whose charge would take the
+charged total past the budget is refused, so a run never ends charged more than its budget: the segment comes
+back invalid at infinite time (a planner's callback cannot raise through the library) and `exhausted` is set.
+`spent`, what the planner's termination condition watches, is true once the budget is used up or a read was
+refused: the run ends at the first segment that does not fit, since a planner that asks only for longer ones
+would otherwise never stop; what it leaves unspent is less than that segment's charge (a map diagonal's at most).
 """
 import math
 import time
@@ -34,19 +37,24 @@ class CountedSegments:
         self.map_bounds = ((t.x0, t.y0), (t.x1, t.y1))
         self.speed_bound = free.speed_bound(problem)
         self.symmetric = self._segments.symmetric
-        self._per_sample = 1.0 / (problem.m - 1)
+        self._samples = problem.m - 1               # pieces per charged evaluation
         self._known = {}
         self.nseg = self.nstate = 0
         self.exhausted = False
-        self.charged = 0.0
+        self._pieces = 0                            # pieces read: an integer, so the budget's test is exact
         self.trace = []
         self.objective_time = 0.0
         self._clock = time.perf_counter()
 
     @property
+    def charged(self):
+        """The segments read so far, in the budget's unit."""
+        return self._pieces / self._samples
+
+    @property
     def spent(self):
-        """The budget is spent: the next new read would be refused."""
-        return self.charged >= self.max_evals
+        """The run is over: the budget is used up, or a new read was refused."""
+        return self.exhausted or self._pieces >= self.max_evals * self._samples
 
     def start(self):
         """Start the clock and read the straight segment (counted once; the trace begins there when it is valid)."""
@@ -57,19 +65,19 @@ class CountedSegments:
 
     def segment(self, ax, ay, bx, by):
         """(time [s], valid) of the segment a -> b, counted at its pieces unless already read; (inf, False) once
-        the budget is spent."""
+        the run is spent or when its pieces would take the charged total past the budget."""
         key = (ax, ay, bx, by)
         known = self._known.get(key)
         if known is not None:
             return known
-        if self.spent:
+        if self.spent or self._pieces + self._segments.pieces(ax, ay, bx, by) > self.max_evals * self._samples:
             self.exhausted = True
             return math.inf, False
         entered = time.perf_counter()
         cost, pieces, valid = self._segments(ax, ay, bx, by)
         self.objective_time += time.perf_counter() - entered
         self.nseg += 1
-        self.charged += pieces * self._per_sample
+        self._pieces += pieces
         self._known[key] = (cost, valid)
         return cost, valid
 

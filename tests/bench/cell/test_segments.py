@@ -34,14 +34,23 @@ def test_a_segment_read_again_is_free_and_a_state_check_costs_nothing():
     assert objective.nstate == 2 and objective.charged == charged
 
 
-def test_the_budget_refuses_new_segments_once_spent():
+def test_a_segment_that_would_pass_the_budget_is_refused_and_ends_the_run():
+    objective = CountedSegments(flat(), 2)              # 2 x 199 = 398 pieces
+    objective.start()                                   # 199 pieces
+    objective.segment(0.0, 0.0, 2500.0, 0.0)            # 2500 m / 25.13 m = 99.5: 100 pieces, 299 in all
+    assert objective.charged == 299 / 199 and not objective.spent
+    assert objective.segment(0.0, 100.0, 2500.0, 100.0) == (math.inf, False)      # 100 more: 399 > 398
+    assert objective.exhausted and objective.spent and objective.charged == 299 / 199 and objective.nseg == 2
+    assert objective.segment(0.0, 0.0, 10.0, 0.0) == (math.inf, False)            # 1 piece would fit: spent
+    assert objective.segment(0.0, 0.0, 2500.0, 0.0)[1]          # known segments are still answered
+
+
+def test_a_segment_that_fills_the_budget_exactly_is_read():
     objective = CountedSegments(flat(), 2)
     objective.start()
-    objective.segment(0.0, 1250.0, 5000.0, 0.0)        # 1.12 more: 2.12 of 2
-    assert objective.spent and not objective.exhausted
+    assert objective.segment(0.0, 0.0, 5000.0, 0.0)[1]          # 199 pieces: 398 of 398
+    assert objective.charged == 2 and objective.spent and not objective.exhausted
     assert objective.segment(0.0, 0.0, 10.0, 0.0) == (math.inf, False) and objective.exhausted
-    assert objective.nseg == 2 and objective.charged < 2 + math.hypot(5000, 2500) / 5000 + 1e-9
-    assert objective.segment(0.0, 1250.0, 5000.0, 0.0)[1]      # known segments are still answered
 
 
 def test_a_noted_best_enters_the_trace_only_when_it_improves():
