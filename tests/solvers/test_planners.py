@@ -1,5 +1,6 @@
 """OMPL's planners on the free formulation: analytic optima reached, the harness's reading decides, the public
 conformance suite passes, and a missing ompl is one line naming the extra."""
+import math
 import sys
 
 import numpy as np
@@ -11,7 +12,7 @@ from roverbench.bench.cell.solve import solve_one
 from roverbench.bench.cli.main import main
 from roverbench.problems import free
 from roverbench.testing import run_checks
-from support.terrains import across_closed_form, plane_across
+from support.terrains import across_closed_form, plane_across, plane_along
 
 # (planner, budget): RRT* and its informed variant need more samples than BIT* for 1 % on the tilted plane
 PLANNERS = [("rrtstar", 10_000), ("informed-rrtstar", 10_000), ("bitstar", 1_000)]
@@ -35,7 +36,7 @@ def own_path(problem, name, budget, seed=1):
 def test_on_flat_ground_a_planner_is_within_one_percent_of_the_straight_line(ompl, name, budget):
     p = problems.make("gaussian", n=6, m=200, relief=0.0)
     evaluation, objective = own_path(p, name, budget)
-    assert evaluation["feasible"] and objective.charged <= budget + np.hypot(5000, 2500) / 5000
+    assert evaluation["feasible"] and objective.charged <= budget
     assert 5000.0 / 10.0 * (1 - 1e-9) <= evaluation["mission_time"] <= 1.01 * 5000.0 / 10.0
 
 
@@ -48,6 +49,34 @@ def test_across_a_tilted_plane_a_planner_is_within_one_percent_of_the_closed_for
     assert out.trace[0].best == pytest.approx(500.0, rel=1e-9) and out.trace[-1].best == pytest.approx(
         out.evaluation["mission_time"], rel=1e-9)
     assert all(np.diff([point.best for point in out.trace]) < 0)
+
+
+def sampled(path, spacing):
+    """The path's points with each segment cut into equal pieces no longer than `spacing`."""
+    pieces = [np.linspace(a, b, max(1, math.ceil(math.dist(a, b) / spacing)) + 1)[:-1]
+              for a, b in zip(path[:-1], path[1:])]
+    return np.vstack(pieces + [path[-1:]])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, budget", PLANNERS)
+def test_up_a_plane_too_steep_for_the_straight_line_a_planner_zigzags_within_the_slope_limit(ompl, name, budget):
+    grade, limit = 0.6, 25.0        # 31 deg up the straight line, past the slope-limited rover's 25
+    p = problems.Problem(plane_along(grade), 6, m=200, vehicle={"model": "slope-limited", "theta_max_deg": limit})
+    out = solve_one(p, name, seed=1, budget=budget, formulation="free")
+    assert out.charged <= budget
+    if "straight segment returned" in out.message:      # no path found: said so, not passed off as feasible
+        assert out.status == "infeasible" and not out.evaluation["feasible"]
+        return
+    assert out.status in ("budget", "converged") and out.evaluation["feasible"]
+    samples = sampled(np.reshape(out.y, (-1, 2)), 5000 / 199)
+    rise = np.diff(150 + grade * samples[:, 0])       # the plane's own heights, not the spline's
+    assert np.degrees(np.arctan(np.max(np.abs(rise) / np.hypot(*np.diff(samples, axis=0).T)))) <= limit + 1e-3
+    # A segment climbing at most tan(limit) covers at most tan(limit) / grade of its length along x, so a path
+    # is at least 5000 grade / tan(limit) long, and no interval is faster than v_max (10 m/s): 643.4 s, past
+    # the problem's admissible bound, distance over the speed bound (500 s).
+    bound = 5000 * grade / math.tan(math.radians(limit + 1e-3)) / 10.0
+    assert out.evaluation["mission_time"] >= bound > 5000 / 10.0
 
 
 def test_a_planner_keeps_out_of_zones(ompl):

@@ -47,3 +47,10 @@ def across_closed_form(alpha, length=5000.0, v0=10.0, g=3.71):
     y0 = v0 / k
     excursion = (math.hypot(length / 2, y0) - y0) / math.sqrt(1 + alpha * alpha)
     return math.acosh(1 + length ** 2 / (2 * y0 ** 2)) / k, excursion
+
+
+def plane_along(grade, lx=5000.0, ly=2500.0):
+    """H = 150 + grade x on a 5 x 2.5 km map: tilted along the straight line (the bicubic spline reproduces a plane
+    exactly). A segment at angle phi to the x axis climbs at grade |cos phi|."""
+    x, y = np.linspace(0, lx, 11), np.linspace(0, ly, 6)
+    return problems.Terrain(x, y, 150 + grade * x[:, None] + 0 * y[None, :])
