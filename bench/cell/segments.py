@@ -81,6 +81,10 @@ class CountedSegments:
         self._known[key] = (cost, valid)
         return cost, valid
 
+    def known(self, ax, ay, bx, by):
+        """(time, valid) of the segment a -> b if it was read, else None: free, a segment read is the planner's."""
+        return self._known.get((ax, ay, bx, by))
+
     def state_valid(self, x, y):
         """Whether (x, y) is on the map and out of every zone (counted, free: the description's geometry)."""
         self.nstate += 1

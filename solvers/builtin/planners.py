@@ -3,11 +3,12 @@
 The planner searches the map's plane (a 2-D RealVectorStateSpace). Its state validity, motion validity and
 motion cost all go through the harness's counted segment objective (bench/cell/segments.py), its termination
 condition is that objective's budget, and its best solution cost is noted for the anytime trace at each check
-of that condition. The heuristics (distance over the map's speed bound) read no terrain. Not offered: PRM*
-(its solve grows the roadmap in a second thread, whose Python callbacks wait for the lock the solve holds: it
-hangs) and FMT* (OMPL 2.0.1's FMT crashes when freed after a run whose frontier emptied, which a budget that
-refuses segments mid-expansion causes: a segmentation fault at budgets of 10-150 on the conformance problem).
+of that condition. The heuristics (distance over the map's speed bound) read no terrain. PRM*'s roadmap is
+grown from this thread and searched here (_roadmap: its own solve hangs). Not offered: FMT* (OMPL 2.0.1's FMT
+crashes when freed after a run whose frontier emptied, which a budget that refuses segments mid-expansion causes:
+a segmentation fault at budgets of 10-150 on the conformance problem).
 """
+import heapq
 import math
 from importlib.metadata import PackageNotFoundError, version
 
@@ -85,7 +86,7 @@ def _solve(planner_class, objective, options, seed):
     problem.setOptimizationObjective(cost)
     planner = getattr(og, planner_class)(si)
     try:
-        outcome = _plan(ob, planner, problem, cost, objective)
+        outcome = _plan(ob, planner, problem, cost, objective, roadmap=isinstance(planner, og.PRM))
     finally:
         del planner         # a planner frees its states through the space: it must go before the space does
     vertices, value, exact, status = outcome
@@ -96,11 +97,22 @@ def _solve(planner_class, objective, options, seed):
     return SolverResult(vertices, value, exact and not objective.spent, status, None)
 
 
-def _plan(ob, planner, problem, cost, objective):
+def _plan(ob, planner, problem, cost, objective, roadmap=False):
     """Run the planner until its own end or the budget: (vertices or None, their cost, exact, status)."""
     planner.setProblemDefinition(problem)
     planner.setup()
-    best = getattr(planner, "bestCost", None)
+    done = _termination(objective, getattr(planner, "bestCost", None))
+    if roadmap:
+        return _roadmap(ob, planner, objective, done)
+    status = str(planner.solve(ob.PlannerTerminationCondition(done)))
+    if not problem.hasSolution():
+        return None, None, False, status
+    path = problem.getSolutionPath()
+    return ([(s[0], s[1]) for s in path.getStates()], path.cost(cost).value(), problem.hasExactSolution(), status)
+
+
+def _termination(objective, best):
+    """The planner's termination condition, noting its best cost (if it has one) for the trace at each check."""
     bound = math.dist(objective.start_xy, objective.goal_xy) / objective.speed_bound
     idle = {"checks": 0, "charged": objective.charged}
 
@@ -116,11 +128,40 @@ def _plan(ob, planner, problem, cost, objective):
         idle["checks"], idle["charged"] = 0 if fresh else idle["checks"] + 1, objective.charged
         return objective.spent or idle["checks"] >= STALL_CHECKS
 
-    status = str(planner.solve(ob.PlannerTerminationCondition(done)))
-    if not problem.hasSolution():
-        return None, None, False, status
-    path = problem.getSolutionPath()
-    return ([(s[0], s[1]) for s in path.getStates()], path.cost(cost).value(), problem.hasExactSolution(), status)
+    return done
+
+
+def _roadmap(ob, planner, objective, done):
+    """PRM*'s run. Its own solve searches the roadmap in a second thread whose Python callbacks (the heuristic, a
+    Python termination condition) wait for the interpreter lock this thread holds while it waits for that one: a
+    hang. So its solve runs once under OMPL's C++ always-true condition (it adds the start and the goal as
+    milestones and searches nothing), the roadmap grows from this thread until `done`, and the cheapest start-goal
+    path over it is found here by the segment times PRM* read (Dijkstra; the roadmap is undirected, as PRM*'s own
+    search takes it: an edge costs the time of the direction it was read in, and the harness reads the path)."""
+    planner.solve(ob.plannerAlwaysTerminatingCondition())
+    planner.growRoadmapPtc(ob.PlannerTerminationCondition(done))
+    data = ob.PlannerData(planner.getSpaceInformation())
+    planner.getPlannerData(data)
+    xy = [(data.getVertex(i).getState()[0], data.getVertex(i).getState()[1]) for i in range(data.numVertices())]
+    start, goal = data.getStartIndex(0), data.getGoalIndex(0)
+    cost, previous, queue = {start: 0.0}, {}, [(0.0, start)]
+    while queue:
+        so_far, i = heapq.heappop(queue)
+        if i == goal:
+            break
+        if so_far > cost[i]:
+            continue
+        for j in data.getEdges(i):
+            read = objective.known(*xy[i], *xy[j]) or objective.known(*xy[j], *xy[i])
+            if read is not None and read[1] and so_far + read[0] < cost.get(j, math.inf):
+                cost[j], previous[j] = so_far + read[0], i
+                heapq.heappush(queue, (cost[j], j))
+    if goal not in cost:
+        return None, None, False, "no roadmap path from the start to the goal"
+    path = [goal]
+    while path[-1] != start:
+        path.append(previous[path[-1]])
+    return [xy[i] for i in reversed(path)], cost[goal], True, "Exact solution"
 
 
 def _ompl_version():
@@ -144,4 +185,5 @@ PLUGINS = [
     _planner("rrtstar", "RRTstar", "OMPL's RRT*: a tree rewired toward lower cost as it grows"),
     _planner("informed-rrtstar", "InformedRRTstar", "RRT* sampling only where a better path can still be"),
     _planner("bitstar", "BITstar", "batch informed trees: batches of samples searched best-first"),
+    _planner("prmstar", "PRMstar", "a roadmap of samples joined to their nearest, searched for the cheapest path"),
 ]

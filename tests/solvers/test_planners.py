@@ -14,8 +14,8 @@ from roverbench.problems import free
 from roverbench.testing import run_checks
 from support.terrains import across_closed_form, plane_across, plane_along
 
-# (planner, budget): RRT* and its informed variant need more samples than BIT* for 1 % on the tilted plane
-PLANNERS = [("rrtstar", 10_000), ("informed-rrtstar", 10_000), ("bitstar", 1_000)]
+# (planner, budget): RRT* and its informed variant need more samples than BIT* and PRM* for 1 % on the tilted plane
+PLANNERS = [("rrtstar", 10_000), ("informed-rrtstar", 10_000), ("bitstar", 1_000), ("prmstar", 1_000)]
 
 
 @pytest.fixture
@@ -100,7 +100,8 @@ def test_a_planner_answers_the_free_formulation_only(ompl):
 
 
 @pytest.mark.parametrize("name", [pytest.param("rrtstar"), pytest.param("informed-rrtstar"),
-                                  pytest.param("bitstar", marks=pytest.mark.slow)])
+                                  pytest.param("bitstar", marks=pytest.mark.slow),
+                                  pytest.param("prmstar", marks=pytest.mark.slow)])
 def test_a_planner_passes_the_public_conformance_suite(ompl, name):
     failed = [f"{r.name}: {r.detail}" for r in run_checks(name) if not r.passed]
     assert not failed, failed

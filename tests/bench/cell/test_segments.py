@@ -53,6 +53,15 @@ def test_a_segment_that_fills_the_budget_exactly_is_read():
     assert objective.segment(0.0, 0.0, 10.0, 0.0) == (math.inf, False) and objective.exhausted
 
 
+def test_a_known_segment_is_looked_up_free_and_an_unread_one_is_none():
+    objective = CountedSegments(flat(), 10)
+    assert objective.known(0.0, 1250.0, 1000.0, 2000.0) is None
+    read = objective.segment(0.0, 1250.0, 1000.0, 2000.0)
+    charged = objective.charged
+    assert objective.known(0.0, 1250.0, 1000.0, 2000.0) == read and objective.charged == charged
+    assert objective.known(1000.0, 2000.0, 0.0, 1250.0) is None        # the other direction was not read
+
+
 def test_a_noted_best_enters_the_trace_only_when_it_improves():
     objective = CountedSegments(flat(), 10)
     objective.start()
