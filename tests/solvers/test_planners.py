@@ -79,6 +79,15 @@ def test_up_a_plane_too_steep_for_the_straight_line_a_planner_zigzags_within_the
     assert out.evaluation["mission_time"] >= bound > 5000 / 10.0
 
 
+@pytest.mark.slow       # 1.1 s for the first planner (the crater map and its slope-limited kernels), 0.1 s after
+@pytest.mark.parametrize("name", [name for name, _ in PLANNERS])
+def test_on_a_steep_slope_limited_crater_map_a_planner_ends_within_its_budget(ompl, name):
+    p = problems.make("craters", n=6, m=200, seed=0, vscale=1.0, vehicle={"model": "slope-limited"})
+    out = solve_one(p, name, seed=1, budget=30, formulation="free")
+    assert 0 < out.charged <= 30 and out.status in ("budget", "infeasible")
+    assert out.evaluation["feasible"] == (out.status == "budget")      # the straight segment is 47.7 deg steep
+
+
 def test_a_planner_keeps_out_of_zones(ompl):
     p = problems.make("gaussian", n=6, m=200, seed=0, zones=[{"circle": [2500.0, 1250.0, 400.0]}])
     out = solve_one(p, "rrtstar", seed=2, budget=3000, formulation="free")
