@@ -72,7 +72,17 @@ def _time_objective(ob, si, objective):
     return Time(si)
 
 
-def _solve(planner_class, objective, options, seed):
+def _without_pruning(planner):
+    """BIT* without pruning. Its pruning removes the samples that can no longer improve the path from its
+    nearest-neighbour structure (a GNAT, which rebuilds itself as removals pile up) inside one iteration, where no
+    termination condition is checked: on the steep slope-limited crater map such iterations grew with the samples
+    to 44 s at 33 000 (a 15-minute one was seen at budget 3000), none passed 0.19 s without pruning, and the costs
+    matched (bench/MEASUREMENTS.md, "Planners against the optimizers"). A pruned sample could not have improved the
+    path, as BIT* queues no edge its heuristics rule out: pruning saves memory, not charged evaluations."""
+    planner.setPruning(False)
+
+
+def _solve(planner_class, objective, options, seed, configure=None):
     """One run of OMPL's `planner_class` on the counted segments: its path as a polyline, or the harness's stop."""
     ob, og, ou = _ompl()
     ou.setLogLevel(ou.LOG_NONE)
@@ -85,6 +95,8 @@ def _solve(planner_class, objective, options, seed):
     problem.setStartAndGoalStates(start, goal, 1e-9)
     problem.setOptimizationObjective(cost)
     planner = getattr(og, planner_class)(si)
+    if configure is not None:
+        configure(planner)
     try:
         outcome = _plan(ob, planner, problem, cost, objective, roadmap=isinstance(planner, og.PRM))
     finally:
@@ -172,18 +184,18 @@ def _ompl_version():
         return "missing"
 
 
-def _planner(name, planner_class, doc):
-    """A planner plugin on the shared adapter."""
+def _planner(name, planner_class, doc, configure=None):
+    """A planner plugin on the shared adapter (`configure`: its settings, given the new planner)."""
     def solve(objective, options, seed):
-        return _solve(planner_class, objective, options, seed)
+        return _solve(planner_class, objective, options, seed, configure)
 
     return Plugin(name, "planners", solve, uses_gradient=False, handles_bounds=True, handles_constraints=True,
-                  stochastic=True, formulation="free", version=f"1/ompl-{_ompl_version()}", doc=doc)
+                  stochastic=True, formulation="free", version=f"2/ompl-{_ompl_version()}", doc=doc)
 
 
 PLUGINS = [
     _planner("rrtstar", "RRTstar", "OMPL's RRT*: a tree rewired toward lower cost as it grows"),
     _planner("informed-rrtstar", "InformedRRTstar", "RRT* sampling only where a better path can still be"),
-    _planner("bitstar", "BITstar", "batch informed trees: batches of samples searched best-first"),
+    _planner("bitstar", "BITstar", "batch informed trees: batches of samples searched best-first", _without_pruning),
     _planner("prmstar", "PRMstar", "a roadmap of samples joined to their nearest, searched for the cheapest path"),
 ]
