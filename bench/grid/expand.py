@@ -1,5 +1,7 @@
 """Expand a validated Config into cells (problem x N x solver x gradient x budget x seed), each with a content key."""
+import contextlib
 import functools
+import gc
 import hashlib
 import itertools
 import json
@@ -68,6 +70,25 @@ def expand(config):
     resolve every solver, then list the cells."""
     planned, built = _problems(config)
     plugins = _solvers(config)
+    with _no_cycle_collection():
+        cells = _cells(config, planned, plugins)
+    return Grid(cells=tuple(cells), problems=ProblemsByKey([p for _, p in planned], built))
+
+
+@contextlib.contextmanager
+def _no_cycle_collection():
+    """Python's cycle collector off: 10^5 new cells hold no cycles, and its passes over them took 0.2-0.4 s."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _cells(config, planned, plugins):
+    """The cells of every (problem, solver) pair: each combination of formulation, gradient, budget and seed."""
     selected = _iterate_filter(config, plugins)
     cells, seen, sources, templates = [], {}, {}, {}
     fixed = [{"solver": label, "solver_name": solvers_lib.canonical_name(plugin, options),
@@ -98,7 +119,7 @@ def expand(config):
                     key=key, seed=seed, gradient=gradient, budget=budget, formulation=formulation,
                     record_iterates=selected(label, solver["solver_name"], problem.n, terrain_seed, seed),
                     cost=_cost(problem.n, plugin, gradient, budget), **posed, **solver))
-    return Grid(cells=tuple(cells), problems=ProblemsByKey([p for _, p in planned], built))
+    return cells
 
 
 def content_key(problem_key, plugin, options, seed, budget, gradient, placement=None,
@@ -146,7 +167,11 @@ def _braces(text):
     return text.replace("{", "{{").replace("}", "}}")
 
 
-_encoded = functools.lru_cache(maxsize=None, typed=True)(_key_json)     # problem keys, seeds, budgets repeat
+@functools.lru_cache(maxsize=None, typed=True)      # problem keys, seeds and budgets repeat
+def _encoded(value):
+    """One varying field's JSON as content_key writes it: a string or an integer by json's default encoder (the
+    same text; content_key's options build an encoder per call, 8 us for each of 10^4 problem keys)."""
+    return json.dumps(value) if type(value) in (str, int) else _key_json(value)
 
 
 def _make(source, n, m, params):
