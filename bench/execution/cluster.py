@@ -29,9 +29,11 @@ from roverbench.bench.execution.jobs import Retries, lost, take
 from roverbench.bench.execution.local import STARTUP_LIMIT, WARMUP_LIMIT, ExecutorError, limit_threads
 from roverbench.bench.execution.worker import START_TOPIC, dask_cell, dask_check
 from roverbench.bench.grid.recipe import rebuild
+from roverbench.problems.memory import TERRAIN_BYTES_PER_NODE
 
 WARMUP_SLACK = 1.0          # s beyond the warm-up limit before a cell that never started is sent again, cold
 MEMBERSHIP_EVERY = 0.2      # s between polls of the scheduler's worker list
+SCATTER_BATCH_BYTES = 256 * 2**20   # terrains built and sent per scatter call (the client holds a batch at once)
 STATES = ("ready", "checking", "replacing", "refused")     # a worker's states, in the progress line's order
 KEEP_NANNIES = {"distributed.deploy.lost-worker-timeout": "3650 days"}  # a LocalCluster otherwise closes a nanny
                                             # whose worker is restarting 15 s after an earlier restart
@@ -48,6 +50,7 @@ class _Worker:
     nanny: str | None = None
     why: str = ""                   # why it was refused
     killer: object = None           # the thread replacing it
+    holds: set = field(default_factory=set)     # recipes whose terrain a task of it carried (its state keeps them)
 
 
 @dataclass
@@ -72,7 +75,7 @@ class DaskExecutor:
         self._cluster = self._client = None
         self._workers, self._starts, self._killers = {}, {}, []
         self._pending, self._running, self._retries, self._cold, self._warm = deque(), {}, Retries(), set(), {}
-        self._ever_ready = False
+        self._ever_ready, self._shipped = False, False
         self._terrains = {}             # recipe -> its terrain, built here once and scattered (a Future)
         self._config = contextlib.ExitStack()
 
@@ -121,6 +124,7 @@ class DaskExecutor:
             self.start()
         self._warm = {w.warm_up_as: w for w in warmup}
         self._pending, self._running, self._retries, self._cold = deque(jobs), {}, Retries(), set()
+        self._shipped = False
         self.slots = 1
         last_tick = last_poll = time.monotonic() - self.tick
         none_since = time.monotonic()
@@ -141,15 +145,20 @@ class DaskExecutor:
 
     def _submit(self):
         """Give each ready worker jobs up to its threads; a job's warm-up goes with it unless its kind runs
-        cold (a warm-up of it overran)."""
+        cold (a warm-up of it overran). Once a worker is ready, every pending job's terrain is sent first: sent
+        beside a running solve, a terrain slowed it (and before any worker joins, a scatter would wait)."""
+        if not self._shipped and any(worker.state == "ready" for worker in self._workers.values()):
+            self._scattered(self._pending)
+            self._shipped = True
         for worker in self._workers.values():
             used = len(_tasks_of(worker, self._running))
             while (worker.state == "ready" and used < worker.threads
                    and (job := take(self._pending, [t.job for t in self._running.values()])) is not None):
                 start = None if job.warm_up_as in self._cold else self._warm.get(job.warm_up_as)
-                future = self._client.submit(dask_cell, job, start, self._scattered([job]), pure=False,
-                                             workers=[worker.address],
+                terrains = [(recipe, t) for recipe, t in self._scattered([job]) if recipe not in worker.holds]
+                future = self._client.submit(dask_cell, job, start, terrains, pure=False, workers=[worker.address],
                                              allow_other_workers=False, key=f"cell-{job.key}-{time.time_ns()}")
+                worker.holds.update(recipe for recipe, _ in terrains)   # later tasks carry no dependency on it
                 self._running[future] = _Task(job, worker, time.monotonic(), time.time(), start is not None)
                 used += 1
 
@@ -157,16 +166,35 @@ class DaskExecutor:
         """(recipe, terrain Future) of the jobs' terrains: each built here once and sent to every worker, so that
         no worker builds it and a DEM file only this machine can read still reaches the cluster. Sent to all at
         once (a worker joining later copies it from another): a copy fetched from a busy worker would wait on
-        that worker's solve. Each worker holds every terrain of the grid, as one that had built them would."""
+        that worker's solve. Each worker holds every terrain of the grid, as one that had built them would.
+        Sent SCATTER_BATCH_BYTES at a time: one scatter per terrain cost ~0.1 s each (a fifth of a 1 300-cell
+        run of 10 ms terrains), one per batch 0.1-0.2 s for 50 of them."""
         wanted = {job.recipe: job.n for job in jobs if getattr(job, "recipe", None) is not None}
+        batch, size = {}, 0
         for recipe, n in wanted.items():
-            if recipe not in self._terrains or self._lost(recipe):
-                try:
-                    self._terrains[recipe] = self._client.scatter(rebuild(recipe, n, {}), hash=False,
-                                                                  broadcast=True)
-                except Exception:  # the worker builds it again, and its error becomes the job's row
-                    self._terrains[recipe] = None
+            if recipe in self._terrains and not self._lost(recipe):
+                continue
+            try:
+                batch[recipe] = rebuild(recipe, n, {})
+            except Exception:  # the worker builds it again, and its error becomes the job's row
+                self._terrains[recipe] = None
+                continue
+            size += batch[recipe].terrain.z.size * TERRAIN_BYTES_PER_NODE
+            if size >= SCATTER_BATCH_BYTES:
+                self._scatter(batch)
+                batch, size = {}, 0
+        self._scatter(batch)
         return [(recipe, self._terrains[recipe]) for recipe in wanted if self._terrains[recipe] is not None]
+
+    def _scatter(self, built):
+        """Send the built terrains ({recipe: problem}) to every worker in one call; None for each on failure."""
+        if not built:
+            return
+        try:
+            futures = self._client.scatter(list(built.values()), hash=False, broadcast=True)
+        except Exception:  # the workers build them, as above
+            futures = [None] * len(built)
+        self._terrains.update(zip(built, futures))
 
     def _lost(self, recipe):
         """The recipe's scattered terrain is gone from the cluster (every worker holding it was lost)."""
