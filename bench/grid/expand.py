@@ -122,16 +122,10 @@ def _cells(config, planned, plugins):
     return cells
 
 
-def content_key(problem_key, plugin, options, seed, budget, gradient, placement=None,
-                formulation=DEFAULT_FORMULATION):
-    """Hash of everything that determines a cell's result (the plugin version stands for its code, the charges
-    version for the unit its budget is counted in, `placement` for the method that placed its zones, if any, and
-    the formulation when it is not the waypoints')."""
-    return hashlib.sha256(_key_json(_key_fields(problem_key, plugin, options, seed, budget, gradient, placement,
-                                                formulation)).encode()).hexdigest()[:20]
-
-
 def _key_fields(problem_key, plugin, options, seed, budget, gradient, placement, formulation):
+    """Everything that determines a cell's result, the fields its key hashes as JSON (the plugin version stands for
+    its code, the charges version for the unit its budget is counted in, `placement` for the method that placed
+    its zones, if any, and the formulation when it is not the waypoints')."""
     fields = {"problem": problem_key, "solver": plugin.name, "options": options, "version": str(plugin.version),
               "seed": seed, "budget": budget, "gradient": gradient, "charges": CHARGES_VERSION}
     if placement is not None:       # only then: other cells keep their keys
@@ -146,8 +140,9 @@ def _key_json(fields):
 
 
 class KeyTemplate:
-    """content_key for the cells of one solver, gradient, placement and formulation, with the JSON of what they
-    share encoded once (10^5 cells: 1 s of json.dumps): the same text, so the same keys."""
+    """Content keys for the cells of one solver, gradient, placement and formulation: the first 20 hex digits of
+    the sha256 of _key_fields' JSON (sorted keys), with what the cells share encoded once (10^5 cells: 1 s of
+    json.dumps)."""
 
     VARYING = ("problem", "seed", "budget")
 
@@ -155,10 +150,10 @@ class KeyTemplate:
         fields = _key_fields(None, plugin, options, None, None, gradient, placement, formulation)
         pieces = (f"{json.dumps(name)}: " + ("{%s}" % name if name in self.VARYING else _braces(_key_json(value)))
                   for name, value in sorted(fields.items()))
-        self._text = "{{" + ", ".join(pieces) + "}}"       # a str.format template of content_key's JSON
+        self._text = "{{" + ", ".join(pieces) + "}}"       # a str.format template of the fields' JSON
 
     def key(self, problem_key, seed, budget):
-        """content_key(problem_key, ..., seed, budget, ...) of this template's solver and settings."""
+        """The content key of this template's cell at problem_key, seed and budget."""
         blob = self._text.format(problem=_encoded(problem_key), seed=_encoded(seed), budget=_encoded(budget))
         return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
@@ -169,8 +164,8 @@ def _braces(text):
 
 @functools.lru_cache(maxsize=None, typed=True)      # problem keys, seeds and budgets repeat
 def _encoded(value):
-    """One varying field's JSON as content_key writes it: a string or an integer by json's default encoder (the
-    same text; content_key's options build an encoder per call, 8 us for each of 10^4 problem keys)."""
+    """One varying field's JSON as _key_json writes it: a string or an integer by json's default encoder (the same
+    text; _key_json's options build an encoder per call, 8 us for each of 10^4 problem keys)."""
     return json.dumps(value) if type(value) in (str, int) else _key_json(value)
 
 

@@ -133,14 +133,22 @@ def test_content_key_is_stable_and_sensitive():
 @pytest.mark.parametrize("label, placement, formulation", [("sqp", None, "waypoints"), ("sa[t0=0.5]", None, "free"),
                                                            ("nlopt:LD_MMA", "on-optimum-2", "waypoints")])
 def test_a_key_template_gives_content_keys_json(label, placement, formulation):
-    """The template fills the cell's fields into JSON encoded once; content_key encodes the whole dict each time."""
+    """The template fills the cell's fields into JSON encoded once; the key is the hash of the whole dict's JSON,
+    encoded here each time (the definition every stored key, the baseline's included, was made by)."""
+    import hashlib
+
     from roverbench import solvers
+    from roverbench.bench.cell.charges import CHARGES_VERSION
 
     plugin, options = solvers.resolve(label)
     template = grid_lib.KeyTemplate(plugin, options, "exact", placement, formulation)
     for problem_key, seed, budget in [("0123456789abcdef0123", 0, 1500), ('a "quoted" {key}', 7, 3)]:
-        assert template.key(problem_key, seed, budget) == grid_lib.content_key(
-            problem_key, plugin, options, seed, budget, "exact", placement, formulation)
+        fields = {"problem": problem_key, "solver": plugin.name, "options": options, "version": str(plugin.version),
+                  "seed": seed, "budget": budget, "gradient": "exact", "charges": CHARGES_VERSION}
+        fields |= ({"placement": placement} if placement is not None else {}) | (
+            {"formulation": formulation} if formulation != "waypoints" else {})
+        blob = json.dumps(fields, sort_keys=True, default=str)
+        assert template.key(problem_key, seed, budget) == hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
 def test_iterates_select_cells_by_solver_and_n():
