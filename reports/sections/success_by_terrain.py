@@ -26,11 +26,13 @@ def success_frames(store, tau):
         row = {"Terrain": labels[instance]}
         for label in store.labels:
             cell = counts.get((instance, label))
-            if cell:
-                hits, total = cell["hits"], cell["total"]
-                raw.append({"terrain": labels[instance], "solver": label, "success": hits, "judged": total,
-                            "success_rate": hits / total if total else float("nan")})
-            row[label] = share(cell["hits"], cell["total"]) if cell else "not run"
+            if not cell:
+                row[label] = "not run"
+                continue
+            hits, total = cell["hits"], cell["total"]
+            raw.append({"terrain": labels[instance], "solver": label, "success": hits, "judged": total,
+                        "success_rate": hits / total if total else float("nan")})
+            row[label] = share(hits, total)
         shown.append(row)
     return pd.DataFrame(raw), pd.DataFrame(shown)
 

@@ -82,7 +82,7 @@ def _without_pruning(planner):
     planner.setPruning(False)
 
 
-def _solve(planner_class, objective, options, seed, configure=None):
+def _solve(planner_class, objective, options, seed, configure=None, search=None):
     """One run of OMPL's `planner_class` on the counted segments: its path as a polyline, or the harness's stop."""
     ob, og, ou = _ompl()
     ou.setLogLevel(ou.LOG_NONE)
@@ -98,7 +98,7 @@ def _solve(planner_class, objective, options, seed, configure=None):
     if configure is not None:
         configure(planner)
     try:
-        outcome = _plan(ob, planner, problem, cost, objective, roadmap=isinstance(planner, og.PRM))
+        outcome = _plan(ob, planner, problem, cost, objective, search or _searched)
     finally:
         del planner         # a planner frees its states through the space: it must go before the space does
     vertices, value, exact, status = outcome
@@ -109,13 +109,16 @@ def _solve(planner_class, objective, options, seed, configure=None):
     return SolverResult(vertices, value, exact and not objective.spent, status, None)
 
 
-def _plan(ob, planner, problem, cost, objective, roadmap=False):
-    """Run the planner until its own end or the budget: (vertices or None, their cost, exact, status)."""
+def _plan(ob, planner, problem, cost, objective, search):
+    """Set the planner up and run `search` until its own end or the budget: (vertices or None, their cost, exact,
+    status)."""
     planner.setProblemDefinition(problem)
     planner.setup()
-    done = _termination(objective, getattr(planner, "bestCost", None))
-    if roadmap:
-        return _roadmap(ob, planner, objective, done)
+    return search(ob, planner, problem, cost, objective, _termination(objective, getattr(planner, "bestCost", None)))
+
+
+def _searched(ob, planner, problem, cost, objective, done):
+    """The planner's own solve until `done`, and the path it found."""
     status = str(planner.solve(ob.PlannerTerminationCondition(done)))
     if not problem.hasSolution():
         return None, None, False, status
@@ -143,7 +146,7 @@ def _termination(objective, best):
     return done
 
 
-def _roadmap(ob, planner, objective, done):
+def _roadmap(ob, planner, _problem, _cost, objective, done):
     """PRM*'s run. Its own solve searches the roadmap in a second thread whose Python callbacks (the heuristic, a
     Python termination condition) wait for the interpreter lock this thread holds while it waits for that one: a
     hang. So its solve runs once under OMPL's C++ always-true condition (it adds the start and the goal as
@@ -184,10 +187,11 @@ def _ompl_version():
         return "missing"
 
 
-def _planner(name, planner_class, doc, configure=None):
-    """A planner plugin on the shared adapter (`configure`: its settings, given the new planner)."""
+def _planner(name, planner_class, doc, configure=None, search=None):
+    """A planner plugin on the shared adapter (`configure`: its settings, given the new planner; `search`: how it
+    runs, its own solve by default)."""
     def solve(objective, options, seed):
-        return _solve(planner_class, objective, options, seed, configure)
+        return _solve(planner_class, objective, options, seed, configure, search)
 
     return Plugin(name, "planners", solve, uses_gradient=False, handles_bounds=True, handles_constraints=True,
                   stochastic=True, formulation="free", version=f"2/ompl-{_ompl_version()}", doc=doc)
@@ -197,5 +201,6 @@ PLUGINS = [
     _planner("rrtstar", "RRTstar", "OMPL's RRT*: a tree rewired toward lower cost as it grows"),
     _planner("informed-rrtstar", "InformedRRTstar", "RRT* sampling only where a better path can still be"),
     _planner("bitstar", "BITstar", "batch informed trees: batches of samples searched best-first", _without_pruning),
-    _planner("prmstar", "PRMstar", "a roadmap of samples joined to their nearest, searched for the cheapest path"),
+    _planner("prmstar", "PRMstar", "a roadmap of samples joined to their nearest, searched for the cheapest path",
+             search=_roadmap),
 ]
